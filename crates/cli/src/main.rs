@@ -1,0 +1,2 @@
+//! The `jawlink` command (in progress).
+fn main() {}

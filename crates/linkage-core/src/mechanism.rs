@@ -1,0 +1,332 @@
+//! The mechanism abstraction: what every linkage model (pharyngeal, oral, opercular, hyoid,
+//! user-declared) offers to the readers, writers and commands of the `jawlink` CLI.
+//!
+//! A [`Mechanism`] describes itself (landmarks, parameters, output quantities) and turns a
+//! [`Specimen`] into a [`Report`]. It never reads files or prints.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+use crate::geometry::Point;
+use crate::report::Report;
+
+/// A text key or label that is usually a `'static` literal but may be built at run time
+/// (user-declared mechanisms name their own landmarks and outputs).
+pub type Key = Cow<'static, str>;
+
+/// One landmark (joint, muscle attachment, tooth tip) a mechanism reads.
+///
+/// ```
+/// use linkage_core::mechanism::LandmarkDef;
+/// const LP_ORIGIN: LandmarkDef = LandmarkDef::new(1, "lp_origin", "Origin of LP on endocranium");
+/// assert_eq!(LP_ORIGIN.number, 1);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct LandmarkDef {
+    /// Number in the mechanism's landmark table (tpsDig files list landmarks in this order).
+    pub number: u32,
+    /// Snake-case name used in specimen files and outputs.
+    pub name: Key,
+    /// Anatomical meaning, with the source's wording.
+    pub meaning: Key,
+}
+
+impl LandmarkDef {
+    /// A landmark with static name and meaning (for `const` tables).
+    pub const fn new(number: u32, name: &'static str, meaning: &'static str) -> Self {
+        Self {
+            number,
+            name: Cow::Borrowed(name),
+            meaning: Cow::Borrowed(meaning),
+        }
+    }
+}
+
+/// A parameter value as written in a specimen file.
+///
+/// ```
+/// use linkage_core::mechanism::ParamValue;
+/// assert_eq!(ParamValue::Number(0.1).as_number(), Some(0.1));
+/// assert_eq!(ParamValue::Text("a".into()).as_number(), None);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamValue {
+    /// A number (TOML integer or float).
+    Number(f64),
+    /// A string (a link name, a mode).
+    Text(String),
+    /// A boolean switch.
+    Flag(bool),
+    /// A list (joint names in loop order, keys to report).
+    List(Vec<ParamValue>),
+}
+
+impl ParamValue {
+    /// The number, if this is one.
+    pub fn as_number(&self) -> Option<f64> {
+        match self {
+            Self::Number(x) => Some(*x),
+            _ => None,
+        }
+    }
+
+    /// The text, if this is text.
+    pub fn as_text(&self) -> Option<&str> {
+        match self {
+            Self::Text(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The flag, if this is a boolean.
+    pub fn as_flag(&self) -> Option<bool> {
+        match self {
+            Self::Flag(b) => Some(*b),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Number(x) => write!(f, "{x}"),
+            Self::Text(s) => write!(f, "\"{s}\""),
+            Self::Flag(b) => write!(f, "{b}"),
+            Self::List(items) => {
+                write!(f, "[")?;
+                for (i, item) in items.iter().enumerate() {
+                    if i > 0 {
+                        write!(f, ", ")?;
+                    }
+                    write!(f, "{item}")?;
+                }
+                write!(f, "]")
+            }
+        }
+    }
+}
+
+/// One parameter a mechanism accepts, with its default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterDef {
+    /// Snake-case key in `[parameters]`.
+    pub key: Key,
+    /// Value used when the specimen file omits the key.
+    pub default: ParamValue,
+    /// Unit (`"fraction"`, `"deg"`, `"N"`, `""` for counts and labels).
+    pub unit: Key,
+    /// What it does.
+    pub meaning: Key,
+}
+
+impl ParameterDef {
+    /// A numeric parameter with static texts (for `const` tables).
+    pub const fn number(
+        key: &'static str,
+        default: f64,
+        unit: &'static str,
+        meaning: &'static str,
+    ) -> Self {
+        Self {
+            key: Cow::Borrowed(key),
+            default: ParamValue::Number(default),
+            unit: Cow::Borrowed(unit),
+            meaning: Cow::Borrowed(meaning),
+        }
+    }
+}
+
+/// An output quantity: a summary value or a per-step column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quantity {
+    /// Stable snake-case key (`kt`, `eb4_rotation_deg`).
+    pub key: Key,
+    /// Unit: `"deg"`, `"N"`, `"1"` for ratios, `"length"` for the specimen's length unit.
+    pub unit: Key,
+    /// What it is, in the field's words.
+    pub meaning: Key,
+    /// The source's label for it (a table row, such as `"Tq LP1"`), if any.
+    pub paper_label: Option<Key>,
+}
+
+impl Quantity {
+    /// A quantity with static texts (for `const` tables).
+    pub const fn new(
+        key: &'static str,
+        unit: &'static str,
+        meaning: &'static str,
+        paper_label: Option<&'static str>,
+    ) -> Self {
+        Self {
+            key: Cow::Borrowed(key),
+            unit: Cow::Borrowed(unit),
+            meaning: Cow::Borrowed(meaning),
+            paper_label: match paper_label {
+                Some(l) => Some(Cow::Borrowed(l)),
+                None => None,
+            },
+        }
+    }
+}
+
+/// One specimen ready to simulate: landmarks by their canonical name, parameters already
+/// merged (set, then specimen, then command-line overrides; defaults are the mechanism's job).
+///
+/// ```
+/// use linkage_core::mechanism::{Specimen, ParamValue};
+/// use linkage_core::geometry::Point;
+/// let mut s = Specimen::new("fish-1");
+/// s.landmarks.insert("lp_origin".into(), Point::new(4.35, 6.09));
+/// s.parameters.insert("lp_shortening".into(), ParamValue::Number(0.1));
+/// assert_eq!(s.number_or("lp_shortening", 0.2), Ok(0.1));
+/// assert_eq!(s.number_or("steps", 20.0), Ok(20.0));
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Specimen {
+    /// Identifier, unique within its set.
+    pub id: String,
+    /// Landmark coordinates by canonical landmark name.
+    pub landmarks: BTreeMap<String, Point>,
+    /// Parameters by key.
+    pub parameters: BTreeMap<String, ParamValue>,
+}
+
+impl Specimen {
+    /// An empty specimen with this id.
+    pub fn new(id: impl Into<String>) -> Self {
+        Self {
+            id: id.into(),
+            ..Self::default()
+        }
+    }
+
+    /// The landmark `name`, or [`SpecimenError::MissingLandmark`].
+    pub fn landmark(&self, name: &str) -> Result<Point, SpecimenError> {
+        self.landmarks
+            .get(name)
+            .copied()
+            .ok_or_else(|| SpecimenError::MissingLandmark {
+                landmark: name.to_owned(),
+            })
+    }
+
+    /// The numeric parameter `key`, or `default` when absent.
+    ///
+    /// Errors with [`SpecimenError::BadParameter`] when present but not a finite number.
+    pub fn number_or(&self, key: &str, default: f64) -> Result<f64, SpecimenError> {
+        match self.parameters.get(key) {
+            None => Ok(default),
+            Some(ParamValue::Number(x)) if x.is_finite() => Ok(*x),
+            Some(other) => Err(SpecimenError::BadParameter {
+                parameter: key.to_owned(),
+                reason: format!("expected a finite number, found {other}"),
+            }),
+        }
+    }
+
+    /// The text parameter `key`, or `default` when absent.
+    pub fn text_or<'a>(&'a self, key: &str, default: &'a str) -> Result<&'a str, SpecimenError> {
+        match self.parameters.get(key) {
+            None => Ok(default),
+            Some(ParamValue::Text(s)) => Ok(s),
+            Some(other) => Err(SpecimenError::BadParameter {
+                parameter: key.to_owned(),
+                reason: format!("expected text, found {other}"),
+            }),
+        }
+    }
+}
+
+/// What can be wrong with a specimen before any mechanics is done.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecimenError {
+    /// A landmark the mechanism needs is not in the specimen (or was marked missing, as a
+    /// negative tpsDig coordinate). Digitize it, or check its name with `jawlink mechanisms`.
+    #[error("landmark `{landmark}` is missing")]
+    MissingLandmark {
+        /// Canonical landmark name.
+        landmark: String,
+    },
+    /// A parameter has the wrong type or an impossible value. The reason says which values
+    /// are accepted.
+    #[error("parameter `{parameter}`: {reason}")]
+    BadParameter {
+        /// Parameter key.
+        parameter: String,
+        /// What is wrong and what is accepted.
+        reason: String,
+    },
+}
+
+/// Why a mechanism could not simulate a specimen.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MechanismError {
+    /// The specimen's landmarks or parameters are unusable.
+    #[error(transparent)]
+    Specimen(#[from] SpecimenError),
+    /// The linkage built from the landmarks cannot perform the requested motion.
+    #[error("{context}: {source}")]
+    Linkage {
+        /// Where in the simulation (for example `step 14 (7.0% LP shortening)`).
+        context: String,
+        /// The engine's error.
+        source: crate::error::LinkageError,
+    },
+}
+
+/// A linkage model that the CLI can run: it describes itself and simulates specimens.
+///
+/// Implementations live in the mechanism crates and are listed once in the CLI's registry.
+///
+/// ```
+/// use linkage_core::mechanism::*;
+/// use linkage_core::report::Report;
+/// struct Null;
+/// impl Mechanism for Null {
+///     fn id(&self) -> &str { "null" }
+///     fn description(&self) -> &str { "does nothing" }
+///     fn landmarks(&self) -> &[LandmarkDef] { &[] }
+///     fn parameters(&self) -> &[ParameterDef] { &[] }
+///     fn summary_quantities(&self) -> &[Quantity] { &[] }
+///     fn step_quantities(&self) -> &[Quantity] { &[] }
+///     fn simulate(&self, _: &Specimen) -> Result<Report, MechanismError> { Ok(Report::default()) }
+/// }
+/// assert_eq!(Null.landmark_by_number(1), None);
+/// ```
+pub trait Mechanism: Send + Sync {
+    /// Registry id used in specimen files (`mechanism = "pharyngeal"`).
+    fn id(&self) -> &str;
+    /// One paragraph: what is modelled, after which source.
+    fn description(&self) -> &str;
+    /// Landmarks read, in the source's numbering.
+    fn landmarks(&self) -> &[LandmarkDef];
+    /// Parameters accepted, with defaults.
+    fn parameters(&self) -> &[ParameterDef];
+    /// Keys of [`Report::summary`] and [`Report::labels`].
+    fn summary_quantities(&self) -> &[Quantity];
+    /// Keys of the per-step rows of [`Report::steps`].
+    fn step_quantities(&self) -> &[Quantity];
+    /// Runs the model on one specimen.
+    fn simulate(&self, specimen: &Specimen) -> Result<Report, MechanismError>;
+
+    /// For mechanisms declared in the specimen file (the user-defined four-bar): builds the
+    /// configured mechanism from the set's `[linkage]` table. Others return `Ok(None)` and the
+    /// CLI rejects a `[linkage]` table for them.
+    fn declare(
+        &self,
+        _declaration: &BTreeMap<String, ParamValue>,
+    ) -> Result<Option<Box<dyn Mechanism>>, SpecimenError> {
+        Ok(None)
+    }
+
+    /// The landmark with this table number.
+    fn landmark_by_number(&self, number: u32) -> Option<&LandmarkDef> {
+        self.landmarks().iter().find(|l| l.number == number)
+    }
+
+    /// The landmark with this canonical name.
+    fn landmark_by_name(&self, name: &str) -> Option<&LandmarkDef> {
+        self.landmarks().iter().find(|l| l.name == name)
+    }
+}

@@ -1,0 +1,147 @@
+//! What a mechanism returns for one specimen: a summary, per-step rows and a drawing.
+//!
+//! Every writer (table, CSV, JSON, SVG) reads only this, so a new mechanism gets every output
+//! format for free. Non-finite numbers never enter a report: they are stored as absent.
+
+use crate::geometry::Point;
+use crate::mechanism::Key;
+
+/// The result of simulating one specimen.
+///
+/// ```
+/// use linkage_core::report::Report;
+/// let mut r = Report::with_step_keys(["lp_shortening_percent", "gape"]);
+/// r.push_summary("kt", 0.54);
+/// r.push_summary("broken", f64::NAN); // dropped: absent, never NaN
+/// r.push_step([0.0, 0.72]);
+/// assert_eq!(r.summary_value("kt"), Some(0.54));
+/// assert_eq!(r.summary_value("broken"), None);
+/// assert_eq!(r.step_value(0, "gape"), Some(0.72));
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Report {
+    /// Summary values in the mechanism's order (all finite).
+    pub summary: Vec<(Key, f64)>,
+    /// Categorical results (such as `grashof_type`), never numbers in disguise.
+    pub labels: Vec<(Key, String)>,
+    /// Column keys of [`Report::steps`]; the first is the driver (the x axis of profiles).
+    pub step_keys: Vec<Key>,
+    /// One row per step, aligned with `step_keys`; `None` where a value cannot be computed.
+    pub steps: Vec<Vec<Option<f64>>>,
+    /// The linkage at the start and the end of the motion, for drawings.
+    pub drawing: Option<Drawing>,
+}
+
+impl Report {
+    /// An empty report whose steps have these columns.
+    pub fn with_step_keys<K: Into<Key>>(keys: impl IntoIterator<Item = K>) -> Self {
+        Self {
+            step_keys: keys.into_iter().map(Into::into).collect(),
+            ..Self::default()
+        }
+    }
+
+    /// Adds a summary value; a non-finite value is left out (absent).
+    pub fn push_summary(&mut self, key: impl Into<Key>, value: f64) {
+        if value.is_finite() {
+            self.summary.push((key.into(), value));
+        }
+    }
+
+    /// Adds a categorical label.
+    pub fn push_label(&mut self, key: impl Into<Key>, value: impl Into<String>) {
+        self.labels.push((key.into(), value.into()));
+    }
+
+    /// Adds one step row in the order of `step_keys`; non-finite cells become `None`.
+    ///
+    /// A row of the wrong length is padded with `None` or cut, so that rows always align.
+    pub fn push_step(&mut self, row: impl IntoIterator<Item = f64>) {
+        let mut cells: Vec<Option<f64>> = row
+            .into_iter()
+            .map(|v| v.is_finite().then_some(v))
+            .collect();
+        cells.resize(self.step_keys.len(), None);
+        self.steps.push(cells);
+    }
+
+    /// A summary value by key.
+    pub fn summary_value(&self, key: &str) -> Option<f64> {
+        self.summary.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
+    }
+
+    /// A label by key.
+    pub fn label(&self, key: &str) -> Option<&str> {
+        self.labels
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// The value of column `key` at step `step`.
+    pub fn step_value(&self, step: usize, key: &str) -> Option<f64> {
+        let col = self.step_keys.iter().position(|k| k == key)?;
+        self.steps.get(step)?.get(col).copied().flatten()
+    }
+
+    /// The column `key` over all steps.
+    pub fn step_column(&self, key: &str) -> Option<Vec<Option<f64>>> {
+        let col = self.step_keys.iter().position(|k| k == key)?;
+        Some(self.steps.iter().map(|row| row[col]).collect())
+    }
+}
+
+/// What a drawn segment represents (drawn in different styles).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SegmentKind {
+    /// The grounded link (skull, suspensorium).
+    Fixed,
+    /// A moving skeletal link.
+    Bone,
+    /// A muscle or ligament line of action.
+    Muscle,
+}
+
+/// One straight segment of a drawing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Style class.
+    pub kind: SegmentKind,
+    /// Label for the legend (`"EB4"`, `"LP"`).
+    pub label: Key,
+    /// Start point.
+    pub from: Point,
+    /// End point.
+    pub to: Point,
+}
+
+/// A labelled point of a drawing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrawnPoint {
+    /// Landmark number in the mechanism's table, if it is a landmark.
+    pub number: Option<u32>,
+    /// Landmark name.
+    pub name: Key,
+    /// Position.
+    pub at: Point,
+    /// Whether it is a joint (drawn as a circle).
+    pub is_joint: bool,
+}
+
+/// One configuration of the linkage.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Frame {
+    /// Links and muscles.
+    pub segments: Vec<Segment>,
+    /// Joints and other landmarks.
+    pub points: Vec<DrawnPoint>,
+}
+
+/// The initial and final configurations, overlaid in the linkage drawing.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Drawing {
+    /// Start of the motion (as digitized).
+    pub initial: Frame,
+    /// End of the motion.
+    pub last: Frame,
+}

@@ -1,0 +1,1 @@
+//! oral-hyoid mechanisms (in progress).

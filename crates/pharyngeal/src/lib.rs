@@ -1,0 +1,1 @@
+//! pharyngeal mechanisms (in progress).
