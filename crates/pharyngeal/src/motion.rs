@@ -1,0 +1,263 @@
+//! The bite motion: the closed chain 8-5-3-2 (OP input link, EB4 arm coupler, PB3 output,
+//! skull and CB5 ground) as a linkage-core four-bar, positioned at each step by the LP
+//! length |1-4| (a [`LengthDriver`]).
+//!
+//! Everything is solved in a local frame with landmark 8 at the origin and landmark 2 on
+//! the +x axis, the frame of [`FourBar::from_lengths`]; that lets a shortening OP rebuild the
+//! four-bar with a new input length at every step and keep the same coordinates.
+
+use linkage_core::driver::LengthDriver;
+use linkage_core::error::LinkageError;
+use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose};
+use linkage_core::geometry::{Point, Vector, cross, perp};
+
+use crate::error::PharyngealError;
+use crate::forces::{StaticBiteForces, static_bite_forces};
+use crate::landmarks::*;
+use crate::parameters::BiteParameters;
+
+/// A rigid transform from the specimen's axes to the local frame (8 at the origin, 2 on +x).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalFrame {
+    origin: Point,
+    cos: f64,
+    sin: f64,
+}
+
+impl LocalFrame {
+    /// The frame of a specimen.
+    pub fn of(lm: &Landmarks) -> Self {
+        let d = lm.at(PB3_ANTERIOR_TIP) - lm.at(OP_ORIGIN);
+        let n = d.norm();
+        let (cos, sin) = if n > 0.0 {
+            (d.x / n, d.y / n)
+        } else {
+            (1.0, 0.0)
+        };
+        Self {
+            origin: lm.at(OP_ORIGIN),
+            cos,
+            sin,
+        }
+    }
+
+    /// Specimen axes to local.
+    #[inline]
+    pub fn to_local(&self, p: Point) -> Point {
+        let v = p - self.origin;
+        Point::new(
+            self.cos * v.x + self.sin * v.y,
+            -self.sin * v.x + self.cos * v.y,
+        )
+    }
+
+    /// Local to specimen axes.
+    #[inline]
+    pub fn to_world(&self, q: Point) -> Point {
+        self.origin
+            + Vector::new(
+                self.cos * q.x - self.sin * q.y,
+                self.sin * q.x + self.cos * q.y,
+            )
+    }
+}
+
+/// Coordinates of `p` in the frame at `origin` with x toward `toward`.
+fn body_coords(p: Point, origin: Point, toward: Point) -> Vector {
+    let u = (toward - origin).normalize();
+    let v = p - origin;
+    Vector::new(u.dot(&v), cross(u, v))
+}
+
+/// The point with body coordinates `local` in the frame at `origin` with x toward `toward`.
+fn body_point(local: Vector, origin: Point, toward: Point) -> Point {
+    let u = (toward - origin).normalize();
+    origin + local.x * u + local.y * perp(u)
+}
+
+/// Points carried by EB4 (frame at 5, x toward 3) and PB3 (frame at 2, x toward 3).
+#[derive(Debug, Clone, Copy)]
+struct Bodies {
+    lp_insertion: Vector,
+    le_insertion: Vector,
+    le_mid: Vector,
+    od_insertion: Vector,
+    canine_tip: Vector,
+}
+
+/// The four-bar with the muscle insertions and the tooth attached.
+#[derive(Debug, Clone)]
+pub(crate) struct Linkage {
+    pub fb: FourBar,
+    pub lp_insertion: PointId,
+    pub le_insertion: PointId,
+    pub le_mid: PointId,
+    pub od_insertion: PointId,
+    pub canine_tip: PointId,
+}
+
+impl Linkage {
+    fn attach(mut fb: FourBar, b: &Bodies) -> Self {
+        let [_, p5, p3, p2] = fb.start_pose().joints;
+        let on_eb4 = |v| body_point(v, p5, p3);
+        let on_pb3 = |v| body_point(v, p2, p3);
+        let lp_insertion = fb.attach("lp_insertion", Link::Coupler, on_eb4(b.lp_insertion));
+        let le_insertion = fb.attach("le_insertion", Link::Coupler, on_eb4(b.le_insertion));
+        let le_mid = fb.attach("le_insertion_midpoint", Link::Coupler, on_eb4(b.le_mid));
+        let od_insertion = fb.attach("od_insertion", Link::Output, on_pb3(b.od_insertion));
+        let canine_tip = fb.attach("pb3_canine_tip", Link::Output, on_pb3(b.canine_tip));
+        Self {
+            fb,
+            lp_insertion,
+            le_insertion,
+            le_mid,
+            od_insertion,
+            canine_tip,
+        }
+    }
+
+    /// All twelve landmarks (local frame) in `pose`; grounded ones from `ground`.
+    fn landmarks(&self, pose: &Pose, ground: &Landmarks) -> Landmarks {
+        let mut lm = *ground;
+        let pos = |id| self.fb.position(pose, id);
+        lm.set(EB4_FULCRUM, pose.joint(PointId::INPUT_COUPLER));
+        lm.set(EB4_PB3_JOINT, pose.joint(PointId::COUPLER_OUTPUT));
+        lm.set(LP_INSERTION, pos(self.lp_insertion));
+        lm.set(LE_INSERTION, pos(self.le_insertion));
+        lm.set(OD_INSERTION, pos(self.od_insertion));
+        lm.set(PB3_CANINE_TIP, pos(self.canine_tip));
+        lm
+    }
+}
+
+/// One position of the bite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Configuration {
+    /// LP shortening, fraction of rest length.
+    pub lp_fraction: f64,
+    /// OP shortening, fraction of rest length.
+    pub op_fraction: f64,
+    /// The twelve landmarks, local frame.
+    pub landmarks: Landmarks,
+    /// LE insertion as modelled: the midpoint M of landmarks 4 and 5 (local frame).
+    pub le_insertion: Point,
+    /// Bite force at 7 by virtual work (the physical companion of the paper's numbers).
+    pub static_forces: StaticBiteForces,
+}
+
+/// The solved bite: one configuration per step, step 0 at rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BiteMotion {
+    /// The transform back to the specimen's axes.
+    pub frame: LocalFrame,
+    /// Configurations, the first as digitized.
+    pub steps: Vec<Configuration>,
+}
+
+fn midpoint(a: Point, b: Point) -> Point {
+    Point::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y))
+}
+
+/// Solves the bite for one specimen.
+pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, PharyngealError> {
+    let frame = LocalFrame::of(world);
+    let mut lm = *world;
+    for p in lm.0.iter_mut() {
+        *p = frame.to_local(*p);
+    }
+    let (p2, p3, p5, p8) = (
+        lm.at(PB3_ANTERIOR_TIP),
+        lm.at(EB4_PB3_JOINT),
+        lm.at(EB4_FULCRUM),
+        lm.at(OP_ORIGIN),
+    );
+    let base = FourBar::from_joints(p8, p5, p3, p2).map_err(PharyngealError::Initial)?;
+    let mode: AssemblyMode = base.mode();
+    let rest: LinkLengths = base.lengths();
+    let bodies = Bodies {
+        lp_insertion: body_coords(lm.at(LP_INSERTION), p5, p3),
+        le_insertion: body_coords(lm.at(LE_INSERTION), p5, p3),
+        le_mid: body_coords(midpoint(lm.at(LP_INSERTION), p5), p5, p3),
+        od_insertion: body_coords(lm.at(OD_INSERTION), p2, p3),
+        canine_tip: body_coords(lm.at(PB3_CANINE_TIP), p2, p3),
+    };
+    let mut linkage = Linkage::attach(base, &bodies);
+    let driver = LengthDriver {
+        origin: lm.at(LP_ORIGIN),
+        insertion: linkage.lp_insertion,
+    };
+    let lp_rest = driver.length(&linkage.fb, &linkage.fb.start_pose());
+    let forces = params.forces;
+
+    let n = params.step_count();
+    let mut steps = Vec::with_capacity(n + 1);
+    let mut pose = linkage.fb.start_pose();
+    let configuration = |linkage: &Linkage, pose: &Pose, k: usize| {
+        let landmarks = linkage.landmarks(pose, &lm);
+        Configuration {
+            lp_fraction: params.lp_fraction(k),
+            op_fraction: params.op_fraction(k),
+            landmarks,
+            le_insertion: linkage.fb.position(pose, linkage.le_mid),
+            static_forces: static_bite_forces(linkage, pose, &landmarks, &forces),
+        }
+    };
+    steps.push(configuration(&linkage, &pose, 0));
+    for k in 1..=n {
+        let step_err = |source: LinkageError| PharyngealError::Step {
+            step: k,
+            percent: 100.0 * params.lp_fraction(k),
+            source,
+        };
+        let mut near = pose;
+        if params.op_fraction(k) != params.op_fraction(k - 1) {
+            // A shortening OP changes the input link: rebuild the four-bar at the last input
+            // angle with the new OP length and re-attach the insertions.
+            let lengths = LinkLengths {
+                input: rest.input * (1.0 - params.op_fraction(k)),
+                ..rest
+            };
+            let fb = FourBar::from_lengths(lengths, pose.input_angle, mode).map_err(step_err)?;
+            linkage = Linkage::attach(fb, &bodies);
+            near = linkage.fb.start_pose();
+        }
+        let driver = LengthDriver {
+            insertion: linkage.lp_insertion,
+            ..driver
+        };
+        let target = lp_rest * (1.0 - params.lp_fraction(k));
+        pose = linkage
+            .fb
+            .solve_length(&driver, target, &near)
+            .map_err(step_err)?;
+        steps.push(configuration(&linkage, &pose, k));
+    }
+    Ok(BiteMotion { frame, steps })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn body_coordinates_round_trip() {
+        let (o, t, p) = (
+            Point::new(1.0, 2.0),
+            Point::new(3.0, 1.0),
+            Point::new(-0.5, 4.0),
+        );
+        let back = body_point(body_coords(p, o, t), o, t);
+        assert!((back - p).norm() < 1e-14);
+    }
+
+    #[test]
+    fn frame_round_trip() {
+        let mut lm = Landmarks([Point::new(1.0, 1.0); 12]);
+        lm.set(OP_ORIGIN, Point::new(2.0, 3.0));
+        lm.set(PB3_ANTERIOR_TIP, Point::new(5.0, 7.0));
+        let f = LocalFrame::of(&lm);
+        let q = f.to_local(lm.at(PB3_ANTERIOR_TIP));
+        assert!((q - Point::new(5.0, 0.0)).norm() < 1e-14);
+        assert!((f.to_world(q) - Point::new(5.0, 7.0)).norm() < 1e-14);
+    }
+}

@@ -1,0 +1,179 @@
+//! The per-step rows of the report: every kinematic and force variable of the Methods.
+
+use linkage_core::geometry::deg;
+use linkage_core::mechanism::Quantity;
+
+use crate::forces::{MechanicalAdvantages, PaperForces, paper_forces};
+use crate::kinematics::{Kinematics, kinematics};
+use crate::motion::Configuration;
+use crate::parameters::MuscleForces;
+
+/// Declares the row struct and its quantity table from one list, so keys and values
+/// cannot drift apart.
+macro_rules! step_columns {
+    ($( $key:ident : $unit:literal, $label:expr, $meaning:literal; )*) => {
+        /// One step of the bite: the columns of [`crate::PharyngealJaw`]'s step rows.
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct StepValues {
+            $( #[doc = $meaning] pub $key: f64, )*
+        }
+
+        /// Keys, units and meanings of the step columns, in row order.
+        pub const STEP_QUANTITIES: &[Quantity] = &[
+            $( Quantity::new(stringify!($key), $unit, $meaning, $label), )*
+        ];
+
+        impl StepValues {
+            /// The row, in the order of [`STEP_QUANTITIES`].
+            pub fn row(&self) -> impl Iterator<Item = f64> {
+                [ $( self.$key, )* ].into_iter()
+            }
+        }
+    };
+}
+
+step_columns! {
+    lp_shortening_percent: "%", Some("LP shortening"), "Driver: LP shortening, percent of resting length |1-4| (item 1)";
+    lp_length: "length", None, "LP length |1-4| (item 1)";
+    lp_contraction: "length", Some("LP contraction"), "LP shortening since rest, |1-4| at rest minus now (item 1)";
+    lp_rotation_deg: "deg", None, "Rotation of the LP line 1->4 about 1 since rest, closing sense (item 2)";
+    eb4_rotation_deg: "deg", Some("EB4 rotation"), "EB4 rotation as the paper reports it: change of the LP-EB4 angle at 4, angle(1,4,5) (item 3)";
+    eb4_absolute_rotation_deg: "deg", None, "Rotation of the EB4 body (line 5->3) since rest, closing sense (item 3, absolute)";
+    pb3_rotation_deg: "deg", Some("PB3 rotation"), "Rotation of PB3 (line 2->3) about 2 since rest, closing sense (item 4)";
+    kt: "1", Some("KT"), "Kinematic transmission PB3/EB4: PB3 rotation over EB4 rotation (item 5)";
+    kt_pb3_lp: "1", Some("KT PB3/LP"), "Kinematic transmission PB3/LP: PB3 rotation over LP rotation (item 5)";
+    gape: "length", Some("Gape"), "Gape: distance from the PB3 tooth 7 to the CB5 line 8-10 (item 6)";
+    gape_change: "length", Some("Gape Change"), "Gape at rest minus gape now (item 6)";
+    bite_vector_distance: "length", Some("Bite Vector Distance"), "Distance travelled by the tooth 7 since rest (item 7)";
+    bite_vector_angle_deg: "deg", Some("Bite Vector Angle"), "Angle of the tooth's path chord from down (perpendicular to 1->12), positive mediad toward 2 (item 8)";
+    le_length: "length", None, "LE length |12-M|, M the midpoint of 4 and 5 (item 9)";
+    le_contraction: "length", Some("LE contraction"), "LE contraction as the paper reports it: distance travelled by the LE insertion M (item 9)";
+    le_percent: "fraction", Some("LE percent"), "LE contraction over the resting LE length |12-M| (item 9)";
+    le_length_change: "length", None, "True LE shortening: |12-M| at rest minus now (item 9)";
+    od_length: "length", None, "OD length |6-5| (item 10)";
+    od_contraction: "length", Some("OD contraction"), "OD shortening: |6-5| at rest minus now (item 10)";
+    od_percent: "fraction", Some("OD percent"), "OD shortening over its resting length (item 10)";
+    op_length: "length", None, "OP length |8-5|";
+    op_contraction: "length", Some("OP contraction"), "OP shortening: |8-5| at rest minus now";
+    lp_eb4_angle_deg: "deg", None, "Linkage angle LP-EB4, angle(1,4,5) = LP insertion angle (item 11)";
+    eb4_pb3_angle_deg: "deg", None, "Linkage angle EB4-PB3 at the joint 3, angle(5,3,2) (item 11)";
+    le_eb4_angle_deg: "deg", None, "LE insertion angle, angle(12,M,5) (item 11)";
+    op_eb4_angle_deg: "deg", None, "OP insertion angle, angle(8,5,4) (item 11)";
+    od_pb3_angle_deg: "deg", None, "OD insertion angle on PB3, angle(2,6,5) (item 11)";
+    lp_ema: "1", Some("LP EMA"), "LP effective mechanical advantage, MA sin angle(1,4,5) (force item 2)";
+    le_ema: "1", Some("LE EMA"), "LE effective mechanical advantage, MA sin angle(12,M,5) (force item 2)";
+    op_ema: "1", Some("OP EMA"), "OP effective mechanical advantage, MA sin angle(8,5,4) (force item 2)";
+    od_ema: "1", Some("OD EMA"), "OD effective mechanical advantage, -MA sin angle(2,6,5) (force item 2)";
+    torque_lp: "N", Some("Tq LP"), "LP lever torque as published: F |sin alpha| (force item 3)";
+    torque_le: "N", Some("Tq LE"), "LE lever torque as published: F |sin alpha| (force item 3)";
+    torque_od: "N", Some("Tq OD"), "OD lever torque as published: F |sin alpha| (force item 3)";
+    torque_op: "N", Some("Tq OP"), "OP lever torque as published: F |sin alpha| (force item 3)";
+    bite_force_lever_lp: "N", Some("BFLevLP"), "LP lever bite force, F EMA (-cos angle(5,3,2)) (force item 4)";
+    bite_force_lever_le: "N", Some("BFLevLE"), "LE lever bite force, F EMA (-cos angle(5,3,2)) (force item 4)";
+    bite_force_lever_od: "N", Some("BFLevOD"), "OD lever bite force, F EMA (force item 4)";
+    bite_force_lever_op: "N", Some("BFLevOP"), "OP lever bite force, F EMA (-cos angle(5,3,2)) (force item 4)";
+    bite_force_lever: "N", Some("BFLev"), "Lever bite force of all four muscles (force item 4)";
+    bite_force_linkage_lp: "N", Some("BFLinkLP"), "LP linkage bite force, F |cos alpha| sin angle(8,5,4) sin angle(8,5,3) sin angle(5,3,2) (force item 5)";
+    bite_force_linkage_le: "N", Some("BFLinkLE"), "LE linkage bite force, as LP with its own alpha (force item 5)";
+    bite_force_linkage_od: "N", Some("BFLinkOD"), "OD linkage bite force, F |cos angle(6,5,3)| sin angle(5,3,2) (force item 5)";
+    bite_force_linkage_op: "N", Some("BFLinkOP"), "OP linkage bite force, F |cos angle(8,5,3)| sin angle(5,3,2) (force item 5)";
+    bite_force_linkage: "N", Some("BFLink"), "Linkage bite force of all four muscles (force item 5)";
+    bite_force_total: "N", Some("BFTotal"), "Lever plus linkage bite force";
+    bite_force_static_lp: "N", None, "Companion, not the paper's: LP's bite force at 7 toward the CB5 line by virtual work";
+    bite_force_static_le: "N", None, "Companion: LE's bite force at 7 by virtual work (LE pulling M toward 12)";
+    bite_force_static_od: "N", None, "Companion: OD's bite force at 7 by virtual work (6 and 5 pulled together)";
+    bite_force_static_op: "N", None, "Companion: OP's bite force at 7 by virtual work (zero: OP is a fixed-length strut in each step)";
+    bite_force_static_total: "N", None, "Companion: total bite force at 7 by virtual work";
+}
+
+/// Everything derived at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepDetail {
+    /// Kinematics.
+    pub kinematics: Kinematics,
+    /// The paper's forces.
+    pub forces: PaperForces,
+    /// The report row.
+    pub values: StepValues,
+}
+
+/// Per-specimen constants every step needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepContext {
+    /// Rotation sense (see [`crate::kinematics::closing_sense`]).
+    pub sense: f64,
+    /// Mechanical advantages.
+    pub ma: MechanicalAdvantages,
+    /// Muscle forces.
+    pub forces: MuscleForces,
+}
+
+fn ratio(a: f64, b: f64) -> f64 {
+    if b.abs() > 1e-12 { a / b } else { f64::NAN }
+}
+
+/// All values of step `now`.
+pub fn step(rest: &Configuration, now: &Configuration, ctx: &StepContext) -> StepDetail {
+    let k = kinematics(rest, now, ctx.sense);
+    let k0 = kinematics(rest, rest, ctx.sense);
+    let f = paper_forces(&now.landmarks, now.le_insertion, &ctx.ma, &ctx.forces);
+    let s = now.static_forces.0;
+    let values = StepValues {
+        lp_shortening_percent: 100.0 * now.lp_fraction,
+        lp_length: k.lp_length,
+        lp_contraction: k0.lp_length - k.lp_length,
+        lp_rotation_deg: deg(k.lp_rotation),
+        eb4_rotation_deg: deg(k.eb4_rotation),
+        eb4_absolute_rotation_deg: deg(k.eb4_absolute_rotation),
+        pb3_rotation_deg: deg(k.pb3_rotation),
+        kt: ratio(k.pb3_rotation, k.eb4_rotation),
+        kt_pb3_lp: ratio(k.pb3_rotation, k.lp_rotation),
+        gape: k.gape,
+        gape_change: k0.gape - k.gape,
+        bite_vector_distance: k.bite_vector_distance,
+        bite_vector_angle_deg: deg(k.bite_vector_angle),
+        le_length: k.le_length,
+        le_contraction: k.le_insertion_travel,
+        le_percent: k.le_insertion_travel / k0.le_length,
+        le_length_change: k0.le_length - k.le_length,
+        od_length: k.od_length,
+        od_contraction: k0.od_length - k.od_length,
+        od_percent: (k0.od_length - k.od_length) / k0.od_length,
+        op_length: k.op_length,
+        op_contraction: k0.op_length - k.op_length,
+        lp_eb4_angle_deg: deg(k.lp_eb4_angle),
+        eb4_pb3_angle_deg: deg(k.eb4_pb3_angle),
+        le_eb4_angle_deg: deg(k.le_eb4_angle),
+        op_eb4_angle_deg: deg(k.op_eb4_angle),
+        od_pb3_angle_deg: deg(k.od_pb3_angle),
+        lp_ema: f.ema.lp,
+        le_ema: f.ema.le,
+        op_ema: f.ema.op,
+        od_ema: f.ema.od,
+        torque_lp: f.torque.lp,
+        torque_le: f.torque.le,
+        torque_od: f.torque.od,
+        torque_op: f.torque.op,
+        bite_force_lever_lp: f.lever.lp,
+        bite_force_lever_le: f.lever.le,
+        bite_force_lever_od: f.lever.od,
+        bite_force_lever_op: f.lever.op,
+        bite_force_lever: f.lever.total(),
+        bite_force_linkage_lp: f.linkage.lp,
+        bite_force_linkage_le: f.linkage.le,
+        bite_force_linkage_od: f.linkage.od,
+        bite_force_linkage_op: f.linkage.op,
+        bite_force_linkage: f.linkage.total(),
+        bite_force_total: f.lever.total() + f.linkage.total(),
+        bite_force_static_lp: s.lp,
+        bite_force_static_le: s.le,
+        bite_force_static_od: s.od,
+        bite_force_static_op: s.op,
+        bite_force_static_total: s.total(),
+    };
+    StepDetail {
+        kinematics: k,
+        forces: f,
+        values,
+    }
+}

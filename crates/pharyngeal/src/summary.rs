@@ -1,0 +1,178 @@
+//! The per-specimen summary: the quantities of Tables 4 and 5 under the keys of the
+//! reference table, and the virtual-work companion under its own keys.
+
+use linkage_core::mechanism::Quantity;
+use linkage_core::report::Report;
+
+use crate::forces::MechanicalAdvantages;
+use crate::parameters::MuscleForces;
+use crate::steps::StepValues;
+
+/// Declares the summary struct and its quantity table from one list.
+macro_rules! summary_keys {
+    ($( $key:ident : $unit:literal, $label:expr, $meaning:literal; )*) => {
+        /// The summary of one simulated bite.
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct Summary {
+            $( #[doc = $meaning] pub $key: f64, )*
+        }
+
+        /// Keys, units, meanings and Table 4/5 labels of the summary, in report order.
+        pub const SUMMARY_QUANTITIES: &[Quantity] = &[
+            $( Quantity::new(stringify!($key), $unit, $meaning, $label), )*
+        ];
+
+        impl Summary {
+            /// Appends every finite value to `report` (absent, never NaN, otherwise).
+            pub fn push_into(&self, report: &mut Report) {
+                $( report.push_summary(stringify!($key), self.$key); )*
+            }
+        }
+    };
+}
+
+summary_keys! {
+    lp_contraction: "length", Some("LP contraction"), "LP shortening at the end, |1-4| at rest minus at the end";
+    lp_percent: "fraction", Some("LP percent"), "LP shortening at the end over its resting length";
+    od_contraction: "length", Some("OD contraction"), "OD shortening |6-5| over the bite";
+    od_percent: "fraction", Some("OD percent"), "OD shortening over its resting length";
+    le_contraction: "length", Some("LE contraction"), "Distance travelled by the LE insertion M (midpoint of 4 and 5) over the bite";
+    le_percent: "fraction", Some("LE percent"), "LE contraction over the resting LE length |12-M|";
+    op_contraction: "length", Some("OP contraction"), "OP shortening |8-5| over the bite (0 when isometric)";
+    lp_ma: "1", Some("LP MA"), "LP mechanical advantage |4-5|/|5-3|";
+    lp_ema_initial: "1", Some("LP EMA initial"), "LP EMA at rest, MA sin angle(1,4,5)";
+    lp_ema_end: "1", Some("LP EMA end"), "LP EMA at the end";
+    le_ma: "1", Some("LE MA"), "LE mechanical advantage |M-5|/|5-3|";
+    le_ema_initial: "1", Some("LE EMA initial"), "LE EMA at rest, MA sin angle(12,M,5)";
+    le_ema_end: "1", Some("LE EMA end"), "LE EMA at the end";
+    op_ma: "1", Some("OP MA"), "OP mechanical advantage as published (the LP lever arms |4-5|/|5-3|)";
+    op_ema_initial: "1", Some("OP EMA initial"), "OP EMA at rest, MA sin angle(8,5,4)";
+    op_ema_end: "1", Some("OP EMA end"), "OP EMA at the end";
+    od_ma: "1", Some("OD MA"), "OD mechanical advantage |2-6|/|2-3| (PB3 lever about 2)";
+    od_ema_initial: "1", Some("OD EMA initial"), "OD EMA at rest, -MA sin angle(2,6,5)";
+    od_ema_end: "1", Some("OD EMA end"), "OD EMA at the end";
+    gape_initial: "length", Some("Gape Initial"), "Gape at rest: distance from 7 to the line 8-10";
+    gape_closed: "length", Some("Gape Closed"), "Gape at the end";
+    gape_change: "length", Some("Gape Change"), "Gape at rest minus at the end";
+    bite_vector_distance: "length", Some("Bite Vector Distance"), "Distance travelled by the tooth 7";
+    bite_vector_angle_deg: "deg", Some("Bite Vector Angle"), "Angle of the tooth's path from down (perpendicular to 1->12), positive mediad";
+    eb4_rotation_deg: "deg", Some("EB4 rotation"), "Change of the LP-EB4 angle angle(1,4,5) over the bite";
+    pb3_rotation_deg: "deg", Some("PB3 rotation"), "Rotation of PB3 (2->3) about 2 over the bite";
+    kt: "1", Some("KT"), "PB3 rotation over EB4 rotation";
+    force_in: "N", Some("ForceIn"), "Total muscle input force";
+    bite_force_lever: "N", Some("BFLev"), "Lever bite force of the four muscles at the end";
+    bite_force_linkage: "N", Some("BFLink"), "Linkage bite force of the four muscles at the end";
+    bite_force_total: "N", Some("BFTotal"), "Lever plus linkage bite force at the end";
+    torque_lp_initial: "N", Some("Tq LP1"), "LP torque F |sin angle(1,4,5)| at rest";
+    torque_lp_end: "N", Some("Tq LP2"), "LP torque at the end";
+    torque_le_initial: "N", Some("Tq LE1"), "LE torque F |sin angle(12,M,5)| at rest";
+    torque_le_end: "N", Some("Tq LE2"), "LE torque at the end";
+    torque_od_initial: "N", Some("Tq OD1"), "OD torque F |sin angle(2,6,5)| at rest";
+    torque_od_end: "N", Some("Tq OD2"), "OD torque at the end";
+    torque_op_initial: "N", Some("Tq OP1"), "OP torque F |sin angle(8,5,4)| at rest";
+    torque_op_end: "N", Some("Tq OP2"), "OP torque at the end";
+    bite_force_lever_lp_initial: "N", Some("BFLevLP1"), "LP lever bite force at rest";
+    bite_force_lever_lp_end: "N", Some("BFLevLP2"), "LP lever bite force at the end";
+    bite_force_lever_le_initial: "N", Some("BFLevLE1"), "LE lever bite force at rest";
+    bite_force_lever_le_end: "N", Some("BFLevLE2"), "LE lever bite force at the end";
+    bite_force_lever_od_initial: "N", Some("BFLevOD1"), "OD lever bite force at rest";
+    bite_force_lever_od_end: "N", Some("BFLevOD2"), "OD lever bite force at the end";
+    bite_force_lever_op_initial: "N", Some("BFLevOP1"), "OP lever bite force at rest";
+    bite_force_lever_op_end: "N", Some("BFLevOP2"), "OP lever bite force at the end";
+    bite_force_linkage_lp_initial: "N", Some("BFLinkLP1"), "LP linkage bite force at rest";
+    bite_force_linkage_lp_end: "N", Some("BFLinkLP2"), "LP linkage bite force at the end";
+    bite_force_linkage_le_initial: "N", Some("BFLinkLE1"), "LE linkage bite force at rest";
+    bite_force_linkage_le_end: "N", Some("BFLinkLE2"), "LE linkage bite force at the end";
+    bite_force_linkage_od_initial: "N", Some("BFLinkOD1"), "OD linkage bite force at rest";
+    bite_force_linkage_od_end: "N", Some("BFLinkOD2"), "OD linkage bite force at the end";
+    bite_force_linkage_op_initial: "N", Some("BFLinkOP1"), "OP linkage bite force at rest";
+    bite_force_linkage_op_end: "N", Some("BFLinkOP2"), "OP linkage bite force at the end";
+    lp_rotation_deg: "deg", Some("LP rotation"), "Rotation of the LP line 1->4 about 1 over the bite";
+    eb4_absolute_rotation_deg: "deg", None, "Rotation of the EB4 body (5->3) over the bite";
+    kt_pb3_lp: "1", Some("KT PB3/LP"), "PB3 rotation over LP rotation";
+    le_length_change: "length", None, "True LE shortening |12-M| over the bite";
+    bite_force_static_lp: "N", None, "Companion (not the paper's decomposition): LP bite force at 7 toward the CB5 line by virtual work, at the end";
+    bite_force_static_le: "N", None, "Companion: LE bite force at 7 by virtual work, at the end";
+    bite_force_static_od: "N", None, "Companion: OD bite force at 7 by virtual work, at the end";
+    bite_force_static_op: "N", None, "Companion: OP bite force at 7 by virtual work, at the end (zero: a fixed-length strut)";
+    bite_force_static_total: "N", None, "Companion: total bite force at 7 by virtual work, at the end";
+    bite_force_static_total_initial: "N", None, "Companion: total bite force at 7 by virtual work, at rest";
+}
+
+/// The summary from the first (rest) and last step.
+pub fn summarize(
+    first: &StepValues,
+    last: &StepValues,
+    ma: &MechanicalAdvantages,
+    forces: &MuscleForces,
+    lp_rest: f64,
+) -> Summary {
+    let (s, e) = (first, last);
+    Summary {
+        lp_contraction: e.lp_contraction,
+        lp_percent: e.lp_contraction / lp_rest,
+        od_contraction: e.od_contraction,
+        od_percent: e.od_percent,
+        le_contraction: e.le_contraction,
+        le_percent: e.le_percent,
+        op_contraction: e.op_contraction,
+        lp_ma: ma.lp,
+        lp_ema_initial: s.lp_ema,
+        lp_ema_end: e.lp_ema,
+        le_ma: ma.le,
+        le_ema_initial: s.le_ema,
+        le_ema_end: e.le_ema,
+        op_ma: ma.op,
+        op_ema_initial: s.op_ema,
+        op_ema_end: e.op_ema,
+        od_ma: ma.od,
+        od_ema_initial: s.od_ema,
+        od_ema_end: e.od_ema,
+        gape_initial: s.gape,
+        gape_closed: e.gape,
+        gape_change: e.gape_change,
+        bite_vector_distance: e.bite_vector_distance,
+        bite_vector_angle_deg: e.bite_vector_angle_deg,
+        eb4_rotation_deg: e.eb4_rotation_deg,
+        pb3_rotation_deg: e.pb3_rotation_deg,
+        kt: e.kt,
+        force_in: forces.total(),
+        bite_force_lever: e.bite_force_lever,
+        bite_force_linkage: e.bite_force_linkage,
+        bite_force_total: e.bite_force_total,
+        torque_lp_initial: s.torque_lp,
+        torque_lp_end: e.torque_lp,
+        torque_le_initial: s.torque_le,
+        torque_le_end: e.torque_le,
+        torque_od_initial: s.torque_od,
+        torque_od_end: e.torque_od,
+        torque_op_initial: s.torque_op,
+        torque_op_end: e.torque_op,
+        bite_force_lever_lp_initial: s.bite_force_lever_lp,
+        bite_force_lever_lp_end: e.bite_force_lever_lp,
+        bite_force_lever_le_initial: s.bite_force_lever_le,
+        bite_force_lever_le_end: e.bite_force_lever_le,
+        bite_force_lever_od_initial: s.bite_force_lever_od,
+        bite_force_lever_od_end: e.bite_force_lever_od,
+        bite_force_lever_op_initial: s.bite_force_lever_op,
+        bite_force_lever_op_end: e.bite_force_lever_op,
+        bite_force_linkage_lp_initial: s.bite_force_linkage_lp,
+        bite_force_linkage_lp_end: e.bite_force_linkage_lp,
+        bite_force_linkage_le_initial: s.bite_force_linkage_le,
+        bite_force_linkage_le_end: e.bite_force_linkage_le,
+        bite_force_linkage_od_initial: s.bite_force_linkage_od,
+        bite_force_linkage_od_end: e.bite_force_linkage_od,
+        bite_force_linkage_op_initial: s.bite_force_linkage_op,
+        bite_force_linkage_op_end: e.bite_force_linkage_op,
+        lp_rotation_deg: e.lp_rotation_deg,
+        eb4_absolute_rotation_deg: e.eb4_absolute_rotation_deg,
+        kt_pb3_lp: e.kt_pb3_lp,
+        le_length_change: e.le_length_change,
+        bite_force_static_lp: e.bite_force_static_lp,
+        bite_force_static_le: e.bite_force_static_le,
+        bite_force_static_od: e.bite_force_static_od,
+        bite_force_static_op: e.bite_force_static_op,
+        bite_force_static_total: e.bite_force_static_total,
+        bite_force_static_total_initial: s.bite_force_static_total,
+    }
+}
