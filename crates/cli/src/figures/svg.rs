@@ -1,0 +1,198 @@
+//! A minimal SVG string builder for the hand-drawn figures (the linkage drawing and the
+//! fallback when a chart cannot be drawn). No fonts are needed: text is left to the viewer.
+
+use std::fmt::Write as _;
+
+/// Attribute list: `(name, value)`; values are escaped on output.
+pub(crate) type Attrs<'a> = &'a [(&'a str, &'a str)];
+
+/// An SVG document being written, in pixel coordinates with y down.
+pub(crate) struct SvgDoc {
+    out: String,
+    depth: usize,
+}
+
+impl SvgDoc {
+    /// A document of `width` × `height` pixels whose viewBox is the same rectangle.
+    pub(crate) fn new(width: f64, height: f64) -> Self {
+        let mut out = String::new();
+        let (w, h) = (num(width), num(height));
+        let _ = writeln!(
+            out,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif">"#
+        );
+        let _ = writeln!(
+            out,
+            r#"<rect x="0" y="0" width="{w}" height="{h}" fill="white"/>"#
+        );
+        Self { out, depth: 0 }
+    }
+
+    /// Opens a `<g>` group; close it with [`SvgDoc::close_group`].
+    pub(crate) fn open_group(&mut self, attrs: Attrs) {
+        self.out.push_str("<g");
+        push_attrs(&mut self.out, attrs);
+        self.out.push_str(">\n");
+        self.depth += 1;
+    }
+
+    /// Closes the innermost open group (a no-op when none is open).
+    pub(crate) fn close_group(&mut self) {
+        if self.depth > 0 {
+            self.depth -= 1;
+            self.out.push_str("</g>\n");
+        }
+    }
+
+    /// A straight line.
+    pub(crate) fn line(&mut self, (x1, y1): (f64, f64), (x2, y2): (f64, f64), attrs: Attrs) {
+        let _ = write!(
+            self.out,
+            r#"<line x1="{}" y1="{}" x2="{}" y2="{}""#,
+            num(x1),
+            num(y1),
+            num(x2),
+            num(y2)
+        );
+        push_attrs(&mut self.out, attrs);
+        self.out.push_str("/>\n");
+    }
+
+    /// A circle.
+    pub(crate) fn circle(&mut self, (cx, cy): (f64, f64), r: f64, attrs: Attrs) {
+        let _ = write!(
+            self.out,
+            r#"<circle cx="{}" cy="{}" r="{}""#,
+            num(cx),
+            num(cy),
+            num(r)
+        );
+        push_attrs(&mut self.out, attrs);
+        self.out.push_str("/>\n");
+    }
+
+    /// An axis-aligned rectangle.
+    pub(crate) fn rect(&mut self, (x, y): (f64, f64), (w, h): (f64, f64), attrs: Attrs) {
+        let _ = write!(
+            self.out,
+            r#"<rect x="{}" y="{}" width="{}" height="{}""#,
+            num(x),
+            num(y),
+            num(w.max(0.0)),
+            num(h.max(0.0))
+        );
+        push_attrs(&mut self.out, attrs);
+        self.out.push_str("/>\n");
+    }
+
+    /// A text element at `(x, y)`.
+    pub(crate) fn text(&mut self, (x, y): (f64, f64), content: &str, attrs: Attrs) {
+        let _ = write!(self.out, r#"<text x="{}" y="{}""#, num(x), num(y));
+        push_attrs(&mut self.out, attrs);
+        let _ = writeln!(self.out, ">{}</text>", escape(content));
+    }
+
+    /// Closes open groups and the document.
+    pub(crate) fn finish(mut self) -> String {
+        while self.depth > 0 {
+            self.close_group();
+        }
+        self.out.push_str("</svg>\n");
+        self.out
+    }
+}
+
+fn push_attrs(out: &mut String, attrs: Attrs) {
+    for (name, value) in attrs {
+        let _ = write!(out, r#" {name}="{}""#, escape(value));
+    }
+}
+
+/// `s` with the XML special characters escaped.
+pub(crate) fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            // Control characters are not allowed in XML 1.0.
+            c if c.is_control() && c != '\n' && c != '\t' => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A coordinate with at most two decimals and no trailing zeros (`0` for non-finite input).
+pub(crate) fn num(v: f64) -> String {
+    if !v.is_finite() {
+        return "0".to_owned();
+    }
+    let s = format!("{v:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" || s.is_empty() {
+        "0".to_owned()
+    } else {
+        s.to_owned()
+    }
+}
+
+/// A small SVG that says why a figure could not be drawn, so a writer still has a file.
+pub(crate) fn message_svg(title: &str, message: &str) -> String {
+    let mut doc = SvgDoc::new(640.0, 120.0);
+    doc.text(
+        (320.0, 40.0),
+        title,
+        &[("text-anchor", "middle"), ("font-size", "18")],
+    );
+    doc.text(
+        (320.0, 80.0),
+        message,
+        &[
+            ("text-anchor", "middle"),
+            ("font-size", "14"),
+            ("fill", "#555"),
+        ],
+    );
+    doc.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_markup_and_drops_control_characters() {
+        assert_eq!(escape("a<b & \"c\"\u{1}"), "a&lt;b &amp; &quot;c&quot;");
+    }
+
+    #[test]
+    fn numbers_are_short_and_finite() {
+        assert_eq!(num(1.0), "1");
+        assert_eq!(num(1.256), "1.26");
+        assert_eq!(num(-0.001), "0");
+        assert_eq!(num(f64::NAN), "0");
+    }
+
+    #[test]
+    fn document_is_well_formed_xml() {
+        let mut doc = SvgDoc::new(10.0, 10.0);
+        doc.open_group(&[("class", "a&b")]);
+        doc.circle((1.0, 1.0), 1.0, &[]);
+        doc.text((2.0, 2.0), "<x>", &[]);
+        let s = doc.finish(); // closes the group itself
+        let xml = roxmltree::Document::parse(&s).unwrap();
+        assert_eq!(xml.descendants().filter(|n| n.has_tag_name("g")).count(), 1);
+        let text = xml.descendants().find(|n| n.has_tag_name("text")).unwrap();
+        assert_eq!(text.text(), Some("<x>"));
+    }
+
+    #[test]
+    fn message_svg_parses() {
+        let s = message_svg("t", "no data");
+        assert!(roxmltree::Document::parse(&s).is_ok());
+    }
+}

@@ -1,0 +1,58 @@
+//! Helpers for the figures' structural tests: parse an SVG and look at its elements.
+
+use roxmltree::{Document, Node};
+
+/// Parses `svg`, failing the test with the parser's message when it is not XML.
+pub(crate) fn parse(svg: &str) -> Document<'_> {
+    Document::parse(svg).unwrap_or_else(|e| panic!("not XML: {e}\n{svg}"))
+}
+
+/// Elements named `tag` for which `keep` holds.
+pub(crate) fn elements<'a, 'i>(
+    doc: &'a Document<'i>,
+    tag: &str,
+    keep: impl Fn(&Node<'a, 'i>) -> bool,
+) -> Vec<Node<'a, 'i>> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name(tag) && keep(n))
+        .collect()
+}
+
+/// The text content of every `<text>` element, trimmed.
+pub(crate) fn texts(doc: &Document) -> Vec<String> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_owned())
+        .collect()
+}
+
+/// A numeric attribute (panics in the test when absent or not a number).
+pub(crate) fn attr(n: &Node, name: &str) -> f64 {
+    n.attribute(name)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{name} missing on {n:?}"))
+}
+
+/// `(x, y, width, height)` of the root's viewBox.
+pub(crate) fn view_box(doc: &Document) -> (f64, f64, f64, f64) {
+    let v: Vec<f64> = doc
+        .root_element()
+        .attribute("viewBox")
+        .expect("viewBox")
+        .split_whitespace()
+        .map(|s| s.parse().expect("viewBox number"))
+        .collect();
+    (v[0], v[1], v[2], v[3])
+}
+
+/// Points of a `<polyline>` or `<polygon>`.
+pub(crate) fn points(n: &Node) -> Vec<(f64, f64)> {
+    n.attribute("points")
+        .unwrap_or("")
+        .split_whitespace()
+        .filter_map(|p| {
+            let (x, y) = p.split_once(',')?;
+            Some((x.parse().ok()?, y.parse().ok()?))
+        })
+        .collect()
+}
