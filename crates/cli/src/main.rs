@@ -1,2 +1,4 @@
-//! The `jawlink` command (in progress).
-fn main() {}
+//! The `jawlink` command; all logic lives in the library.
+fn main() -> std::process::ExitCode {
+    jawlink::main()
+}

@@ -1,0 +1,54 @@
+//! # jawlink (the command-line tool)
+//!
+//! Readers for specimen sets (TOML), tpsDig files and tidy landmark CSV; the registry of
+//! mechanisms; validation against a mechanism; parallel, streaming simulation; writers for
+//! tables, CSV, JSON; the `run`, `check`, `survey`, `mechanisms` and `import` commands.
+//!
+//! The data path: file -> [`readers`] -> [`set::SetHeader`] + raw specimens ->
+//! [`validation`] against a [`registry`] mechanism -> [`pipeline`] (simulate) ->
+//! [`writers`].
+
+pub mod atomic;
+pub mod cli;
+pub mod commands;
+pub mod diagnostics;
+pub mod params;
+pub mod pipeline;
+pub mod readers;
+pub mod registry;
+pub mod set;
+pub mod validation;
+pub mod writers;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+use linkage_core::mechanism::Mechanism;
+
+use crate::cli::{Cli, Command};
+use crate::commands::Context;
+
+/// Runs the command line `args` (including the program name) against `registry`.
+pub fn main_with(registry: &'static [&'static dyn Mechanism], args: Vec<String>) -> ExitCode {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let mut ctx = Context::new(registry);
+    let status = match &cli.command {
+        Command::Run(a) => commands::run::run(&mut ctx, a),
+        Command::Check(a) => commands::check::run(&mut ctx, a),
+        Command::Survey(a) => commands::survey::run(&mut ctx, a),
+        Command::Mechanisms => commands::mechanisms::run(&mut ctx),
+        Command::Import(a) => commands::import::run(&mut ctx, a),
+    };
+    status.into()
+}
+
+/// The `jawlink` binary: the process arguments against [`registry::MECHANISMS`].
+pub fn main() -> ExitCode {
+    main_with(registry::MECHANISMS, std::env::args().collect())
+}

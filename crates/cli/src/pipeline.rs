@@ -1,0 +1,106 @@
+//! Runs a set's specimens: chunks read in order, resolved and simulated in parallel, handed
+//! on in input order, so memory is bounded by the chunk size.
+
+use std::collections::HashSet;
+use std::io::IsTerminal;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use linkage_core::report::Report;
+use rayon::prelude::*;
+
+use crate::diagnostics::Failure;
+use crate::set::RawSpecimen;
+use crate::validation::{self, PreparedSet};
+
+/// Specimens per chunk: simulated in parallel, then written in order.
+pub const CHUNK: usize = 4096;
+
+/// The result for one specimen.
+#[derive(Debug)]
+pub struct Outcome {
+    /// Specimen id (`#n` when the file gave none).
+    pub id: String,
+    /// The tpsDig image, if any.
+    pub image: Option<String>,
+    /// The report, or why there is none.
+    pub result: Result<Report, Failure>,
+}
+
+/// A progress counter on stderr, hidden when stderr is not a terminal.
+pub fn progress() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {pos} specimens ({per_sec})") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Simulates every specimen of `set`, calling `sink` with each chunk's outcomes in order.
+pub fn process<E>(
+    set: &PreparedSet,
+    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>>,
+    bar: &ProgressBar,
+    mut sink: impl FnMut(&[Outcome]) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut seen: HashSet<String> = HashSet::new();
+    let mut specimens = specimens.peekable();
+    let mut ordinal = 0usize;
+    while specimens.peek().is_some() {
+        let chunk: Vec<Result<RawSpecimen, Failure>> = specimens
+            .by_ref()
+            .take(CHUNK)
+            .map(|r| {
+                ordinal += 1;
+                let raw = r?;
+                if !seen.insert(raw.id.clone()) {
+                    let mut f = Failure::new(
+                        &set.header.source,
+                        raw.loc.clone(),
+                        format!("duplicate specimen id `{}`", raw.id),
+                    )
+                    .for_specimen(&raw.id);
+                    if set.header.source.text.is_none() {
+                        f = f.with_help("a specimen's CSV rows must be consecutive");
+                    }
+                    return Err(f);
+                }
+                Ok(raw)
+            })
+            .collect();
+        let first = ordinal - chunk.len();
+        let outcomes: Vec<Outcome> = chunk
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, r)| run_one(set, r, first + i + 1))
+            .collect();
+        bar.inc(outcomes.len() as u64);
+        sink(&outcomes)?;
+    }
+    Ok(())
+}
+
+fn run_one(set: &PreparedSet, raw: Result<RawSpecimen, Failure>, ordinal: usize) -> Outcome {
+    match raw {
+        Err(f) => Outcome {
+            id: f.specimen.clone().unwrap_or_else(|| format!("#{ordinal}")),
+            image: None,
+            result: Err(f),
+        },
+        Ok(raw) => {
+            let result = validation::specimen(set, &raw).and_then(|s| {
+                set.mechanism().simulate(&s).map_err(|e| {
+                    Failure::new(&set.header.source, raw.loc.clone(), e.to_string())
+                        .for_specimen(&raw.id)
+                })
+            });
+            Outcome {
+                id: raw.id,
+                image: raw.image,
+                result,
+            }
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! Tidy landmark CSV: header `specimen,landmark,x,y` (any column order), one row per landmark,
+//! a specimen's rows consecutive; landmark by name or number; an empty `x` or `y` marks the
+//! landmark missing. Read as a stream: memory does not grow with the number of rows.
+
+use std::io::Read;
+use std::sync::Arc;
+
+use csv::{ByteRecord, ReaderBuilder, Trim};
+
+use crate::diagnostics::{Failure, Severity, suggest};
+use crate::set::{At, Loc, RawLandmark, RawSpecimen, SourceFile};
+
+/// Required columns.
+const COLUMNS: [&str; 4] = ["specimen", "landmark", "x", "y"];
+
+/// One row: specimen id and its landmark (or the row's error).
+type Row = (String, Result<RawLandmark, Failure>);
+
+/// Specimens of a landmark CSV, one per run of consecutive rows with the same `specimen`.
+pub struct CsvSpecimens {
+    source: Arc<SourceFile>,
+    reader: csv::Reader<Box<dyn Read + Send>>,
+    columns: [usize; 4],
+    record: ByteRecord,
+    /// The next specimen's first row, read ahead.
+    pending: Option<Row>,
+    done: bool,
+}
+
+impl std::fmt::Debug for CsvSpecimens {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CsvSpecimens")
+            .field("source", &self.source.name)
+            .finish_non_exhaustive()
+    }
+}
+
+impl CsvSpecimens {
+    /// Reads the header. `Err` is a file-level failure (unreadable, wrong columns).
+    pub fn new(source: &Arc<SourceFile>, input: Box<dyn Read + Send>) -> Result<Self, Failure> {
+        let mut reader = ReaderBuilder::new()
+            .trim(Trim::All)
+            .flexible(true)
+            .comment(Some(b'#'))
+            .from_reader(input);
+        let header = reader
+            .byte_headers()
+            .map_err(|e| Failure::fatal(source, Loc::Line(1), format!("unreadable CSV: {e}")))?
+            .clone();
+        let names: Vec<String> = header
+            .iter()
+            .map(|h| String::from_utf8_lossy(h).to_ascii_lowercase())
+            .collect();
+        for name in &names {
+            if !COLUMNS.contains(&name.as_str()) {
+                return Err(Failure::fatal(
+                    source,
+                    Loc::Line(1),
+                    format!("unknown column `{name}`"),
+                )
+                .with_help(suggest(name, "column", &COLUMNS)));
+            }
+        }
+        let mut columns = [0; 4];
+        for (slot, want) in columns.iter_mut().zip(COLUMNS) {
+            *slot = names.iter().position(|n| n == want).ok_or_else(|| {
+                Failure::fatal(source, Loc::Line(1), format!("missing column `{want}`"))
+                    .with_help("the header must be `specimen,landmark,x,y`")
+            })?;
+        }
+        Ok(Self {
+            source: Arc::clone(source),
+            reader,
+            columns,
+            record: ByteRecord::new(),
+            pending: None,
+            done: false,
+        })
+    }
+
+    /// The next row as (specimen id, landmark), `None` at the end.
+    fn row(&mut self) -> Option<Result<Row, Failure>> {
+        match self.reader.read_byte_record(&mut self.record) {
+            Ok(false) => None,
+            Err(e) => {
+                let line = e
+                    .position()
+                    .map_or(Loc::Unknown, |p| Loc::Line(p.line() as usize));
+                let mut f = Failure::new(&self.source, line, format!("unreadable CSV: {e}"));
+                f.severity = Severity::Fatal;
+                Some(Err(f))
+            }
+            Ok(true) => {
+                let line = self.record.position().map_or(0, |p| p.line() as usize);
+                let loc = Loc::Line(line);
+                let field =
+                    |i: usize| std::str::from_utf8(self.record.get(self.columns[i]).unwrap_or(b""));
+                let (Ok(id), Ok(key), Ok(x), Ok(y)) = (field(0), field(1), field(2), field(3))
+                else {
+                    return Some(Err(Failure::fatal(&self.source, loc, "CSV is not UTF-8")));
+                };
+                if id.is_empty() {
+                    return Some(Err(Failure::new(
+                        &self.source,
+                        loc,
+                        "empty `specimen` cell",
+                    )));
+                }
+                let landmark = parse_xy(x, y)
+                    .map(|at| RawLandmark {
+                        key: At::new(key.to_owned(), loc.clone()),
+                        at,
+                    })
+                    .map_err(|m| Failure::new(&self.source, loc, format!("landmark `{key}`: {m}")));
+                Some(Ok((id.to_owned(), landmark)))
+            }
+        }
+    }
+}
+
+fn parse_xy(x: &str, y: &str) -> Result<Option<[f64; 2]>, String> {
+    if x.is_empty() || y.is_empty() {
+        return Ok(None);
+    }
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{s}` is not a finite number"))
+    };
+    Ok(Some([num(x)?, num(y)?]))
+}
+
+/// Adds a row's landmark, or keeps its error (the first one wins).
+fn push(l: Result<RawLandmark, Failure>, raw: &mut RawSpecimen, error: &mut Option<Failure>) {
+    match l {
+        Ok(l) => raw.landmarks.push(l),
+        Err(f) => {
+            error.get_or_insert(f);
+        }
+    }
+}
+
+impl Iterator for CsvSpecimens {
+    type Item = Result<RawSpecimen, Failure>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let (id, first) = match self.pending.take() {
+            Some(p) => p,
+            None => match self.row()? {
+                Ok(p) => p,
+                Err(f) => {
+                    self.done = f.severity == Severity::Fatal;
+                    return Some(Err(f));
+                }
+            },
+        };
+        let loc = match &first {
+            Ok(l) => l.key.loc.clone(),
+            Err(f) => f.loc.clone(),
+        };
+        let mut raw = RawSpecimen {
+            id,
+            loc,
+            ..RawSpecimen::default()
+        };
+        let mut error = None;
+        push(first, &mut raw, &mut error);
+        loop {
+            match self.row() {
+                None => {
+                    self.done = true;
+                    break;
+                }
+                Some(Err(f)) => {
+                    self.done = f.severity == Severity::Fatal;
+                    if self.done {
+                        return Some(Err(f));
+                    }
+                    error.get_or_insert(f);
+                }
+                Some(Ok((id, l))) if id == raw.id => push(l, &mut raw, &mut error),
+                Some(Ok(next)) => {
+                    self.pending = Some(next);
+                    break;
+                }
+            }
+        }
+        Some(match error {
+            Some(f) => Err(f.for_specimen(raw.id)),
+            None => Ok(raw),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &'static str) -> Result<Vec<Result<RawSpecimen, Failure>>, Failure> {
+        let src = SourceFile::streamed("t.csv");
+        Ok(CsvSpecimens::new(&src, Box::new(text.as_bytes()))?.collect())
+    }
+
+    #[test]
+    fn groups_consecutive_rows() {
+        let s = read("specimen,landmark,x,y\na,1,0,0\na,2,1,0\nb,1,2,2\nb,2,,\n").unwrap();
+        assert_eq!(s.len(), 2);
+        let b = s[1].as_ref().unwrap();
+        assert_eq!(b.id, "b");
+        assert_eq!(b.landmarks[1].at, None);
+    }
+
+    #[test]
+    fn reports_bad_numbers_with_line() {
+        let s = read("x,y,specimen,landmark\n1,2,a,1\nq,2,a,2\n").unwrap();
+        let e = s[0].as_ref().unwrap_err();
+        assert_eq!(e.loc, Loc::Line(3));
+        assert!(read("specimen,landmrk,x,y\n").is_err());
+    }
+}

@@ -1,0 +1,121 @@
+//! Readers: each input file becomes a [`SetHeader`] and a stream of raw specimens.
+
+pub mod landmark_csv;
+pub mod toml_set;
+pub mod tps;
+
+use std::path::Path;
+
+use crate::diagnostics::Failure;
+use crate::set::{At, Loc, RawSpecimen, SetHeader, SourceFile};
+
+/// Options for inputs that carry no header of their own (tpsDig, landmark CSV).
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    /// `--mechanism`: required for tpsDig and CSV inputs.
+    pub mechanism: Option<String>,
+    /// `--species`.
+    pub species: Option<String>,
+    /// `--units`.
+    pub units: Option<String>,
+}
+
+/// The raw specimens of one input, in file order.
+pub type SpecimenStream = Box<dyn Iterator<Item = Result<RawSpecimen, Failure>> + Send>;
+
+/// One opened input file.
+pub struct Input {
+    /// Mechanism, species, set parameters.
+    pub header: SetHeader,
+    /// The specimens, read lazily for CSV.
+    pub specimens: SpecimenStream,
+}
+
+impl std::fmt::Debug for Input {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Input")
+            .field("header", &self.header)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The kind of an input file, from its extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// A specimen-set TOML.
+    Toml,
+    /// A tpsDig file.
+    Tps,
+    /// A tidy landmark CSV.
+    Csv,
+}
+
+impl Format {
+    /// The format of `path`, from its extension (case-insensitive).
+    pub fn of(path: &str) -> Option<Self> {
+        let ext = Path::new(path).extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "toml" => Some(Self::Toml),
+            "tps" => Some(Self::Tps),
+            "csv" => Some(Self::Csv),
+            _ => None,
+        }
+    }
+}
+
+/// Opens `path`. `Err` is a file-level failure (exit 2).
+pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
+    let format = Format::of(path).ok_or_else(|| {
+        Failure::fatal(
+            &SourceFile::streamed(path),
+            Loc::Unknown,
+            "unknown input type: expected a .toml, .tps or .csv file",
+        )
+    })?;
+    let unreadable = |e: std::io::Error| {
+        Failure::fatal(
+            &SourceFile::streamed(path),
+            Loc::Unknown,
+            format!("cannot read: {e}"),
+        )
+    };
+    if format == Format::Toml {
+        let text = std::fs::read_to_string(path).map_err(unreadable)?;
+        let source = SourceFile::with_text(path, text);
+        let (mut header, specimens) = toml_set::parse(&source)?;
+        header.species = header.species.or_else(|| opts.species.clone());
+        header.units = header.units.or_else(|| opts.units.clone());
+        return Ok(Input {
+            header,
+            specimens: Box::new(specimens.into_iter()),
+        });
+    }
+    let Some(mechanism) = opts.mechanism.clone() else {
+        return Err(Failure::fatal(
+            &SourceFile::streamed(path),
+            Loc::Unknown,
+            "tpsDig and CSV inputs need `--mechanism <ID>`",
+        )
+        .with_help("list the registered ids with `jawlink mechanisms`"));
+    };
+    let (source, specimens): (_, SpecimenStream) = match format {
+        Format::Tps => {
+            let bytes = std::fs::read(path).map_err(unreadable)?;
+            let source = SourceFile::with_text(path, String::from_utf8_lossy(&bytes));
+            let specimens = tps::parse(&source)?;
+            (source, Box::new(specimens.into_iter()))
+        }
+        _ => {
+            let file = std::fs::File::open(path).map_err(unreadable)?;
+            let source = SourceFile::streamed(path);
+            let input = Box::new(std::io::BufReader::with_capacity(1 << 16, file));
+            let stream = landmark_csv::CsvSpecimens::new(&source, input)?;
+            (source, Box::new(stream))
+        }
+    };
+    let mut header = SetHeader::new(source, At::new(mechanism, Loc::Unknown));
+    header.species = opts.species.clone();
+    header.units = opts.units.clone();
+    header.positional = format == Format::Tps;
+    Ok(Input { header, specimens })
+}

@@ -1,0 +1,147 @@
+//! The reader-neutral specimen set: what every reader (TOML, tpsDig, landmark CSV) produces
+//! before the set is checked against its mechanism.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::sync::Arc;
+
+use linkage_core::mechanism::ParamValue;
+
+/// A file being read: its name as given and, when small enough to keep, its text (for error
+/// snippets).
+#[derive(Debug)]
+pub struct SourceFile {
+    /// The path as given on the command line.
+    pub name: String,
+    /// The whole text, kept for TOML and tpsDig inputs.
+    pub text: Option<Arc<str>>,
+}
+
+impl SourceFile {
+    /// A source whose text is kept.
+    pub fn with_text(name: impl Into<String>, text: impl Into<Arc<str>>) -> Arc<Self> {
+        Arc::new(Self {
+            name: name.into(),
+            text: Some(text.into()),
+        })
+    }
+
+    /// A source read as a stream (no text kept).
+    pub fn streamed(name: impl Into<String>) -> Arc<Self> {
+        Arc::new(Self {
+            name: name.into(),
+            text: None,
+        })
+    }
+
+    /// The 1-based line and column of byte `offset`, when the text is kept.
+    pub fn line_col(&self, offset: usize) -> Option<(usize, usize)> {
+        let text = self.text.as_deref()?;
+        let offset = offset.min(text.len());
+        let before = text.get(..offset)?;
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        Some((line, before[line_start..].chars().count() + 1))
+    }
+}
+
+/// Where something is in its file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Loc {
+    /// A byte range of the kept text.
+    Span(Range<usize>),
+    /// A 1-based line (streamed inputs).
+    Line(usize),
+    /// Not known (command-line values, the file as a whole).
+    #[default]
+    Unknown,
+}
+
+/// A value with its location.
+#[derive(Debug, Clone, PartialEq)]
+pub struct At<T> {
+    /// The value.
+    pub value: T,
+    /// Where it was written.
+    pub loc: Loc,
+}
+
+impl<T> At<T> {
+    /// `value` written at `loc`.
+    pub fn new(value: T, loc: Loc) -> Self {
+        Self { value, loc }
+    }
+}
+
+/// A landmark as written: key (name or number, unresolved) and position (`None` when marked
+/// missing, as negative tpsDig coordinates).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawLandmark {
+    /// The key as written (`"lp_origin"` or `"1"`).
+    pub key: At<String>,
+    /// Coordinates, or `None` when marked missing.
+    pub at: Option<[f64; 2]>,
+}
+
+/// A parameter as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawParam {
+    /// Parameter key as written.
+    pub key: At<String>,
+    /// Its value.
+    pub value: ParamValue,
+}
+
+/// One specimen as read, before resolution against the mechanism.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RawSpecimen {
+    /// Identifier with its location.
+    pub id: String,
+    /// Location of the specimen (its id, or its first line).
+    pub loc: Loc,
+    /// Landmarks in file order.
+    pub landmarks: Vec<RawLandmark>,
+    /// Specimen parameters overriding the set's.
+    pub parameters: Vec<RawParam>,
+    /// The image file named by a tpsDig `IMAGE=` line.
+    pub image: Option<String>,
+    /// The tpsDig `SCALE=` factor, already applied to the coordinates.
+    pub scale: Option<f64>,
+}
+
+/// Everything in a set except its specimens.
+#[derive(Debug, Clone)]
+pub struct SetHeader {
+    /// The file the set came from.
+    pub source: Arc<SourceFile>,
+    /// Mechanism id with its location.
+    pub mechanism: At<String>,
+    /// Species name.
+    pub species: Option<String>,
+    /// Length unit of the coordinates.
+    pub units: Option<String>,
+    /// Citation of the data.
+    pub citation: Option<String>,
+    /// Set-wide parameters.
+    pub parameters: Vec<RawParam>,
+    /// A `[linkage]` declaration for user-defined mechanisms.
+    pub linkage: Option<At<BTreeMap<String, ParamValue>>>,
+    /// Landmark keys are positions (tpsDig): the `i`-th is the mechanism's `i`-th landmark.
+    pub positional: bool,
+}
+
+impl SetHeader {
+    /// A header with only a source and a mechanism id.
+    pub fn new(source: Arc<SourceFile>, mechanism: At<String>) -> Self {
+        Self {
+            source,
+            mechanism,
+            species: None,
+            units: None,
+            citation: None,
+            parameters: Vec::new(),
+            linkage: None,
+            positional: false,
+        }
+    }
+}
