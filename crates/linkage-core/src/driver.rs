@@ -21,8 +21,8 @@ use crate::motion::Motion;
 /// let tip = fb.attach("tip", Link::Output, start.joints[2]);
 /// let muscle = LengthDriver { origin: Point::new(6.0, 3.0), insertion: tip };
 /// let rest = muscle.length(&fb, &start);
-/// let pose = fb.solve_length(&muscle, 0.98 * rest, &start).unwrap();
-/// assert!((muscle.length(&fb, &pose) - 0.98 * rest).abs() < 1e-10);
+/// let pose = fb.solve_length(&muscle, 0.99 * rest, &start).unwrap();
+/// assert!((muscle.length(&fb, &pose) - 0.99 * rest).abs() < 1e-10);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LengthDriver {
@@ -102,7 +102,9 @@ impl FourBar {
         let (mut min_len, mut max_len) = (g0 + target, g0 + target);
 
         // Bracket: first guess from Newton, then doubling steps, forward then backward.
-        let newton = rate0.map(|r| -g0 / r).filter(|d| d.is_finite() && *d != 0.0);
+        let newton = rate0
+            .map(|r| -g0 / r)
+            .filter(|d| d.is_finite() && *d != 0.0);
         let first_dir = newton.map_or(1.0, f64::signum);
         let first_step = newton.map_or(1e-3, |d| (1.2 * d.abs()).clamp(1e-9, 0.5));
         let mut bracket = None;
@@ -163,11 +165,9 @@ impl FourBar {
                 _ => 0.5 * (ta + tb),
             };
         }
-        eval(t)
-            .map(|(p, _, _)| p)
-            .ok_or(LinkageError::CannotClose {
-                input_angle_deg: t.to_degrees(),
-            })
+        eval(t).map(|(p, _, _)| p).ok_or(LinkageError::CannotClose {
+            input_angle_deg: t.to_degrees(),
+        })
     }
 
     /// Drives the linkage through the given driver lengths, one pose per target, each

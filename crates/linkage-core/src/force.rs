@@ -86,7 +86,11 @@ impl FourBar {
             .try_normalize(0.0)
             .ok_or_else(|| LinkageError::InvalidRequest("zero output direction".into()))?;
         let transmission = u.dot(&self.velocity(pose, &omega, at));
-        let scale = self.lengths().as_array().iter().fold(0.0f64, |m, l| m.max(*l));
+        let scale = self
+            .lengths()
+            .as_array()
+            .iter()
+            .fold(0.0f64, |m, l| m.max(*l));
         if transmission.abs() <= 1e-12 * scale {
             return Err(LinkageError::NoTransmission);
         }

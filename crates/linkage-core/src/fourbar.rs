@@ -292,7 +292,9 @@ impl FourBar {
         if side.abs() <= 1e-12 * scale {
             return Err(LinkageError::Degenerate {
                 link: "coupler",
-                reason: "the coupler and output are aligned (toggle): the assembly mode is undefined".into(),
+                reason:
+                    "the coupler and output are aligned (toggle): the assembly mode is undefined"
+                        .into(),
             });
         }
         let mode = if side > 0.0 {
@@ -340,10 +342,11 @@ impl FourBar {
         }
         let input_pivot = Point::origin();
         let output_pivot = Point::new(lengths.ground, 0.0);
-        let joints = close_loop(input_pivot, output_pivot, &lengths, mode, input_angle)
-            .ok_or(LinkageError::CannotClose {
+        let joints = close_loop(input_pivot, output_pivot, &lengths, mode, input_angle).ok_or(
+            LinkageError::CannotClose {
                 input_angle_deg: input_angle.to_degrees(),
-            })?;
+            },
+        )?;
         let mut fb = Self::from_joints(joints[0], joints[1], joints[2], joints[3])?;
         // Keep the exact lengths and mode asked for (the rebuilt ones differ by rounding).
         fb.lengths = lengths;
@@ -630,7 +633,13 @@ fn close_loop(
     // d: x = (b² − o² + d²) / (2d), h² = b² − x².
     let x_d = 0.5 * (b * b - o * o + d2); // = x·d
     let h2_d2 = b * b * d2 - x_d * x_d; // = h²·d²
-    if !(d2 > 0.0) || h2_d2 < -1e-12 * b * b * d2 || !h2_d2.is_finite() {
+    // NaN-safe: a NaN d2 or h2_d2 fails `is_finite` or the comparison and returns None.
+    if d2.is_nan()
+        || d2 <= 0.0
+        || h2_d2.is_nan()
+        || h2_d2 < -1e-12 * b * b * d2
+        || !h2_d2.is_finite()
+    {
         return None;
     }
     let h_d = mode.sign() * h2_d2.max(0.0).sqrt(); // = h·d

@@ -34,7 +34,9 @@ pub mod prelude {
     pub use crate::driver::{LengthChange, LengthDriver};
     pub use crate::error::LinkageError;
     pub use crate::force::PointForce;
-    pub use crate::fourbar::{AngularVelocities, AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose};
+    pub use crate::fourbar::{
+        AngularVelocities, AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose,
+    };
     pub use crate::geometry::{Point, Vector, angle_at, deg, rad};
     pub use crate::mechanism::{
         LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterDef, Quantity, Specimen,
