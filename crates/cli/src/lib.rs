@@ -12,6 +12,7 @@ pub mod atomic;
 pub mod cli;
 pub mod commands;
 pub mod diagnostics;
+pub mod figures;
 pub mod params;
 pub mod pipeline;
 pub mod readers;

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use linkage_core::mechanism::Mechanism;
 
 /// Every mechanism `jawlink` can run, in the order `jawlink mechanisms` lists them.
-pub static MECHANISMS: &[&dyn Mechanism] = &[];
+pub static MECHANISMS: &[&dyn Mechanism] = &[&pharyngeal::PharyngealJaw];
 
 /// A mechanism to run: a registered one, or one declared by a set's `[linkage]` table.
 #[derive(Clone)]

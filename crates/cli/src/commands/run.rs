@@ -109,8 +109,56 @@ impl Sink for OutDir {
 
 /// Writes the figures of `--out DIR` (profiles per set, a linkage drawing per kept specimen).
 pub fn write_figures(dir: &Path, sets: &[PreparedSet], figures: &[FigureSet]) -> io::Result<()> {
-    let _ = (dir, sets, figures);
+    if figures.iter().all(|f| f.reports.is_empty()) {
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir)?;
+    for fig in figures {
+        let Some(set) = sets.get(fig.set) else {
+            continue;
+        };
+        let stem = file_stem(&fig.label);
+        let units = set.header.units.as_deref().unwrap_or("");
+        let reports: Vec<&Report> = fig.reports.iter().map(|(_, r)| r).collect();
+        for (name, svg) in crate::figures::profile_svgs(&stem, set.mechanism(), &reports, units) {
+            crate::atomic::write(dir.join(name), svg.as_bytes())?;
+        }
+        for (id, report) in &fig.reports {
+            let title = format!("{stem}: specimen {id}");
+            if let Some(svg) = crate::figures::linkage_svg(report, &title, units) {
+                let name = format!("linkage-{}-{}.svg", slug(&stem), slug(id));
+                crate::atomic::write(dir.join(name), svg.as_bytes())?;
+            }
+        }
+    }
     Ok(())
+}
+
+/// The file name of a set label without directory and extension.
+pub fn file_stem(label: &str) -> String {
+    Path::new(label)
+        .file_stem()
+        .map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
+/// A file-name-safe form of `text`.
+pub fn slug(text: &str) -> String {
+    let s: String = text
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let s = s.trim_start_matches('.');
+    if s.is_empty() {
+        "_".into()
+    } else {
+        s.to_owned()
+    }
 }
 
 /// Runs `jawlink run`.

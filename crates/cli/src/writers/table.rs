@@ -1,5 +1,10 @@
-//! The readable summary table: one block per set, one row per specimen.
+//! The readable summary table, one block per set.
+//!
+//! Mechanisms with few summary keys get one row per specimen; those with many (the
+//! pharyngeal jaw has dozens) get one row per key with up to [`SPECIMENS_PER_BLOCK`] specimen
+//! columns, so that the table stays readable. Column widths are fixed: nothing is buffered.
 
+use std::fmt::Write as _;
 use std::io::{self, Write};
 
 use linkage_core::report::Report;
@@ -8,11 +13,17 @@ use super::Sink;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
 
-/// Streams aligned tables (fixed column widths, so nothing is buffered).
+/// Mechanisms with more summary keys than this are printed one key per row.
+pub const WIDE_KEYS: usize = 8;
+/// Specimen columns per block in the one-key-per-row layout.
+pub const SPECIMENS_PER_BLOCK: usize = 6;
+/// Width of a value column.
+const CELL: usize = 12;
+
+/// Streams aligned tables.
 pub struct TableSink<W: Write> {
     out: W,
-    columns: Vec<String>,
-    widths: Vec<usize>,
+    columns: Vec<(String, String)>,
     first_set: bool,
 }
 
@@ -22,38 +33,87 @@ impl<W: Write> std::fmt::Debug for TableSink<W> {
     }
 }
 
-/// Width of the id column.
-const ID_WIDTH: usize = 12;
-
 impl<W: Write> TableSink<W> {
     /// A table writer on `out`.
     pub fn new(out: W) -> Self {
         Self {
             out,
             columns: Vec::new(),
-            widths: Vec::new(),
             first_set: true,
         }
     }
 
-    fn row(&self, id: &str, report: &Report) -> String {
-        let mut line = format!("{id:<ID_WIDTH$}");
-        for (c, w) in self.columns.iter().zip(&self.widths) {
-            let cell = match (report.summary_value(c), report.label(c)) {
-                (Some(v), _) => format_value(v),
-                (None, Some(l)) => l.to_owned(),
-                (None, None) => "-".to_owned(),
-            };
-            line.push_str(&format!("  {cell:>w$}"));
+    fn by_specimen(&self, outcomes: &[Outcome]) -> String {
+        let mut s = String::new();
+        for o in outcomes {
+            let _ = write!(s, "{:<CELL$}", o.id);
+            match &o.result {
+                Ok(r) => {
+                    for (key, _) in &self.columns {
+                        let w = key.len().max(CELL);
+                        let _ = write!(s, "  {:>w$}", cell(r, key));
+                    }
+                }
+                Err(_) => s.push_str("  failed (error on stderr)"),
+            }
+            s.push('\n');
         }
-        line.push('\n');
-        line
+        s
+    }
+
+    fn by_key(&self, outcomes: &[Outcome]) -> String {
+        let key_w = self
+            .columns
+            .iter()
+            .map(|(k, _)| k.len())
+            .max()
+            .unwrap_or(3)
+            .max(8);
+        let mut s = String::new();
+        for block in outcomes.chunks(SPECIMENS_PER_BLOCK) {
+            let _ = write!(s, "\n{:<key_w$}  {:<6}", "specimen", "unit");
+            for o in block {
+                let _ = write!(s, "  {:>CELL$}", o.id);
+            }
+            s.push('\n');
+            for (key, unit) in &self.columns {
+                let _ = write!(s, "{key:<key_w$}  {unit:<6}");
+                for o in block {
+                    let text = match &o.result {
+                        Ok(r) => cell(r, key),
+                        Err(_) => "failed".to_owned(),
+                    };
+                    let _ = write!(s, "  {text:>CELL$}");
+                }
+                s.push('\n');
+            }
+        }
+        s
     }
 }
 
-/// Four decimals, or scientific notation for very large or small magnitudes.
+/// A summary value or label as text, `-` when absent.
+fn cell(report: &Report, key: &str) -> String {
+    match (report.summary_value(key), report.label(key)) {
+        (Some(v), _) => format_value(v),
+        (None, Some(l)) => l.to_owned(),
+        (None, None) => "-".to_owned(),
+    }
+}
+
+/// Four decimals; scientific notation for very large or small magnitudes; rounding noise
+/// (below 5e-13) as zero.
+///
+/// ```
+/// use jawlink::writers::table::format_value;
+/// assert_eq!(format_value(0.54321), "0.5432");
+/// assert_eq!(format_value(2.2e-16), "0.0000");
+/// assert_eq!(format_value(3.0e-4), "3.000e-4");
+/// ```
 pub fn format_value(v: f64) -> String {
-    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+    if v.abs() < 5e-13 {
+        "0.0000".to_owned()
+    } else if v.abs() >= 1e6 || v.abs() < 1e-3 {
         format!("{v:.3e}")
     } else {
         format!("{v:.4}")
@@ -66,9 +126,14 @@ impl<W: Write> Sink for TableSink<W> {
         self.columns = m
             .summary_quantities()
             .iter()
-            .map(|q| q.key.to_string())
+            .map(|q| {
+                let unit = match (q.unit.as_ref(), set.header.units.as_deref()) {
+                    ("length", Some(u)) => u.to_owned(),
+                    (u, _) => u.to_owned(),
+                };
+                (q.key.to_string(), unit)
+            })
             .collect();
-        self.widths = self.columns.iter().map(|c| c.len().max(10)).collect();
         if !self.first_set {
             writeln!(self.out)?;
         }
@@ -81,24 +146,24 @@ impl<W: Write> Sink for TableSink<W> {
             .map(|u| format!(", lengths in {u}"))
             .unwrap_or_default();
         writeln!(self.out, "{}: {} ({species}{units})", set.label(), m.id())?;
-        let mut head = format!("{:<ID_WIDTH$}", "specimen");
-        for (c, w) in self.columns.iter().zip(&self.widths) {
-            head.push_str(&format!("  {c:>w$}"));
+        if self.columns.len() <= WIDE_KEYS {
+            let mut head = format!("{:<CELL$}", "specimen");
+            for (c, _) in &self.columns {
+                let w = c.len().max(CELL);
+                let _ = write!(head, "  {c:>w$}");
+            }
+            writeln!(self.out, "{head}")?;
         }
-        writeln!(self.out, "{head}")
+        Ok(())
     }
 
     fn chunk(&mut self, _set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
-        let mut block = String::new();
-        for o in outcomes {
-            match &o.result {
-                Ok(r) => block.push_str(&self.row(&o.id, r)),
-                Err(_) => {
-                    block.push_str(&format!("{:<ID_WIDTH$}  failed (error on stderr)\n", o.id))
-                }
-            }
-        }
-        self.out.write_all(block.as_bytes())
+        let text = if self.columns.len() <= WIDE_KEYS {
+            self.by_specimen(outcomes)
+        } else {
+            self.by_key(outcomes)
+        };
+        self.out.write_all(text.as_bytes())
     }
 
     fn finish(&mut self) -> io::Result<()> {
