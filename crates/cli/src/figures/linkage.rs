@@ -9,6 +9,7 @@
 use linkage_core::geometry::Point;
 use linkage_core::report::{Drawing, DrawnPoint, Frame, Report, Segment, SegmentKind};
 
+use super::labels::{Placement, Rect, place};
 use super::style::{BONE_COLOURS, FIXED_COLOURS, MUSCLE_COLOURS, pick};
 use super::svg::{SvgDoc, num};
 use super::ticks::{nice_step, tick_label, ticks};
@@ -181,6 +182,7 @@ fn stroke(kind: SegmentKind, last: bool) -> (&'static str, Option<&'static str>)
 fn draw(drawing: &Drawing, title: &str, units: &str) -> String {
     let layout = Layout::new(drawing);
     let legend = legend_entries(drawing);
+    let (initial_labels, last_labels) = place_labels(&layout, drawing);
     let mut doc = SvgDoc::new(layout.width, layout.height);
     doc.text(
         (layout.width / 2.0, 28.0),
@@ -192,16 +194,70 @@ fn draw(drawing: &Drawing, title: &str, units: &str) -> String {
         ],
     );
     draw_axes(&mut doc, &layout, units);
-    draw_frame(
-        &mut doc,
-        &layout,
-        &legend,
-        &drawing.last,
-        Some(&drawing.initial),
-    );
-    draw_frame(&mut doc, &layout, &legend, &drawing.initial, None);
+    draw_frame(&mut doc, &layout, &legend, &drawing.last, true);
+    draw_frame(&mut doc, &layout, &legend, &drawing.initial, false);
+    // Labels go over both frames, so the end-of-motion ones are not hidden under bones.
+    draw_labels(&mut doc, &last_labels, "labels last", "#8a8a8a");
+    draw_labels(&mut doc, &initial_labels, "labels initial", "#222");
     draw_legend(&mut doc, &layout, &legend);
     doc.finish()
+}
+
+/// A placed point label: its text, the point's name and where it goes.
+struct Label {
+    text: String,
+    name: String,
+    at: Placement,
+}
+
+fn label_size(text: &str) -> (f64, f64) {
+    (
+        text.chars().count() as f64 * LABEL_FONT_PX * 0.62,
+        LABEL_FONT_PX,
+    )
+}
+
+/// Places the labels of both frames together, initial ones first, so none overlap.
+fn place_labels(layout: &Layout, drawing: &Drawing) -> (Vec<Label>, Vec<Label>) {
+    let (fx, fy, fw, fh) = layout.frame;
+    let bounds = (fx, fy, fx + fw, fy + fh);
+    let finite_points = |f: &'_ Frame| -> Vec<DrawnPoint> {
+        f.points.iter().filter(|p| finite(&p.at)).cloned().collect()
+    };
+    let (first, last) = (
+        finite_points(&drawing.initial),
+        finite_points(&drawing.last),
+    );
+    // Markers are obstacles too: a label never covers a joint.
+    let mut taken: Vec<Rect> = first
+        .iter()
+        .chain(&last)
+        .map(|p| {
+            let (x, y) = layout.px(p.at);
+            (x - 5.0, y - 5.0, x + 5.0, y + 5.0)
+        })
+        .collect();
+    let mut put = |p: &DrawnPoint, text: String| {
+        let at = place(layout.px(p.at), label_size(&text), bounds, &mut taken);
+        Label {
+            text,
+            name: p.name.to_string(),
+            at,
+        }
+    };
+    let initial: Vec<Label> = first.iter().map(|p| put(p, point_label(p))).collect();
+    let moved: Vec<Label> = last
+        .iter()
+        .filter(|p| !stayed(layout, &drawing.initial, p))
+        .map(|p| {
+            // Primed numbers, as for the displaced points in the paper's figures.
+            let text = p
+                .number
+                .map_or_else(|| format!("{}'", p.name), |n| format!("{n}'"));
+            put(p, text)
+        })
+        .collect();
+    (initial, moved)
 }
 
 fn draw_axes(doc: &mut SvgDoc, layout: &Layout, units: &str) {
@@ -268,16 +324,14 @@ fn colour_of(legend: &[(SegmentKind, String, &'static str)], s: &Segment) -> &'s
         .map_or("#000000", |(_, _, c)| *c)
 }
 
-/// Draws one configuration. `initial` is `Some` when this is the end of the motion: drawn
-/// lighter and dashed, and labelled only where a point moved away from its initial place.
+/// Draws one configuration; the end of the motion (`is_last`) is drawn lighter and dashed.
 fn draw_frame(
     doc: &mut SvgDoc,
     layout: &Layout,
     legend: &[(SegmentKind, String, &'static str)],
     frame: &Frame,
-    initial: Option<&Frame>,
+    is_last: bool,
 ) {
-    let is_last = initial.is_some();
     let (class, opacity) = if is_last {
         ("frame last", "0.45")
     } else {
@@ -310,9 +364,8 @@ fn draw_frame(
     } else {
         ("#222", "white")
     };
-    let points: Vec<&DrawnPoint> = frame.points.iter().filter(|p| finite(&p.at)).collect();
     doc.open_group(&[("class", "points")]);
-    for p in &points {
+    for p in frame.points.iter().filter(|p| finite(&p.at)) {
         let at = layout.px(p.at);
         let name = p.name.as_ref();
         if p.is_joint {
@@ -331,9 +384,13 @@ fn draw_frame(
     }
     doc.close_group();
 
+    doc.close_group();
+}
+
+fn draw_labels(doc: &mut SvgDoc, labels: &[Label], class: &str, ink: &str) {
     // A white halo keeps labels readable where they cross a line.
     let halo = [
-        ("class", "labels"),
+        ("class", class),
         ("font-size", "11"),
         ("fill", ink),
         ("stroke", "white"),
@@ -342,26 +399,10 @@ fn draw_frame(
         ("paint-order", "stroke"),
     ];
     doc.open_group(&halo);
-    for p in points {
-        if initial.is_some_and(|f| stayed(layout, f, p)) {
-            continue;
-        }
-        let label = if is_last {
-            // Primed numbers, as for the displaced points in the paper's figures.
-            p.number
-                .map_or_else(|| p.name.to_string(), |n| format!("{n}'"))
-        } else {
-            point_label(p)
-        };
-        let at = layout.px(p.at);
-        doc.text(
-            (at.0 + 6.0, at.1 - 6.0),
-            &label,
-            &[("data-name", p.name.as_ref())],
-        );
+    for l in labels {
+        let attrs = [("data-name", l.name.as_str()), ("text-anchor", l.at.anchor)];
+        doc.text((l.at.x, l.at.y), &l.text, &attrs);
     }
-    doc.close_group();
-
     doc.close_group();
 }
 
@@ -448,6 +489,7 @@ fn draw_legend(doc: &mut SvgDoc, layout: &Layout, legend: &[(SegmentKind, String
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::figures::labels::placed_box;
     use crate::figures::test_support::{attr, elements, parse, texts, view_box};
 
     fn seg(kind: SegmentKind, label: &'static str, a: (f64, f64), b: (f64, f64)) -> Segment {
@@ -574,9 +616,20 @@ mod tests {
             );
         }
         for label in elements(&doc, "text", |n| n.attribute("data-name").is_some()) {
-            let chars = label.text().unwrap_or("").chars().count() as f64;
-            let right = attr(&label, "x") + chars * LABEL_FONT_PX * 0.62;
-            assert!(right < x0 + w && attr(&label, "y") > y0, "{label:?}");
+            let at = Placement {
+                x: attr(&label, "x"),
+                y: attr(&label, "y"),
+                anchor: match label.attribute("text-anchor") {
+                    Some("end") => "end",
+                    Some("middle") => "middle",
+                    _ => "start",
+                },
+            };
+            let b = placed_box(&at, label_size(label.text().unwrap_or("")));
+            assert!(
+                b.0 > x0 && b.2 < x0 + w && b.1 > y0 && b.3 < y0 + h,
+                "{label:?}"
+            );
         }
     }
 

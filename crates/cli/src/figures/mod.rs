@@ -13,6 +13,7 @@
 //! single specimen) gives a smaller figure, never a panic.
 
 mod chart;
+mod labels;
 mod linkage;
 mod profiles;
 mod stats;
