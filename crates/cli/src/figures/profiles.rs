@@ -196,7 +196,7 @@ fn render(panel: &Panel) -> Result<String, String> {
             .y_desc(&panel.y_label)
             .label_style(("sans-serif", 12))
             .axis_desc_style(("sans-serif", 14))
-            .light_line_style(RGBColor(240, 240, 240))
+            .light_line_style(RGBColor(247, 247, 247))
             .bold_line_style(RGBColor(220, 220, 220))
             .draw()
             .map_err(err)?;

@@ -98,9 +98,11 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
         let present: Vec<usize> = (0..series.len())
             .filter(|&k| !values_of(rows, sp, &series[k]).is_empty())
             .collect();
-        let width = CLUSTER / present.len().max(1) as f64;
+        // A lone mechanism is as wide as one of a pair, centred on its species.
+        let width = CLUSTER / present.len().max(2) as f64;
+        let left = si as f64 - width * present.len() as f64 / 2.0;
         for (slot, &k) in present.iter().enumerate() {
-            let x = si as f64 - CLUSTER / 2.0 + width * (slot as f64 + 0.5);
+            let x = left + width * (slot as f64 + 0.5);
             cells.push((k, x, values_of(rows, sp, &series[k])));
         }
     }
@@ -226,7 +228,7 @@ fn cells_width(species: &[&str], cells: &[(usize, f64, Vec<f64>)]) -> f64 {
         })
         .max()
         .unwrap_or(1)
-        .max(1);
+        .max(2);
     CLUSTER / per_species as f64
 }
 
