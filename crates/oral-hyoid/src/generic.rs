@@ -98,6 +98,7 @@ static MODEL: LazyLock<FourBarModel> = LazyLock::new(|| {
         default_rotation_deg: 30.0,
         shortening: None,
         points: Vec::new(),
+        kt_magnitude: false,
     }
     .with_quantities()
 });
@@ -135,7 +136,7 @@ impl Mechanism for GenericFourBar {
         &self,
         declaration: &BTreeMap<String, ParamValue>,
     ) -> Result<Option<Box<dyn Mechanism>>, SpecimenError> {
-        let _ = declaration;
-        Ok(None)
+        crate::user::UserFourBar::declare(declaration)
+            .map(|m| Some(Box::new(m) as Box<dyn Mechanism>))
     }
 }

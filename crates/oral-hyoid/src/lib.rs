@@ -14,6 +14,10 @@ mod draw;
 pub mod error;
 pub mod generic;
 pub mod model;
+pub mod presets;
+pub mod user;
 
 pub use error::OralHyoidError;
 pub use generic::{GENERIC_ID, GenericFourBar};
+pub use presets::{Hyoid, Opercular, OralJaw};
+pub use user::UserFourBar;

@@ -73,13 +73,13 @@ pub struct ReportedLink {
 }
 
 impl ReportedLink {
-    /// Keys derived from a prefix: `{p}_rotation_deg`, `{p}_kt`, `{p}_kt_instantaneous_start`,
-    /// `{p}_kt_instantaneous_end`, `{p}_kt_instantaneous`.
+    /// Keys derived from the link's name and a KT prefix: `{name}_rotation_deg`, `{p}_kt`,
+    /// `{p}_kt_instantaneous_start`, `{p}_kt_instantaneous_end`, `{p}_kt_instantaneous`.
     pub fn derived(link: Link, name: &str, prefix: &str) -> Self {
         Self {
             link,
             name: Cow::Owned(name.to_owned()),
-            rotation: Cow::Owned(format!("{prefix}_rotation_deg")),
+            rotation: Cow::Owned(format!("{name}_rotation_deg")),
             kt: Cow::Owned(format!("{prefix}_kt")),
             kt_start: Cow::Owned(format!("{prefix}_kt_instantaneous_start")),
             kt_end: Cow::Owned(format!("{prefix}_kt_instantaneous_end")),
@@ -162,6 +162,9 @@ pub struct FourBarModel {
     pub shortening: Option<ShorteningDriver>,
     /// Tracked landmarks.
     pub points: Vec<TrackedPoint>,
+    /// Whether KT values are magnitudes (the literature's convention for the presets)
+    /// rather than signed ratios (positive when the link turns with the input).
+    pub kt_magnitude: bool,
 }
 
 /// Parameter key of the input rotation.
@@ -344,6 +347,56 @@ impl FourBarModel {
         self
     }
 
+    /// Turns every run-time key into a `'static` one, so that reports clone no strings.
+    /// For models built once per process (the presets): the strings are leaked.
+    pub(crate) fn make_static(&mut self) {
+        fn fix(k: &mut Key) {
+            if let Cow::Owned(s) = k {
+                *k = Cow::Borrowed(Box::leak(std::mem::take(s).into_boxed_str()));
+            }
+        }
+        self.joints
+            .iter_mut()
+            .chain(self.links.iter_mut())
+            .for_each(fix);
+        for l in &mut self.landmarks {
+            fix(&mut l.name);
+        }
+        for r in &mut self.reported {
+            for k in [
+                &mut r.name,
+                &mut r.rotation,
+                &mut r.kt,
+                &mut r.kt_start,
+                &mut r.kt_end,
+                &mut r.kt_step,
+            ] {
+                fix(k);
+            }
+        }
+        if let Some(s) = &mut self.shortening {
+            for k in [
+                &mut s.parameter,
+                &mut s.percent_key,
+                &mut s.length_key,
+                &mut s.label,
+            ] {
+                fix(k);
+            }
+            if let Shortening::Muscle {
+                origin, insertion, ..
+            } = &mut s.kind
+            {
+                fix(origin);
+                fix(insertion);
+            }
+        }
+        for p in &mut self.points {
+            fix(&mut p.name);
+            fix(&mut p.displacement);
+        }
+    }
+
     /// Runs the model on one specimen.
     pub fn simulate(&self, specimen: &Specimen) -> Result<Report, OralHyoidError> {
         let steps = steps_of(specimen)?;
@@ -378,7 +431,7 @@ impl FourBarModel {
         }
         let Some(driver) = &self.shortening else {
             let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
-                OralHyoidError::linkage(format!("{}° input rotation", rotation.to_degrees()), e)
+                OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
             })?;
             return Ok(Run {
                 fb,
@@ -400,7 +453,7 @@ impl FourBarModel {
         }
         if fraction == 0.0 && driver.kind == Shortening::OutputLink {
             let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
-                OralHyoidError::linkage(format!("{}° input rotation", rotation.to_degrees()), e)
+                OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
             })?;
             return Ok(Run {
                 fb,
@@ -571,7 +624,7 @@ impl FourBarModel {
             });
             for r in &self.reported {
                 row.push((sense * rot.of(r.link)).to_degrees());
-                row.push(kt_of(w, r.link));
+                row.push(self.kt_value(kt_of(w, r.link)));
             }
             row.push(pose.transmission_angle().to_degrees());
             if let Some((rest, fraction)) = run.shortening {
@@ -587,20 +640,21 @@ impl FourBarModel {
             .requested_deg
             .map_or_else(|| total(Link::Input), f64::to_radians);
         let kt = |l: Link| {
-            if input.abs() > 1e-12 {
+            self.kt_value(if input.abs() > 1e-12 {
                 total(l) / input
             } else {
                 f64::NAN
-            }
+            })
         };
+        let kt_at = |w: Option<AngularVelocities>, l: Link| self.kt_value(kt_of(w, l));
         let first = &motion.poses[0];
         let last = &motion.poses[n - 1];
         report.summary.reserve(self.summary.len());
         if self.headline_alias {
             let h = self.reported[0].link;
             report.push_summary("kt", kt(h));
-            report.push_summary("kt_instantaneous_start", kt_of(first_w, h));
-            report.push_summary("kt_instantaneous_end", kt_of(last_w, h));
+            report.push_summary("kt_instantaneous_start", kt_at(first_w, h));
+            report.push_summary("kt_instantaneous_end", kt_at(last_w, h));
         }
         report.push_summary(
             ROTATION_KEY,
@@ -609,8 +663,8 @@ impl FourBarModel {
         for r in &self.reported {
             report.push_summary(r.rotation.clone(), total(r.link).to_degrees());
             report.push_summary(r.kt.clone(), kt(r.link));
-            report.push_summary(r.kt_start.clone(), kt_of(first_w, r.link));
-            report.push_summary(r.kt_end.clone(), kt_of(last_w, r.link));
+            report.push_summary(r.kt_start.clone(), kt_at(first_w, r.link));
+            report.push_summary(r.kt_end.clone(), kt_at(last_w, r.link));
         }
         report.push_summary(
             "transmission_angle_initial_deg",
@@ -645,6 +699,13 @@ fn run_view(run: &Run) -> RunView<'_> {
         fb: &run.fb,
         muscle: run.muscle,
         tracked: &run.tracked,
+    }
+}
+
+impl FourBarModel {
+    #[inline]
+    fn kt_value(&self, kt: f64) -> f64 {
+        if self.kt_magnitude { kt.abs() } else { kt }
     }
 }
 

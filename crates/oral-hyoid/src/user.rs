@@ -1,0 +1,479 @@
+//! User-declared four-bars: a set-level `[linkage]` table names the joints and links, the
+//! opening sense, the driver, tracked points and the outputs (format in `docs/oral-hyoid.md`).
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+use linkage_core::fourbar::Link;
+use linkage_core::mechanism::{
+    Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterDef, Quantity, Specimen,
+    SpecimenError,
+};
+use linkage_core::report::Report;
+
+use crate::error::bad_parameter;
+use crate::generic::GENERIC_ID;
+use crate::model::{
+    FourBarModel, Opening, ReportedLink, Shortening, ShorteningDriver, TrackedPoint,
+};
+
+/// Every key a `[linkage]` table may hold.
+pub const DECLARATION_KEYS: [&str; 19] = [
+    "name",
+    "description",
+    "joints",
+    "joint_meanings",
+    "links",
+    "opening",
+    "driver",
+    "input_rotation_deg",
+    "muscle",
+    "muscle_origin",
+    "muscle_insertion",
+    "muscle_insertion_link",
+    "shortening",
+    "shortening_parameter",
+    "points",
+    "point_links",
+    "report",
+    "report_as",
+    "kt_sign",
+];
+
+/// A four-bar declared in a specimen file's `[linkage]` table: named joints (landmarks 1–4
+/// in loop order from the input pivot), named links, an anatomical opening sense, a
+/// rotation or muscle driver, tracked points and chosen outputs. Built by
+/// [`crate::GenericFourBar`]'s [`Mechanism::declare`]; the oral, opercular and hyoid presets
+/// are the same engine with fixed declarations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UserFourBar {
+    id: String,
+    description: String,
+    model: FourBarModel,
+}
+
+impl UserFourBar {
+    /// Builds the mechanism from a `[linkage]` table (see `docs/oral-hyoid.md`).
+    ///
+    /// Errors with [`SpecimenError::BadParameter`] naming the declaration key at fault.
+    ///
+    /// ```
+    /// use std::collections::BTreeMap;
+    /// use linkage_core::mechanism::{Mechanism, ParamValue};
+    /// use oral_hyoid::UserFourBar;
+    /// let list = |xs: &[&str]| ParamValue::List(xs.iter().map(|s| ParamValue::Text(s.to_string())).collect());
+    /// let mut d = BTreeMap::new();
+    /// d.insert("joints".to_string(), list(&["quadrate_articular", "lower_jaw_maxilla", "maxilla_nasal", "nasal_neurocranium"]));
+    /// d.insert("links".to_string(), list(&["lower_jaw", "maxilla", "nasal", "neurocranium"]));
+    /// d.insert("opening".to_string(), ParamValue::Text("input_away_from_ground".into()));
+    /// let m = UserFourBar::declare(&d).unwrap();
+    /// assert_eq!(m.landmarks()[1].name, "lower_jaw_maxilla");
+    /// assert!(m.summary_quantities().iter().any(|q| q.key == "nasal_kt"));
+    /// ```
+    pub fn declare(declaration: &BTreeMap<String, ParamValue>) -> Result<Self, SpecimenError> {
+        let d = Declaration(declaration);
+        for key in declaration.keys() {
+            if !DECLARATION_KEYS.contains(&key.as_str()) {
+                return Err(bad_parameter(
+                    key,
+                    format!(
+                        "unknown [linkage] key; known keys: {}",
+                        DECLARATION_KEYS.join(", ")
+                    ),
+                ));
+            }
+        }
+        let joints = d.names("joints", None, 4)?;
+        let links = d.names("links", Some(&["input", "coupler", "output", "ground"]), 4)?;
+        let mut seen = std::collections::BTreeSet::new();
+        for j in &joints {
+            if !seen.insert(j.clone()) {
+                return Err(bad_parameter(
+                    "joints",
+                    format!("joint `{j}` is named twice"),
+                ));
+            }
+        }
+        let meanings = match declaration.get("joint_meanings") {
+            None => vec![String::new(); 4],
+            Some(_) => d.names("joint_meanings", None, 4)?,
+        };
+        let link_of = |key: &str, name: &str| -> Result<Link, SpecimenError> {
+            let roles = [Link::Input, Link::Coupler, Link::Output, Link::Ground];
+            links
+                .iter()
+                .zip(roles)
+                .find(|(l, _)| *l == name)
+                .map(|(_, r)| r)
+                .or_else(|| roles.into_iter().find(|r| r.name() == name))
+                .ok_or_else(|| {
+                    bad_parameter(
+                        key,
+                        format!("`{name}` is not a link; links are {}", links.join(", ")),
+                    )
+                })
+        };
+        let opening = match d.text("opening")? {
+            None => Opening::CounterClockwise,
+            Some(o) => Opening::from_name(o).ok_or_else(|| {
+                bad_parameter(
+                    "opening",
+                    format!("expected counterclockwise, input_away_from_ground or output_toward_ground, found `{o}`"),
+                )
+            })?,
+        };
+        let rotation = d.number("input_rotation_deg")?;
+        let kt_magnitude = match d.text("kt_sign")?.unwrap_or("signed") {
+            "signed" => false,
+            "magnitude" => true,
+            other => {
+                return Err(bad_parameter(
+                    "kt_sign",
+                    format!("expected signed or magnitude, found `{other}`"),
+                ));
+            }
+        };
+        let mut landmarks: Vec<LandmarkDef> = joints
+            .iter()
+            .zip(&meanings)
+            .enumerate()
+            .map(|(i, (j, m))| {
+                let meaning = if m.is_empty() {
+                    default_joint_meaning(i, &links)
+                } else {
+                    m.clone()
+                };
+                LandmarkDef {
+                    number: i as u32 + 1,
+                    name: Cow::Owned(j.clone()),
+                    meaning: Cow::Owned(meaning),
+                }
+            })
+            .collect();
+        let mut add_landmark = |name: &str, meaning: String| {
+            if !landmarks.iter().any(|l| l.name == name) {
+                let number = landmarks.len() as u32 + 1;
+                landmarks.push(LandmarkDef {
+                    number,
+                    name: Cow::Owned(name.to_owned()),
+                    meaning: Cow::Owned(meaning),
+                });
+            }
+        };
+        let driver = d.text("driver")?.unwrap_or("rotation");
+        let muscle_name = d.text("muscle")?.unwrap_or("muscle").to_owned();
+        let shortening_parameter = d
+            .text("shortening_parameter")?
+            .unwrap_or("shortening")
+            .to_owned();
+        let shortening_default = d.number("shortening")?;
+        let shortening = match driver {
+            "rotation" => None,
+            "muscle" => {
+                let origin = d.required_text("muscle_origin", "driver = \"muscle\"")?;
+                let insertion = d.required_text("muscle_insertion", "driver = \"muscle\"")?;
+                let link_name = d.required_text("muscle_insertion_link", "driver = \"muscle\"")?;
+                let insertion_link = link_of("muscle_insertion_link", link_name)?;
+                if insertion_link == Link::Ground {
+                    return Err(bad_parameter(
+                        "muscle_insertion_link",
+                        "the insertion must be on a moving link (the origin is on the fixed link)",
+                    ));
+                }
+                add_landmark(
+                    origin,
+                    format!("Origin of the {muscle_name} (on the {})", links[3]),
+                );
+                add_landmark(
+                    insertion,
+                    format!("Insertion of the {muscle_name} (on the {link_name})"),
+                );
+                Some(ShorteningDriver {
+                    kind: Shortening::Muscle {
+                        origin: Cow::Owned(origin.to_owned()),
+                        insertion: Cow::Owned(insertion.to_owned()),
+                        insertion_link,
+                    },
+                    parameter: Cow::Owned(shortening_parameter.clone()),
+                    default: shortening_default.unwrap_or(0.1),
+                    percent_key: Cow::Owned(format!("{muscle_name}_shortening_percent")),
+                    length_key: Cow::Owned(format!("{muscle_name}_length")),
+                    label: Cow::Owned(muscle_name.clone()),
+                })
+            }
+            "output_link" => Some(ShorteningDriver {
+                kind: Shortening::OutputLink,
+                parameter: Cow::Owned(shortening_parameter.clone()),
+                default: shortening_default.unwrap_or(0.0),
+                percent_key: Cow::Owned(format!("{}_shortening_percent", links[2])),
+                length_key: Cow::Owned(format!("{}_length", links[2])),
+                label: Cow::Owned(links[2].clone()),
+            }),
+            other => {
+                return Err(bad_parameter(
+                    "driver",
+                    format!("expected rotation, muscle or output_link, found `{other}`"),
+                ));
+            }
+        };
+        let default_rotation = rotation.unwrap_or(match driver {
+            "rotation" => 30.0,
+            _ => 0.0,
+        });
+
+        let point_names = match declaration.get("points") {
+            None => Vec::new(),
+            Some(ParamValue::List(items)) => d.names("points", None, items.len())?,
+            Some(other) => {
+                return Err(bad_parameter(
+                    "points",
+                    format!("expected a list of landmark names, found {other}"),
+                ));
+            }
+        };
+        let point_links = match declaration.get("point_links") {
+            None if point_names.is_empty() => Vec::new(),
+            None => {
+                return Err(bad_parameter(
+                    "point_links",
+                    "`points` needs `point_links`, the link carrying each point",
+                ));
+            }
+            Some(_) => d.names("point_links", None, point_names.len())?,
+        };
+        let mut points = Vec::with_capacity(point_names.len());
+        for (name, link_name) in point_names.iter().zip(&point_links) {
+            let link = link_of("point_links", link_name)?;
+            add_landmark(name, format!("Point on the {link_name}"));
+            points.push(TrackedPoint {
+                name: Cow::Owned(name.clone()),
+                link,
+                displacement: Cow::Owned(format!("{name}_displacement")),
+            });
+        }
+
+        let report_links = d.names("report", Some(&["output", "coupler"]), 0)?;
+        if report_links.is_empty() {
+            return Err(bad_parameter("report", "name at least one link to report"));
+        }
+        let report_as = match declaration.get("report_as") {
+            None => None,
+            Some(_) => Some(d.names("report_as", None, report_links.len())?),
+        };
+        let mut reported = Vec::with_capacity(report_links.len());
+        for (i, name) in report_links.iter().enumerate() {
+            let link = link_of("report", name)?;
+            if matches!(link, Link::Ground | Link::Input) {
+                return Err(bad_parameter(
+                    "report",
+                    format!("`{name}` is the fixed or input link; report the coupler or output"),
+                ));
+            }
+            let role_name = links[match link {
+                Link::Coupler => 1,
+                _ => 2,
+            }]
+            .clone();
+            let prefix = report_as
+                .as_ref()
+                .map_or(role_name.as_str(), |r| r[i].as_str());
+            reported.push(ReportedLink::derived(link, &role_name, prefix));
+            if reported[..i].iter().any(|r| r.link == link) {
+                return Err(bad_parameter(
+                    "report",
+                    format!("`{name}` is reported twice"),
+                ));
+            }
+        }
+
+        let mut parameters = FourBarModel::base_parameters(
+            default_rotation,
+            "rotation of the input link from the digitized position, opening positive",
+        );
+        if let Some(s) = &shortening {
+            parameters.push(ParameterDef {
+                key: s.parameter.clone(),
+                default: ParamValue::Number(s.default),
+                unit: Cow::Borrowed("fraction"),
+                meaning: Cow::Owned(format!(
+                    "shortening of the {} as a fraction of its resting length",
+                    s.label
+                )),
+            });
+        }
+        let model = FourBarModel {
+            joints: joints.clone().map_owned(),
+            links: links.clone().map_owned(),
+            landmarks,
+            parameters,
+            summary: Vec::new(),
+            steps: Vec::new(),
+            opening,
+            reported,
+            headline_alias: true,
+            default_rotation_deg: default_rotation,
+            shortening,
+            points,
+            kt_magnitude,
+        }
+        .with_quantities();
+        let name = d.text("name")?.unwrap_or("user-declared four-bar");
+        let description = match d.text("description")? {
+            Some(text) => format!("{name}: {text}"),
+            None => format!(
+                "{name}: joints {} in loop order; input {}, coupler {}, output {}, fixed link {}; opening {}; driver {driver}. Declared in the set's [linkage] table (docs/oral-hyoid.md).",
+                joints.join(", "),
+                links[0],
+                links[1],
+                links[2],
+                links[3],
+                opening.name(),
+            ),
+        };
+        Ok(Self {
+            id: GENERIC_ID.to_owned(),
+            description,
+            model,
+        })
+    }
+
+    /// A preset's mechanism: its declaration with a fixed id and description, and its keys
+    /// made static (built once per process, so the hot path clones no strings).
+    pub(crate) fn preset(
+        id: &'static str,
+        description: &'static str,
+        declaration: &BTreeMap<String, ParamValue>,
+    ) -> Self {
+        let mut m = Self::declare(declaration).expect("preset declarations are valid");
+        m.id = id.to_owned();
+        m.description = description.to_owned();
+        m.model.make_static();
+        m
+    }
+
+    /// The engine behind it.
+    pub fn model(&self) -> &FourBarModel {
+        &self.model
+    }
+}
+
+fn default_joint_meaning(i: usize, links: &[String]) -> String {
+    match i {
+        0 => format!(
+            "Pivot of the {} on the {} (input pivot)",
+            links[0], links[3]
+        ),
+        1 => format!("Joint between the {} and the {}", links[0], links[1]),
+        2 => format!("Joint between the {} and the {}", links[1], links[2]),
+        _ => format!(
+            "Pivot of the {} on the {} (output pivot)",
+            links[2], links[3]
+        ),
+    }
+}
+
+trait MapOwned {
+    fn map_owned(self) -> [Key; 4];
+}
+
+impl MapOwned for Vec<String> {
+    fn map_owned(self) -> [Key; 4] {
+        let mut it = self.into_iter().map(Cow::Owned);
+        std::array::from_fn(|_| it.next().unwrap_or_default())
+    }
+}
+
+/// Typed access to a `[linkage]` table.
+struct Declaration<'a>(&'a BTreeMap<String, ParamValue>);
+
+impl Declaration<'_> {
+    fn text(&self, key: &str) -> Result<Option<&str>, SpecimenError> {
+        match self.0.get(key) {
+            None => Ok(None),
+            Some(ParamValue::Text(s)) => Ok(Some(s)),
+            Some(other) => Err(bad_parameter(key, format!("expected text, found {other}"))),
+        }
+    }
+
+    fn required_text(&self, key: &str, because: &str) -> Result<&str, SpecimenError> {
+        self.text(key)?
+            .ok_or_else(|| bad_parameter(key, format!("required by {because}")))
+    }
+
+    fn number(&self, key: &str) -> Result<Option<f64>, SpecimenError> {
+        match self.0.get(key) {
+            None => Ok(None),
+            Some(ParamValue::Number(x)) if x.is_finite() => Ok(Some(*x)),
+            Some(other) => Err(bad_parameter(
+                key,
+                format!("expected a number, found {other}"),
+            )),
+        }
+    }
+
+    /// A list of texts of length `len` (any length when 0), or `default` when absent.
+    fn names(
+        &self,
+        key: &str,
+        default: Option<&[&str]>,
+        len: usize,
+    ) -> Result<Vec<String>, SpecimenError> {
+        let items = match (self.0.get(key), default) {
+            (None, Some(d)) => return Ok(d.iter().map(|s| s.to_string()).collect()),
+            (None, None) => return Err(bad_parameter(key, "required")),
+            (Some(ParamValue::List(items)), _) => items,
+            (Some(other), _) => {
+                return Err(bad_parameter(
+                    key,
+                    format!("expected a list of names, found {other}"),
+                ));
+            }
+        };
+        if len > 0 && items.len() != len {
+            return Err(bad_parameter(
+                key,
+                format!("expected {len} names, found {}", items.len()),
+            ));
+        }
+        items
+            .iter()
+            .map(|v| match v {
+                ParamValue::Text(s) if !s.is_empty() => Ok(s.clone()),
+                other => Err(bad_parameter(
+                    key,
+                    format!("expected a name, found {other}"),
+                )),
+            })
+            .collect()
+    }
+}
+
+impl Mechanism for UserFourBar {
+    fn id(&self) -> &str {
+        &self.id
+    }
+
+    fn description(&self) -> &str {
+        &self.description
+    }
+
+    fn landmarks(&self) -> &[LandmarkDef] {
+        &self.model.landmarks
+    }
+
+    fn parameters(&self) -> &[ParameterDef] {
+        &self.model.parameters
+    }
+
+    fn summary_quantities(&self) -> &[Quantity] {
+        &self.model.summary
+    }
+
+    fn step_quantities(&self) -> &[Quantity] {
+        &self.model.steps
+    }
+
+    fn simulate(&self, specimen: &Specimen) -> Result<Report, MechanismError> {
+        self.model.simulate(specimen).map_err(Into::into)
+    }
+}
