@@ -1,0 +1,537 @@
+//! Integration tests of PharyngoModel 2.0: reproduction of Tables 4 and 5 from Table 3,
+//! a per-step snapshot, properties (zero motion, linear forces, mirror/rotation invariance,
+//! virtual work) and errors.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use jawlink_fixtures::pharyngeal::{Table3Fish, published_results, table3};
+use linkage_core::prelude::*;
+use pharyngeal::PharyngealJaw;
+
+fn specimen(fish: &Table3Fish) -> Specimen {
+    let mut s = Specimen::new(format!("fish-{}", fish.fish));
+    for (n, &(x, y)) in fish.landmarks.iter().enumerate() {
+        let def = PharyngealJaw
+            .landmark_by_number(n as u32 + 1)
+            .expect("landmark");
+        s.landmarks.insert(def.name.to_string(), Point::new(x, y));
+    }
+    s
+}
+
+fn fish(n: u32) -> Table3Fish {
+    table3()[(n - 1) as usize]
+}
+
+fn simulate(f: &Table3Fish) -> Report {
+    PharyngealJaw.simulate(&specimen(f)).expect("simulates")
+}
+
+fn with_params(f: &Table3Fish, params: &[(&str, f64)]) -> Specimen {
+    let mut s = specimen(f);
+    for (k, v) in params {
+        s.parameters.insert((*k).into(), ParamValue::Number(*v));
+    }
+    s
+}
+
+/// Why a published cell is not reproduced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reason {
+    /// Fish 1's published column does not come from its Table 3 coordinates (its LP
+    /// contraction 0.28 implies |1-4| = 2.8 where Table 3 gives 2.51).
+    Fish1,
+    /// The open insertion-angle drift: the published LP, LE and OP insertion angles move by a
+    /// common amount unlike the geometry (docs/pharyngeal-model.md).
+    Drift,
+    /// Within the worst-case effect of Table 3's rounding to 0.01 (checked below: the model
+    /// value moves by at least the gap when each coordinate moves by up to ±0.005).
+    Rounding,
+}
+use Reason::*;
+
+/// Every published cell of fish 1-4 that the model does not reproduce within half the
+/// printed last digit: `(fish, key, reason)`, with the published and model values.
+const KNOWN_DEVIATIONS: &[(u32, &str, Reason)] = &[
+    (1, "lp_contraction", Fish1),                   // 0.28 vs 0.2511
+    (1, "od_contraction", Fish1),                   // 0.31 vs 0.3548
+    (2, "od_contraction", Rounding),                // 0.42 vs 0.4291
+    (1, "od_percent", Fish1),                       // 0.15 vs 0.1983
+    (2, "od_percent", Rounding),                    // 0.2 vs 0.2063
+    (1, "le_contraction", Fish1),                   // 0.3 vs 0.3947
+    (3, "le_contraction", Rounding),                // 0.2 vs 0.1949
+    (1, "le_percent", Fish1),                       // 0.08 vs 0.1045
+    (1, "lp_ema_initial", Fish1),                   // 0.29 vs 0.3782
+    (2, "lp_ema_initial", Drift),                   // 0.41 vs 0.3392
+    (3, "lp_ema_initial", Drift),                   // 0.31 vs 0.2445
+    (4, "lp_ema_initial", Drift),                   // 0.46 vs 0.3981
+    (1, "lp_ema_end", Fish1),                       // 0.39 vs 0.5318
+    (1, "le_ema_initial", Fish1),                   // 0.06 vs 0.1405
+    (1, "le_ema_end", Fish1),                       // 0.11 vs 0.2233
+    (2, "le_ema_end", Drift),                       // 0.2 vs 0.2294
+    (3, "le_ema_end", Drift),                       // 0.08 vs 0.1180
+    (4, "le_ema_end", Drift),                       // 0.18 vs 0.2109
+    (1, "op_ema_initial", Fish1),                   // 0.52 vs 0.5502
+    (4, "op_ema_initial", Rounding),                // 0.59 vs 0.5989
+    (1, "op_ema_end", Fish1),                       // 0.58 vs 0.5537
+    (2, "op_ema_end", Drift),                       // 0.64 vs 0.5657
+    (3, "op_ema_end", Drift),                       // 0.64 vs 0.6048
+    (4, "op_ema_end", Drift),                       // 0.68 vs 0.6191
+    (1, "od_ema_initial", Fish1),                   // -0.06 vs -0.1720
+    (1, "od_ema_end", Fish1),                       // -0.18 vs -0.2881
+    (1, "gape_initial", Fish1),                     // 0.37 vs 0.1519
+    (4, "gape_initial", Rounding),                  // 0.45 vs 0.4445
+    (1, "gape_closed", Fish1),                      // 0.13 vs 0.0839
+    (2, "gape_closed", Rounding),                   // 0.43 vs 0.4206
+    (1, "gape_change", Fish1),                      // 0.24 vs 0.0680
+    (1, "bite_vector_distance", Fish1),             // 0.3 vs 0.3240
+    (2, "bite_vector_distance", Rounding),          // 0.46 vs 0.4680
+    (3, "bite_vector_distance", Rounding),          // 0.21 vs 0.2040
+    (1, "bite_vector_angle_deg", Fish1),            // 14.6 vs 22.1947
+    (2, "bite_vector_angle_deg", Rounding),         // 18.7 vs 18.9086
+    (3, "bite_vector_angle_deg", Rounding),         // 14 vs 13.7310
+    (4, "bite_vector_angle_deg", Rounding),         // 20.2 vs 20.6795
+    (1, "eb4_rotation_deg", Fish1),                 // 17.4 vs 20.4499
+    (2, "eb4_rotation_deg", Rounding),              // 22.6 vs 22.9647
+    (3, "eb4_rotation_deg", Rounding),              // 15.7 vs 15.6145
+    (1, "pb3_rotation_deg", Fish1),                 // 8 vs 8.6897
+    (2, "pb3_rotation_deg", Rounding),              // 12.3 vs 12.6016
+    (3, "pb3_rotation_deg", Rounding),              // 7 vs 6.9347
+    (1, "kt", Fish1),                               // 0.46 vs 0.4249
+    (2, "kt", Rounding),                            // 0.54 vs 0.5487
+    (3, "kt", Rounding),                            // 0.45 vs 0.4441
+    (1, "bite_force_lever", Fish1),                 // 0.13 vs -0.3671
+    (2, "bite_force_lever", Rounding),              // -0.08 vs -0.0935
+    (3, "bite_force_lever", Rounding),              // 0.05 vs 0.0597
+    (1, "bite_force_linkage", Fish1),               // 2.49 vs 2.1586
+    (2, "bite_force_linkage", Drift),               // 2.32 vs 2.1000
+    (3, "bite_force_linkage", Drift),               // 2.47 vs 2.4239
+    (4, "bite_force_linkage", Drift),               // 2.28 vs 2.2103
+    (1, "bite_force_total", Fish1),                 // 2.62 vs 1.7915
+    (2, "bite_force_total", Drift),                 // 2.25 vs 2.0065
+    (3, "bite_force_total", Drift),                 // 2.52 vs 2.4836
+    (4, "bite_force_total", Drift),                 // 2.08 vs 2.0069
+    (1, "torque_lp_initial", Fish1),                // 0.46 vs 0.5973
+    (2, "torque_lp_initial", Drift),                // 0.61 vs 0.4968
+    (3, "torque_lp_initial", Drift),                // 0.42 vs 0.3240
+    (4, "torque_lp_initial", Drift),                // 0.61 vs 0.5212
+    (1, "torque_lp_end", Fish1),                    // 0.62 vs 0.8398
+    (1, "torque_le_initial", Fish1),                // 0.18 vs 0.4437
+    (4, "torque_le_initial", Rounding),             // 0.27 vs 0.2841
+    (1, "torque_le_end", Fish1),                    // 0.36 vs 0.7052
+    (2, "torque_le_end", Drift),                    // 0.58 vs 0.6718
+    (3, "torque_le_end", Drift),                    // 0.21 vs 0.3127
+    (4, "torque_le_end", Drift),                    // 0.47 vs 0.5522
+    (1, "torque_od_initial", Fish1),                // 0.11 vs 0.3179
+    (3, "torque_od_initial", Rounding),             // 0.15 vs 0.1589
+    (4, "torque_od_initial", Rounding),             // 0.21 vs 0.2155
+    (1, "torque_od_end", Fish1),                    // 0.34 vs 0.5323
+    (2, "torque_od_end", Rounding),                 // 0.38 vs 0.3874
+    (3, "torque_od_end", Rounding),                 // 0.37 vs 0.3767
+    (1, "torque_op_initial", Fish1),                // 0.83 vs 0.8690
+    (2, "torque_op_initial", Rounding),             // 0.83 vs 0.8229
+    (3, "torque_op_initial", Rounding),             // 0.74 vs 0.7463
+    (1, "torque_op_end", Fish1),                    // 0.92 vs 0.8745
+    (2, "torque_op_end", Drift),                    // 0.95 vs 0.8285
+    (3, "torque_op_end", Drift),                    // 0.85 vs 0.8014
+    (4, "torque_op_end", Drift),                    // 0.89 vs 0.8106
+    (1, "bite_force_lever_lp_initial", Fish1),      // 0.19 vs 0.1222
+    (2, "bite_force_lever_lp_initial", Drift),      // 0.23 vs 0.1840
+    (3, "bite_force_lever_lp_initial", Drift),      // 0.18 vs 0.1392
+    (4, "bite_force_lever_lp_initial", Drift),      // 0.16 vs 0.1390
+    (1, "bite_force_lever_lp_end", Fish1),          // 0.11 vs -0.0321
+    (2, "bite_force_lever_lp_end", Rounding),       // 0.04 vs 0.0323
+    (1, "bite_force_lever_le_initial", Fish1),      // 0.04 vs 0.0454
+    (2, "bite_force_lever_le_initial", Rounding),   // 0.07 vs 0.0643
+    (1, "bite_force_lever_le_end", Fish1),          // 0.03 vs -0.0135
+    (3, "bite_force_lever_le_end", Rounding),       // 0.02 vs 0.0287
+    (1, "bite_force_lever_od_initial", Fish1),      // -0.06 vs -0.1720
+    (1, "bite_force_lever_od_end", Fish1),          // -0.18 vs -0.2881
+    (1, "bite_force_lever_op_initial", Fish1),      // 0.34 vs 0.1778
+    (2, "bite_force_lever_op_initial", Rounding),   // 0.31 vs 0.3047
+    (1, "bite_force_lever_op_end", Fish1),          // 0.17 vs -0.0335
+    (2, "bite_force_lever_op_end", Rounding),       // 0.04 vs 0.0336
+    (1, "bite_force_linkage_lp_initial", Fish1),    // 0.47 vs 0.5150
+    (2, "bite_force_linkage_lp_initial", Drift),    // 0.5 vs 0.5393
+    (3, "bite_force_linkage_lp_initial", Drift),    // 0.44 vs 0.4534
+    (4, "bite_force_linkage_lp_initial", Drift),    // 0.44 vs 0.4797
+    (1, "bite_force_linkage_lp_end", Fish1),        // 0.49 vs 0.3667
+    (2, "bite_force_linkage_lp_end", Drift),        // 0.43 vs 0.4477
+    (3, "bite_force_linkage_lp_end", Drift),        // 0.45 vs 0.4637
+    (4, "bite_force_linkage_lp_end", Drift),        // 0.36 vs 0.3867
+    (1, "bite_force_linkage_le_initial", Fish1),    // 0.52 vs 0.5755
+    (1, "bite_force_linkage_le_end", Fish1),        // 0.58 vs 0.4789
+    (2, "bite_force_linkage_le_end", Drift),        // 0.58 vs 0.5479
+    (4, "bite_force_linkage_le_end", Drift),        // 0.48 vs 0.4973
+    (1, "bite_force_linkage_od_initial", Fish1),    // 0.67 vs 0.7427
+    (1, "bite_force_linkage_od_end", Fish1),        // 0.74 vs 0.6808
+    (1, "bite_force_linkage_op_initial", Fish1),    // 0.43 vs 0.5912
+    (4, "bite_force_linkage_op_initial", Rounding), // 0.61 vs 0.6036
+    (1, "bite_force_linkage_op_end", Fish1),        // 0.67 vs 0.6322
+    (2, "bite_force_linkage_op_end", Drift),        // 0.66 vs 0.4465
+    (3, "bite_force_linkage_op_end", Drift),        // 0.73 vs 0.6690
+    (4, "bite_force_linkage_op_end", Drift),        // 0.79 vs 0.6771
+];
+
+/// First-order worst-case change of `key` when every Table 3 coordinate moves by ±0.005.
+fn rounding_band(f: &Table3Fish, key: &str) -> f64 {
+    let base = simulate(f).summary_value(key).expect("key");
+    let mut total = 0.0;
+    for i in 0..12 {
+        for axis in 0..2 {
+            let mut worst: f64 = 0.0;
+            for h in [0.005, -0.005] {
+                let mut g = *f;
+                if axis == 0 {
+                    g.landmarks[i].0 += h;
+                } else {
+                    g.landmarks[i].1 += h;
+                }
+                let v = simulate(&g).summary_value(key).expect("key");
+                worst = worst.max((v - base).abs());
+            }
+            total += worst;
+        }
+    }
+    total
+}
+
+#[test]
+fn reproduces_tables_4_and_5() {
+    let cells = published_results();
+    assert_eq!(cells.len(), 220, "55 published cells for each of fish 1-4");
+    let reports: BTreeMap<u32, Report> = (1..=4).map(|n| (n, simulate(&fish(n)))).collect();
+    let known: BTreeMap<(u32, &str), Reason> = KNOWN_DEVIATIONS
+        .iter()
+        .map(|&(f, k, r)| ((f, k), r))
+        .collect();
+    assert_eq!(
+        known.len(),
+        KNOWN_DEVIATIONS.len(),
+        "duplicate known deviation"
+    );
+    let mut failing = BTreeSet::new();
+    let mut reproduced = BTreeMap::<u32, usize>::new();
+    for c in &cells {
+        let v = reports[&c.fish]
+            .summary_value(c.key)
+            .unwrap_or_else(|| panic!("fish {}: no summary value `{}`", c.fish, c.key));
+        let gap = (v - c.value).abs();
+        if gap <= c.tolerance() + 1e-9 {
+            *reproduced.entry(c.fish).or_default() += 1;
+        } else {
+            failing.insert((c.fish, c.key));
+            if known.get(&(c.fish, c.key)) == Some(&Rounding) {
+                let band = rounding_band(&fish(c.fish), c.key);
+                assert!(
+                    gap <= c.tolerance() + band,
+                    "fish {} {}: gap {gap} exceeds the rounding band {band}",
+                    c.fish,
+                    c.key
+                );
+            }
+        }
+    }
+    let listed: BTreeSet<(u32, &str)> = known.keys().copied().collect();
+    let newly_matching: Vec<_> = listed.difference(&failing).collect();
+    let newly_broken: Vec<_> = failing.difference(&listed).collect();
+    assert!(
+        newly_matching.is_empty(),
+        "now reproduced, remove from KNOWN_DEVIATIONS: {newly_matching:?}"
+    );
+    assert!(
+        newly_broken.is_empty(),
+        "newly broken cells: {newly_broken:?}"
+    );
+    let total: usize = reproduced.values().sum();
+    println!(
+        "reproduced {total} of {} published cells of fish 1-4 (per fish: {reproduced:?})",
+        cells.len()
+    );
+    assert_eq!(total, cells.len() - KNOWN_DEVIATIONS.len());
+}
+
+#[test]
+fn summary_has_every_published_key() {
+    let keys: BTreeSet<&str> = PharyngealJaw
+        .summary_quantities()
+        .iter()
+        .map(|q| q.key.as_ref())
+        .collect();
+    for c in published_results() {
+        assert!(
+            keys.contains(c.key),
+            "{} missing from summary_quantities",
+            c.key
+        );
+    }
+    let r = simulate(&fish(2));
+    for (k, v) in &r.summary {
+        assert!(v.is_finite(), "{k}");
+        assert!(keys.contains(k.as_ref()), "{k} not described");
+    }
+    let steps: Vec<&str> = PharyngealJaw
+        .step_quantities()
+        .iter()
+        .map(|q| q.key.as_ref())
+        .collect();
+    let report_keys: Vec<&str> = r.step_keys.iter().map(|k| k.as_ref()).collect();
+    assert_eq!(steps, report_keys);
+    assert_eq!(report_keys[0], "lp_shortening_percent");
+    assert_eq!(r.steps.len(), 21);
+    assert_eq!(PharyngealJaw.id(), "pharyngeal");
+    assert_eq!(
+        PharyngealJaw.landmark_by_number(7).unwrap().name,
+        "pb3_canine_tip"
+    );
+}
+
+/// Rounds to 6 significant digits; values below 1e-12 become 0 (numerical zeros).
+fn round6(v: f64) -> f64 {
+    if v.abs() < 1e-12 {
+        return 0.0;
+    }
+    format!("{v:.5e}").parse().expect("float")
+}
+
+#[test]
+fn fish_2_steps_snapshot() {
+    let r = simulate(&fish(2));
+    let rows: Vec<BTreeMap<String, Option<f64>>> = r
+        .steps
+        .iter()
+        .map(|row| {
+            r.step_keys
+                .iter()
+                .zip(row)
+                .map(|(k, v)| (k.to_string(), v.map(round6)))
+                .collect()
+        })
+        .collect();
+    insta::assert_yaml_snapshot!("fish_2_steps", rows);
+    let summary: BTreeMap<String, f64> = r
+        .summary
+        .iter()
+        .map(|(k, v)| (k.to_string(), round6(*v)))
+        .collect();
+    insta::assert_yaml_snapshot!("fish_2_summary", summary);
+}
+
+#[test]
+fn zero_shortening_gives_zero_rotation() {
+    for n in 1..=6 {
+        let r = PharyngealJaw
+            .simulate(&with_params(&fish(n), &[("lp_shortening", 0.0)]))
+            .unwrap();
+        assert_eq!(r.steps.len(), 1);
+        for key in [
+            "eb4_rotation_deg",
+            "pb3_rotation_deg",
+            "lp_rotation_deg",
+            "gape_change",
+            "bite_vector_distance",
+        ] {
+            assert_eq!(r.summary_value(key), Some(0.0), "fish {n} {key}");
+        }
+        assert_eq!(r.summary_value("kt"), None, "0/0 is absent, not NaN");
+        assert_eq!(r.summary_value("bite_vector_angle_deg"), None);
+    }
+}
+
+const FORCE_KEYS: [(&str, &str); 4] = [
+    ("force_lp", "lp"),
+    ("force_le", "le"),
+    ("force_od", "od"),
+    ("force_op", "op"),
+];
+
+#[test]
+fn forces_scale_linearly_with_muscle_force() {
+    let f = fish(3);
+    let base = simulate(&f);
+    for scale in [0.0, 0.5, 2.5] {
+        for (param, m) in FORCE_KEYS {
+            let r = PharyngealJaw
+                .simulate(&with_params(&f, &[(param, scale)]))
+                .unwrap();
+            for stem in ["torque", "bite_force_lever", "bite_force_linkage"] {
+                for end in ["initial", "end"] {
+                    let key = format!("{stem}_{m}_{end}");
+                    let (a, b) = (
+                        base.summary_value(&key).unwrap(),
+                        r.summary_value(&key).unwrap(),
+                    );
+                    assert!((b - scale * a).abs() <= 1e-12, "{key} at {scale}");
+                }
+            }
+            let key = format!("bite_force_static_{m}");
+            let (a, b) = (
+                base.summary_value(&key).unwrap(),
+                r.summary_value(&key).unwrap(),
+            );
+            assert!((b - scale * a).abs() <= 1e-12, "{key} at {scale}");
+        }
+        let all: Vec<(&str, f64)> = FORCE_KEYS.iter().map(|(p, _)| (*p, scale)).collect();
+        let r = PharyngealJaw.simulate(&with_params(&f, &all)).unwrap();
+        for key in [
+            "force_in",
+            "bite_force_lever",
+            "bite_force_linkage",
+            "bite_force_total",
+            "bite_force_static_total",
+        ] {
+            let (a, b) = (
+                base.summary_value(key).unwrap(),
+                r.summary_value(key).unwrap(),
+            );
+            assert!((b - scale * a).abs() <= 1e-12, "{key} at {scale}");
+        }
+        // Kinematics do not depend on force.
+        assert_eq!(r.summary_value("kt"), base.summary_value("kt"));
+    }
+}
+
+fn transformed(f: &Table3Fish, mirror: bool, angle: f64, shift: (f64, f64)) -> Table3Fish {
+    let mut g = *f;
+    let (s, c) = angle.sin_cos();
+    for p in g.landmarks.iter_mut() {
+        let x = if mirror { -p.0 } else { p.0 };
+        *p = (c * x - s * p.1 + shift.0, s * x + c * p.1 + shift.1);
+    }
+    g
+}
+
+#[test]
+fn mirrored_and_rotated_landmarks_give_the_same_summary() {
+    for n in 1..=6 {
+        let f = fish(n);
+        let base = simulate(&f);
+        for (mirror, angle, shift) in [
+            (true, 0.0, (0.0, 0.0)),
+            (false, 2.0, (3.0, -7.0)),
+            (true, -0.7, (-1.0, 4.0)),
+        ] {
+            let r = simulate(&transformed(&f, mirror, angle, shift));
+            assert_eq!(r.summary.len(), base.summary.len());
+            for ((k, a), (k2, b)) in base.summary.iter().zip(&r.summary) {
+                assert_eq!(k, k2);
+                assert!(
+                    (a - b).abs() <= 1e-9 * a.abs().max(1.0),
+                    "fish {n} {k}: {a} vs {b} (mirror {mirror}, angle {angle})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn unreachable_shortening_is_an_error_naming_the_step() {
+    let f = fish(2);
+    let err = PharyngealJaw
+        .simulate(&with_params(
+            &f,
+            &[("lp_shortening", 0.9), ("lp_step", 0.01)],
+        ))
+        .unwrap_err();
+    match &err {
+        MechanismError::Linkage { context, .. } => {
+            assert!(context.starts_with("step "), "{context}");
+            assert!(context.contains("% LP shortening"), "{context}");
+        }
+        other => panic!("expected a linkage error, got {other:?}"),
+    }
+    // A shortening OP can take the LP past its shortest reachable length: fish 4 with 5% OP
+    // shortening cannot shorten its LP by 8.5% (its shortest LP is then about 1.7490).
+    let err = PharyngealJaw
+        .simulate(&with_params(&fish(4), &[("op_shortening", 0.05)]))
+        .unwrap_err();
+    assert!(
+        err.to_string().starts_with("step 17 (8.5% LP shortening)"),
+        "{err}"
+    );
+    let msg = err.to_string();
+    assert!(!msg.contains("NaN"), "{msg}");
+    println!("{msg}");
+}
+
+#[test]
+fn bad_input_is_reported() {
+    let mut s = specimen(&fish(1));
+    s.landmarks.remove("eb4_fulcrum");
+    let err = PharyngealJaw.simulate(&s).unwrap_err();
+    assert!(err.to_string().contains("eb4_fulcrum"), "{err}");
+    let err = PharyngealJaw
+        .simulate(&with_params(&fish(1), &[("lp_step", 0.0)]))
+        .unwrap_err();
+    assert!(err.to_string().contains("lp_step"), "{err}");
+}
+
+#[test]
+fn op_shortening_rebuilds_the_linkage_each_step() {
+    let f = fish(2);
+    let r = PharyngealJaw
+        .simulate(&with_params(&f, &[("op_shortening", 0.01)]))
+        .unwrap();
+    let op = r.step_column("op_length").unwrap();
+    let rest = op[0].unwrap();
+    for (k, len) in op.iter().enumerate() {
+        let expected = rest * (1.0 - 0.01 * k as f64 / 20.0);
+        assert!((len.unwrap() - expected).abs() < 1e-9, "step {k}");
+    }
+    let lp = r.step_column("lp_contraction").unwrap();
+    assert!((lp[20].unwrap() - 0.1 * r.step_value(0, "lp_length").unwrap()).abs() < 1e-9);
+    assert!((r.summary_value("op_contraction").unwrap() - 0.01 * rest).abs() < 1e-9);
+    let isometric = simulate(&f);
+    assert!(
+        r.summary_value("pb3_rotation_deg").unwrap()
+            != isometric.summary_value("pb3_rotation_deg").unwrap()
+    );
+}
+
+/// The companion bite force obeys virtual work: over a tiny motion, bite force times the
+/// tooth's closing displacement equals the work of the muscles (OP isometric does none).
+#[test]
+fn static_bite_force_is_virtual_work() {
+    for n in 1..=6 {
+        let s = with_params(
+            &fish(n),
+            &[
+                ("lp_shortening", 2e-6),
+                ("lp_step", 1e-6),
+                ("force_le", 0.7),
+                ("force_od", 1.3),
+            ],
+        );
+        let r = PharyngealJaw.simulate(&s).unwrap();
+        let v = |k| r.step_value(1, k).unwrap();
+        let work =
+            1.0 * v("lp_contraction") + 0.7 * v("le_length_change") + 1.3 * v("od_contraction");
+        let predicted = work / v("gape_change");
+        let f = 0.5
+            * (r.step_value(0, "bite_force_static_total").unwrap() + v("bite_force_static_total"));
+        assert!(
+            (predicted - f).abs() < 1e-4 * f.abs().max(1.0),
+            "fish {n}: {predicted} vs {f}"
+        );
+        assert!(r.step_value(0, "bite_force_static_op").unwrap().abs() < 1e-12);
+    }
+}
+
+#[test]
+fn drawing_has_both_frames() {
+    let r = simulate(&fish(2));
+    let d = r.drawing.as_ref().expect("drawing");
+    for frame in [&d.initial, &d.last] {
+        assert_eq!(
+            frame.points.iter().filter(|p| p.number.is_some()).count(),
+            12
+        );
+        assert!(frame.segments.iter().any(|s| s.label == "LP"));
+        assert!(frame.segments.iter().any(|s| s.label == "EB4"));
+    }
+    let tooth =
+        |f: &linkage_core::report::Frame| f.points.iter().find(|p| p.number == Some(7)).unwrap().at;
+    assert!((tooth(&d.initial) - Point::new(3.64, 1.94)).norm() < 1e-12);
+    let moved = (tooth(&d.last) - tooth(&d.initial)).norm();
+    assert!((moved - r.summary_value("bite_vector_distance").unwrap()).abs() < 1e-12);
+}
