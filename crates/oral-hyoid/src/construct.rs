@@ -23,7 +23,8 @@ pub const INPUT_ANGLE_KEY: &str = "input_angle_deg";
 pub const CROSSED_KEY: &str = "crossed";
 
 /// The optional link-length parameters every four-bar mechanism of this crate accepts.
-/// Their default `0` means "not given": landmarks are used.
+/// Their default `0` means "not given": landmarks are used. (An input angle of exactly 0°
+/// puts the input along the fixed link, a degenerate start, so 0 is free to mean absent.)
 pub(crate) fn length_parameters() -> Vec<ParameterDef> {
     let mut defs: Vec<ParameterDef> = [
         (
@@ -70,11 +71,19 @@ pub enum Geometry {
     Lengths,
 }
 
-/// Whether the specimen gives link lengths instead of joint coordinates.
+/// Whether `key` is given: present and not the default `0` (so that a caller filling in
+/// every default does not switch a landmark specimen to lengths).
+fn given(specimen: &Specimen, key: &str) -> bool {
+    specimen
+        .parameters
+        .get(key)
+        .is_some_and(|v| v.as_number() != Some(0.0))
+}
+
+/// Whether the specimen gives link lengths instead of joint coordinates: any of the four
+/// length parameters present and non-zero.
 pub fn has_lengths(specimen: &Specimen) -> bool {
-    LENGTH_KEYS
-        .iter()
-        .any(|k| specimen.parameters.contains_key(*k))
+    LENGTH_KEYS.iter().any(|k| given(specimen, k))
 }
 
 /// The specimen's four-bar, from link lengths when any length parameter is present, from
@@ -134,8 +143,8 @@ pub fn from_lengths(specimen: &Specimen) -> Result<FourBar, OralHyoidError> {
             .into());
         }
     };
-    let diagonal = specimen.parameters.contains_key(DIAGONAL_KEY);
-    let angle = specimen.parameters.contains_key(INPUT_ANGLE_KEY);
+    let diagonal = given(specimen, DIAGONAL_KEY);
+    let angle = given(specimen, INPUT_ANGLE_KEY);
     let context = "building the four-bar from link lengths";
     // The open quadrilateral has the coupler–output joint on the input's side of the
     // ground line, which is the Left mode when the input is counterclockwise of the ground.

@@ -1,0 +1,53 @@
+//! The hot path of a large survey: a 30° oral-jaw KT sweep of 30 steps per specimen.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use linkage_core::prelude::*;
+use oral_hyoid::{GenericFourBar, OralJaw};
+use std::hint::black_box;
+
+fn specimen(names: [&str; 4], joints: [[f64; 2]; 4]) -> Specimen {
+    let mut s = Specimen::new("bench");
+    for (n, [x, y]) in names.iter().zip(joints) {
+        s.landmarks.insert((*n).to_owned(), Point::new(x, y));
+    }
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let joints = jawlink_fixtures::oral_hyoid::SCIAENOPS_ORAL_JOINTS;
+    let oral = specimen(
+        [
+            "quadrate_articular",
+            "lower_jaw_maxilla",
+            "maxilla_nasal",
+            "nasal_neurocranium",
+        ],
+        joints,
+    );
+    let generic = specimen(
+        [
+            "input_pivot",
+            "input_coupler",
+            "coupler_output",
+            "output_pivot",
+        ],
+        joints,
+    );
+    c.bench_function("oral_kt_sweep_30deg_30steps_kernel", |b| {
+        let p = |i: usize| Point::new(joints[i][0], joints[i][1]);
+        b.iter(|| {
+            let fb = FourBar::from_joints(p(0), p(1), p(2), p(3)).unwrap();
+            let m = fb.sweep(black_box(rad(30.0)), 30).unwrap();
+            black_box(m.finite_kt(Link::Coupler, Link::Input))
+        })
+    });
+    c.bench_function("oral_simulate_30deg_30steps_full_report", |b| {
+        b.iter(|| black_box(OralJaw.simulate(black_box(&oral)).unwrap()))
+    });
+    c.bench_function("four_bar_simulate_30deg_30steps_full_report", |b| {
+        b.iter(|| black_box(GenericFourBar.simulate(black_box(&generic)).unwrap()))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,614 @@
+//! Integration tests of the oral-hyoid mechanisms: fixture snapshots, invariances, the
+//! anatomical sign convention, link-length input and user declarations.
+
+use std::collections::BTreeMap;
+
+use jawlink_fixtures::oral_hyoid as fx;
+use linkage_core::geometry::{Point, angle_at};
+use linkage_core::mechanism::{Mechanism, MechanismError, ParamValue, Specimen, SpecimenError};
+use linkage_core::report::Report;
+use oral_hyoid::{GenericFourBar, Hyoid, Opercular, OralJaw, UserFourBar};
+
+// ---------------------------------------------------------------- fixture reading (tests only)
+
+fn param(v: &toml::Value) -> ParamValue {
+    match v {
+        toml::Value::Integer(i) => ParamValue::Number(*i as f64),
+        toml::Value::Float(x) => ParamValue::Number(*x),
+        toml::Value::String(s) => ParamValue::Text(s.clone()),
+        toml::Value::Boolean(b) => ParamValue::Flag(*b),
+        toml::Value::Array(items) => ParamValue::List(items.iter().map(param).collect()),
+        other => panic!("unsupported value {other}"),
+    }
+}
+
+fn table(v: Option<&toml::Value>) -> BTreeMap<String, ParamValue> {
+    v.and_then(|v| v.as_table())
+        .map(|t| t.iter().map(|(k, v)| (k.clone(), param(v))).collect())
+        .unwrap_or_default()
+}
+
+/// A fixture set as the CLI would hand it over: the mechanism and its merged specimens.
+struct Set {
+    mechanism: Box<dyn Mechanism>,
+    specimens: Vec<Specimen>,
+}
+
+fn registered(id: &str) -> Box<dyn Mechanism> {
+    match id {
+        "oral" => Box::new(OralJaw),
+        "opercular" => Box::new(Opercular),
+        "hyoid" => Box::new(Hyoid),
+        "four-bar" => Box::new(GenericFourBar),
+        other => panic!("unknown mechanism {other}"),
+    }
+}
+
+fn load(text: &str) -> Set {
+    let doc: toml::Table = text.parse().expect("fixture parses");
+    let id = doc["mechanism"].as_str().unwrap();
+    let mechanism = match doc.get("linkage") {
+        Some(decl) => registered(id)
+            .declare(&table(Some(decl)))
+            .expect("valid declaration")
+            .expect("declarable"),
+        None => registered(id),
+    };
+    let set_params = table(doc.get("parameters"));
+    let specimens = doc["specimens"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let mut sp = Specimen::new(s["id"].as_str().unwrap());
+            sp.parameters = set_params.clone();
+            sp.parameters.extend(table(s.get("parameters")));
+            for (k, v) in table(s.get("landmarks")) {
+                let name = mechanism
+                    .landmark_by_name(&k)
+                    .or_else(|| k.parse().ok().and_then(|n| mechanism.landmark_by_number(n)))
+                    .unwrap_or_else(|| panic!("unknown landmark {k}"))
+                    .name
+                    .to_string();
+                let ParamValue::List(xy) = v else { panic!() };
+                let c: Vec<f64> = xy.iter().map(|c| c.as_number().unwrap()).collect();
+                sp.landmarks.insert(name, Point::new(c[0], c[1]));
+            }
+            sp
+        })
+        .collect();
+    Set {
+        mechanism,
+        specimens,
+    }
+}
+
+// ---------------------------------------------------------------- helpers
+
+/// Six significant digits, so snapshots survive last-bit differences.
+fn sig6(x: f64) -> f64 {
+    if x == 0.0 {
+        return 0.0;
+    }
+    let r: f64 = format!("{x:.5e}").parse().unwrap();
+    if r == 0.0 { 0.0 } else { r }
+}
+
+fn summary(r: &Report) -> BTreeMap<String, String> {
+    let mut m: BTreeMap<String, String> = r
+        .summary
+        .iter()
+        .map(|(k, v)| (k.to_string(), sig6(*v).to_string()))
+        .collect();
+    for (k, v) in &r.labels {
+        m.insert(k.to_string(), v.clone());
+    }
+    m
+}
+
+fn specimen(names: &[&str], joints: &[[f64; 2]]) -> Specimen {
+    let mut s = Specimen::new("t");
+    for (n, [x, y]) in names.iter().zip(joints) {
+        s.landmarks.insert((*n).to_owned(), Point::new(*x, *y));
+    }
+    s
+}
+
+fn joint_names(m: &dyn Mechanism) -> Vec<&str> {
+    m.landmarks()[..4].iter().map(|l| l.name.as_ref()).collect()
+}
+
+fn with(mut s: Specimen, key: &str, value: f64) -> Specimen {
+    s.parameters.insert(key.into(), ParamValue::Number(value));
+    s
+}
+
+fn value(r: &Report, key: &str) -> f64 {
+    r.summary_value(key)
+        .unwrap_or_else(|| panic!("`{key}` missing from {:?}", r.summary))
+}
+
+fn transform(joints: &[[f64; 2]], f: impl Fn(f64, f64) -> (f64, f64)) -> Vec<[f64; 2]> {
+    joints
+        .iter()
+        .map(|[x, y]| {
+            let (u, v) = f(*x, *y);
+            [u, v]
+        })
+        .collect()
+}
+
+fn presets() -> [(&'static dyn Mechanism, [[f64; 2]; 4]); 3] {
+    [
+        (&OralJaw, fx::SCIAENOPS_ORAL_JOINTS),
+        (&Opercular, fx::SCIAENOPS_OPERCULAR_JOINTS),
+        (&Hyoid, fx::SCIAENOPS_HYOID_JOINTS),
+    ]
+}
+
+// ---------------------------------------------------------------- snapshots
+
+#[test]
+fn fixture_sets_snapshot() {
+    let mut all = BTreeMap::new();
+    for (file, text) in fx::ALL {
+        let set = load(text);
+        let mut per = BTreeMap::new();
+        for s in &set.specimens {
+            let r = set
+                .mechanism
+                .simulate(s)
+                .unwrap_or_else(|e| panic!("{file} specimen {}: {e}", s.id));
+            per.insert(s.id.clone(), summary(&r));
+        }
+        all.insert(file.to_string(), per);
+    }
+    insta::assert_yaml_snapshot!(all);
+}
+
+#[test]
+fn generic_steps_snapshot() {
+    let set = load(fx::FOUR_BAR_CRANK_ROCKER);
+    let r = set.mechanism.simulate(&set.specimens[0]).unwrap();
+    let keys: Vec<String> = r.step_keys.iter().map(|k| k.to_string()).collect();
+    let rows: Vec<Vec<Option<f64>>> = r
+        .steps
+        .iter()
+        .step_by(5)
+        .map(|row| row.iter().map(|c| c.map(sig6)).collect())
+        .collect();
+    insta::assert_yaml_snapshot!((keys, rows));
+}
+
+#[test]
+fn quantities_snapshot() {
+    let mut out = BTreeMap::new();
+    for m in [
+        &GenericFourBar as &dyn Mechanism,
+        &OralJaw,
+        &Opercular,
+        &Hyoid,
+    ] {
+        let keys = |q: &[linkage_core::mechanism::Quantity]| {
+            q.iter()
+                .map(|q| format!("{} [{}]", q.key, q.unit))
+                .collect::<Vec<_>>()
+        };
+        let landmarks: Vec<String> = m
+            .landmarks()
+            .iter()
+            .map(|l| format!("{} {}", l.number, l.name))
+            .collect();
+        let params: Vec<String> = m
+            .parameters()
+            .iter()
+            .map(|p| format!("{} = {}", p.key, p.default))
+            .collect();
+        out.insert(
+            m.id().to_string(),
+            (
+                landmarks,
+                params,
+                keys(m.summary_quantities()),
+                keys(m.step_quantities()),
+            ),
+        );
+    }
+    insta::assert_yaml_snapshot!(out);
+}
+
+// ---------------------------------------------------------------- the generic contract
+
+#[test]
+fn generic_four_bar_reports_the_contract_keys() {
+    let s = specimen(&joint_names(&GenericFourBar), &fx::CRANK_ROCKER_JOINTS);
+    let r = GenericFourBar.simulate(&s).unwrap();
+    for key in [
+        "kt",
+        "input_rotation_deg",
+        "output_rotation_deg",
+        "coupler_rotation_deg",
+        "kt_instantaneous_start",
+    ] {
+        assert!(r.summary_value(key).is_some(), "{key}");
+    }
+    assert_eq!(r.label("grashof_type"), Some("crank_rocker"));
+    assert_eq!(r.step_keys[0], "input_rotation_deg");
+    assert_eq!(r.steps.len(), 31);
+    let kt = value(&r, "kt");
+    let ratio = value(&r, "output_rotation_deg") / value(&r, "input_rotation_deg");
+    assert!((kt - ratio).abs() < 1e-12);
+    let drawing = r.drawing.as_ref().unwrap();
+    assert_eq!(drawing.initial.points.len(), 4);
+    // Counterclockwise positive: the input link direction turns by +30°.
+    let dir = |f: &linkage_core::report::Frame| {
+        let v = f.points[1].at - f.points[0].at;
+        v.y.atan2(v.x).to_degrees()
+    };
+    assert!((dir(&drawing.last) - dir(&drawing.initial) - 30.0).abs() < 1e-9);
+}
+
+#[test]
+fn generic_kt_is_signed_and_flips_with_a_mirror() {
+    let s = specimen(&joint_names(&GenericFourBar), &fx::CRANK_ROCKER_JOINTS);
+    let m = specimen(
+        &joint_names(&GenericFourBar),
+        &transform(&fx::CRANK_ROCKER_JOINTS, |x, y| (-x, y)),
+    );
+    let a = GenericFourBar.simulate(&s).unwrap();
+    // The mirror turned counterclockwise is the original turned clockwise.
+    let b = GenericFourBar.simulate(&m).unwrap();
+    let c = GenericFourBar
+        .simulate(&with(s, "input_rotation_deg", -30.0))
+        .unwrap();
+    assert!((value(&b, "kt") - value(&c, "kt")).abs() < 1e-12);
+    assert!((value(&a, "kt") - value(&c, "kt")).abs() > 1e-6);
+}
+
+// ---------------------------------------------------------------- invariance
+
+#[test]
+fn presets_are_scale_rotation_translation_and_mirror_invariant() {
+    for (m, joints) in presets() {
+        let names = joint_names(m);
+        let base = m.simulate(&specimen(&names, &joints)).unwrap();
+        let (s, c) = 0.7f64.sin_cos();
+        let variants = [
+            transform(&joints, |x, y| (3.7 * x, 3.7 * y)),
+            transform(&joints, |x, y| (c * x - s * y + 12.0, s * x + c * y - 4.0)),
+            transform(&joints, |x, y| (-x, y)),
+            transform(&joints, |x, y| (x, -y)),
+        ];
+        for v in variants {
+            let r = m.simulate(&specimen(&names, &v)).unwrap();
+            for (key, want) in &base.summary {
+                let got = value(&r, key);
+                assert!(
+                    (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+                    "{}: {key} {got} vs {want}",
+                    m.id()
+                );
+            }
+        }
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    #[test]
+    fn oral_kt_invariant_under_similarity(
+        scale in 0.1f64..20.0,
+        turn in -3.1f64..3.1,
+        dx in -50.0f64..50.0,
+        mirror: bool,
+    ) {
+        let joints = fx::SCIAENOPS_ORAL_JOINTS;
+        let names = joint_names(&OralJaw);
+        let base = value(&OralJaw.simulate(&specimen(&names, &joints)).unwrap(), "kt");
+        let (s, c) = turn.sin_cos();
+        let v = transform(&joints, |x, y| {
+            let x = if mirror { -x } else { x };
+            (scale * (c * x - s * y) + dx, scale * (s * x + c * y) - dx)
+        });
+        let kt = value(&OralJaw.simulate(&specimen(&names, &v)).unwrap(), "kt");
+        proptest::prop_assert!((kt - base).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn finite_kt_tends_to_instantaneous_kt_at_small_rotations() {
+    for (m, joints) in presets() {
+        let s = specimen(&joint_names(m), &joints);
+        let start = value(&m.simulate(&s).unwrap(), "kt_instantaneous_start");
+        let mut last_err = f64::INFINITY;
+        for rot in [4.0, 1.0, 0.25, 0.01] {
+            let r = m
+                .simulate(&with(s.clone(), "input_rotation_deg", rot))
+                .unwrap();
+            let err = (value(&r, "kt") - start).abs();
+            assert!(err < last_err, "{}: error grows at {rot}°", m.id());
+            last_err = err;
+        }
+        assert!(
+            last_err < 1e-3 * start.abs().max(1.0),
+            "{}: {last_err}",
+            m.id()
+        );
+    }
+}
+
+// ---------------------------------------------------------------- sign convention
+
+fn jaw_angle(r: &Report, last: bool, vertex: usize, ground: usize, link: usize) -> f64 {
+    let d = r.drawing.as_ref().unwrap();
+    let f = if last { &d.last } else { &d.initial };
+    angle_at(f.points[ground].at, f.points[vertex].at, f.points[link].at).to_degrees()
+}
+
+#[test]
+fn oral_opening_is_positive_facing_left_and_mirrored_right() {
+    let names = joint_names(&OralJaw);
+    let left = fx::SCIAENOPS_ORAL_JOINTS;
+    let right = transform(&left, |x, y| (-x + 5.0, y));
+    for joints in [left.to_vec(), right] {
+        let r = OralJaw.simulate(&specimen(&names, &joints)).unwrap();
+        // Depression widens the fixed-link–lower-jaw angle at the quadrate–articular joint.
+        let opened = jaw_angle(&r, true, 0, 3, 1) - jaw_angle(&r, false, 0, 3, 1);
+        assert!((opened - 30.0).abs() < 1e-9, "{opened}");
+        assert!((value(&r, "input_rotation_deg") - 30.0).abs() < 1e-12);
+        assert!(value(&r, "kt") > 0.0);
+        assert_eq!(value(&r, "kt"), value(&r, "maxillary_kt"));
+    }
+}
+
+#[test]
+fn opercular_opening_depresses_the_lower_jaw_both_ways_round() {
+    let names = joint_names(&Opercular);
+    let left = fx::SCIAENOPS_OPERCULAR_JOINTS;
+    let right = transform(&left, |x, y| (-x, y));
+    let mut kts = Vec::new();
+    for joints in [left.to_vec(), right] {
+        let r = Opercular.simulate(&specimen(&names, &joints)).unwrap();
+        // The retroarticular process swings toward the suspensorium at the jaw joint.
+        let closed = jaw_angle(&r, false, 3, 0, 2) - jaw_angle(&r, true, 3, 0, 2);
+        assert!(closed > 0.0, "{closed}");
+        kts.push(value(&r, "opercular_kt"));
+    }
+    assert!((kts[0] - kts[1]).abs() < 1e-12);
+    assert!((3.0..8.0).contains(&kts[0]), "{}", kts[0]);
+}
+
+#[test]
+fn hyoid_elevation_widens_the_girdle_neurocranium_angle() {
+    let names = joint_names(&Hyoid);
+    let r = Hyoid
+        .simulate(&specimen(&names, &fx::SCIAENOPS_HYOID_JOINTS))
+        .unwrap();
+    let elevated = jaw_angle(&r, true, 0, 3, 1) - jaw_angle(&r, false, 0, 3, 1);
+    assert!((elevated - 10.0).abs() < 1e-9);
+    assert!(value(&r, "hyoid_kt") > 0.0);
+}
+
+#[test]
+fn hyoid_sternohyoideus_shortening_alone_rotates_the_hyoid_without_a_kt() {
+    let names = joint_names(&Hyoid);
+    let s = specimen(&names, &fx::SCIAENOPS_HYOID_JOINTS);
+    let s = with(
+        with(s, "input_rotation_deg", 0.0),
+        "sternohyoideus_shortening",
+        0.1,
+    );
+    let r = Hyoid.simulate(&s).unwrap();
+    assert_eq!(r.step_keys[0], "sternohyoideus_shortening_percent");
+    assert!(value(&r, "hyoid_rotation_deg").abs() > 1.0);
+    assert_eq!(r.summary_value("kt"), None);
+    assert!(r.summary.iter().all(|(_, v)| v.is_finite()));
+    let last = r.steps.len() - 1;
+    let len0 = r.step_value(0, "sternohyoideus_length").unwrap();
+    let len1 = r.step_value(last, "sternohyoideus_length").unwrap();
+    assert!((len1 / len0 - 0.9).abs() < 1e-12);
+}
+
+// ---------------------------------------------------------------- link-length input
+
+#[test]
+fn lengths_give_the_same_kt_as_landmarks() {
+    let landmarks = load(fx::ORAL_CHEILINUS_CHLOROURUS);
+    let lengths = load(fx::ORAL_CHEILINUS_CHLOROURUS_LENGTHS);
+    let a = OralJaw.simulate(&landmarks.specimens[0]).unwrap();
+    let b = OralJaw.simulate(&lengths.specimens[0]).unwrap();
+    assert!(lengths.specimens[0].landmarks.is_empty());
+    for key in [
+        "kt",
+        "nasal_kt",
+        "kt_instantaneous_start",
+        "transmission_angle_initial_deg",
+    ] {
+        // The table's lengths are rounded to 1e-4 cm: agreement to that rounding.
+        let (x, y) = (value(&a, key), value(&b, key));
+        assert!((x - y).abs() < 1e-3 * x.abs().max(1.0), "{key}: {x} vs {y}");
+    }
+}
+
+fn lengths_specimen(g: f64, a: f64, b: f64, c: f64) -> Specimen {
+    let mut s = Specimen::new("lengths");
+    for (k, v) in [
+        ("ground_length", g),
+        ("input_length", a),
+        ("coupler_length", b),
+        ("output_length", c),
+    ] {
+        s.parameters.insert(k.into(), ParamValue::Number(v));
+    }
+    s
+}
+
+#[test]
+fn diagonal_and_input_angle_agree() {
+    let s = lengths_specimen(4.0, 1.0, 3.5, 3.0);
+    let by_angle = with(s.clone(), "input_angle_deg", 70.0);
+    let cos = 70f64.to_radians().cos();
+    let diagonal = (1.0 + 16.0 - 8.0 * cos).sqrt();
+    let by_diagonal = with(s, "diagonal", diagonal);
+    let a = GenericFourBar.simulate(&by_angle).unwrap();
+    let b = GenericFourBar.simulate(&by_diagonal).unwrap();
+    assert!((value(&a, "kt") - value(&b, "kt")).abs() < 1e-9);
+    assert_eq!(a.label("grashof_type"), Some("crank_rocker"));
+}
+
+#[test]
+fn lengths_that_cannot_close_name_the_failing_inequality() {
+    let s = with(lengths_specimen(10.0, 1.0, 3.0, 3.0), "diagonal", 9.5);
+    let e = OralJaw.simulate(&s).unwrap_err();
+    assert!(matches!(e, MechanismError::Linkage { .. }));
+    let msg = e.to_string();
+    assert!(
+        msg.contains("the ground link (10) must be shorter than the sum of the other three (7)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn lengths_need_a_starting_position_and_all_four_lengths() {
+    let e = GenericFourBar
+        .simulate(&lengths_specimen(4.0, 1.0, 3.5, 3.0))
+        .unwrap_err();
+    assert!(e.to_string().contains("diagonal"), "{e}");
+    let mut s = with(lengths_specimen(4.0, 1.0, 3.5, 3.0), "diagonal", 4.0);
+    s.parameters.remove("coupler_length");
+    let e = GenericFourBar.simulate(&s).unwrap_err();
+    assert!(e.to_string().contains("coupler_length"), "{e}");
+    let both = with(
+        with(lengths_specimen(4.0, 1.0, 3.5, 3.0), "diagonal", 4.0),
+        "input_angle_deg",
+        60.0,
+    );
+    assert!(GenericFourBar.simulate(&both).is_err());
+}
+
+#[test]
+fn missing_landmark_is_named() {
+    let mut s = specimen(&joint_names(&OralJaw), &fx::SCIAENOPS_ORAL_JOINTS);
+    s.landmarks.remove("maxilla_nasal");
+    let e = OralJaw.simulate(&s).unwrap_err();
+    assert_eq!(
+        e,
+        MechanismError::Specimen(SpecimenError::MissingLandmark {
+            landmark: "maxilla_nasal".into()
+        })
+    );
+}
+
+#[test]
+fn motion_past_a_limit_position_is_an_error_not_a_nan() {
+    let s = specimen(&joint_names(&Opercular), &fx::SCIAENOPS_OPERCULAR_JOINTS);
+    let e = Opercular
+        .simulate(&with(s, "input_rotation_deg", 60.0))
+        .unwrap_err();
+    assert!(e.to_string().contains("limit position"), "{e}");
+}
+
+// ---------------------------------------------------------------- declarations
+
+#[test]
+fn presets_are_their_own_declarations() {
+    for (m, joints, decl) in [
+        (
+            &OralJaw as &dyn Mechanism,
+            fx::SCIAENOPS_ORAL_JOINTS,
+            OralJaw::declaration(),
+        ),
+        (
+            &Opercular,
+            fx::SCIAENOPS_OPERCULAR_JOINTS,
+            Opercular::declaration(),
+        ),
+        (&Hyoid, fx::SCIAENOPS_HYOID_JOINTS, Hyoid::declaration()),
+    ] {
+        let user = GenericFourBar.declare(&decl).unwrap().unwrap();
+        let s = specimen(&joint_names(m), &joints);
+        assert_eq!(
+            user.simulate(&s).unwrap().summary,
+            m.simulate(&s).unwrap().summary
+        );
+        assert_eq!(user.id(), "four-bar");
+    }
+}
+
+#[test]
+fn muscle_driven_declaration_opens_the_jaw() {
+    let set = load(fx::USER_OPERCULAR_LEVATOR_SCIAENOPS);
+    let r = set.mechanism.simulate(&set.specimens[0]).unwrap();
+    assert_eq!(r.step_keys[0], "levator_operculi_shortening_percent");
+    assert!(value(&r, "input_rotation_deg") > 0.0);
+    assert!(value(&r, "opercular_kt") > 1.0);
+    assert!(value(&r, "lower_jaw_tip_displacement") > 0.0);
+    let last = r.steps.len() - 1;
+    let l0 = r.step_value(0, "levator_operculi_length").unwrap();
+    let l1 = r.step_value(last, "levator_operculi_length").unwrap();
+    assert!((l1 / l0 - 0.95).abs() < 1e-9);
+    let d = r.drawing.unwrap();
+    assert!(
+        d.initial
+            .segments
+            .iter()
+            .any(|s| s.label == "levator_operculi")
+    );
+}
+
+fn texts(xs: &[&str]) -> ParamValue {
+    ParamValue::List(xs.iter().map(|s| ParamValue::Text((*s).into())).collect())
+}
+
+#[test]
+fn declaration_errors_name_the_key() {
+    let base = || {
+        let mut d = BTreeMap::new();
+        d.insert("joints".to_string(), texts(&["a", "b", "c", "d"]));
+        d
+    };
+    assert!(UserFourBar::declare(&base()).is_ok());
+    let cases: Vec<(&str, ParamValue, &str)> = vec![
+        ("joints", texts(&["a", "b", "c"]), "expected 4 names"),
+        ("joints", texts(&["a", "b", "c", "a"]), "named twice"),
+        (
+            "opening",
+            ParamValue::Text("up".into()),
+            "input_away_from_ground",
+        ),
+        (
+            "driver",
+            ParamValue::Text("spring".into()),
+            "rotation, muscle",
+        ),
+        ("report", texts(&["jaw"]), "not a link"),
+        ("report", texts(&["input"]), "fixed or input"),
+        ("colour", ParamValue::Flag(true), "unknown [linkage] key"),
+        ("points", texts(&["tip"]), "point_links"),
+    ];
+    for (key, v, want) in cases {
+        let mut d = base();
+        d.insert(key.to_string(), v);
+        let e = UserFourBar::declare(&d).unwrap_err().to_string();
+        assert!(e.contains(want), "{key}: {e}");
+    }
+    let mut d = base();
+    d.insert("driver".into(), ParamValue::Text("muscle".into()));
+    let e = UserFourBar::declare(&d).unwrap_err().to_string();
+    assert!(e.contains("muscle_origin"), "{e}");
+    assert!(GenericFourBar.declare(&BTreeMap::new()).is_err());
+    assert!(OralJaw.declare(&base()).unwrap().is_none());
+}
+
+#[test]
+fn no_nan_reaches_a_report() {
+    for (_, text) in fx::ALL {
+        let set = load(text);
+        for s in &set.specimens {
+            let r = set.mechanism.simulate(s).unwrap();
+            assert!(r.summary.iter().all(|(_, v)| v.is_finite()));
+            assert!(r.steps.iter().flatten().flatten().all(|v| v.is_finite()));
+            assert!(r.steps.iter().all(|row| row.len() == r.step_keys.len()));
+        }
+    }
+}
