@@ -25,12 +25,21 @@ pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
         let half = (lo.abs() * 0.1).max(0.5);
         return (lo - half, hi + half);
     }
-    (lo - 0.06 * span, hi + 0.06 * span)
+    let (a, b) = (lo - 0.06 * span, hi + 0.06 * span);
+    // Values near f64::MAX overflow the padding; their unpadded range is still drawable.
+    if a.is_finite() && b.is_finite() && span.is_finite() {
+        (a, b)
+    } else if span.is_finite() {
+        (lo, hi)
+    } else {
+        (lo / 2.0, hi / 2.0)
+    }
 }
 
 /// `(lo, hi)` with room added on top for the legend box in the upper right corner.
 pub(crate) fn with_legend_room(lo: f64, hi: f64, share: f64) -> (f64, f64) {
-    (lo, hi + (hi - lo) * share)
+    let top = hi + (hi - lo) * share;
+    (lo, if top.is_finite() { top } else { hi })
 }
 
 /// The smallest and largest of finite values (`None` for none).
@@ -71,6 +80,8 @@ mod tests {
         assert_eq!(padded(1.0, 1.0), (0.5, 1.5));
         assert_eq!(padded(0.0, 10.0), (-0.6, 10.6));
         assert_eq!(padded(f64::NAN, 1.0), (0.0, 1.0));
+        let (a, b) = padded(-f64::MAX, f64::MAX);
+        assert!(a.is_finite() && b.is_finite() && a < b);
         assert_eq!(extent([3.0, f64::NAN, -1.0]), Some((-1.0, 3.0)));
         assert_eq!(extent([f64::NAN]), None);
         assert_eq!(with_legend_room(0.0, 1.0, 0.25), (0.0, 1.25));

@@ -11,7 +11,7 @@ use linkage_core::report::{Drawing, DrawnPoint, Frame, Report, Segment, SegmentK
 
 use super::labels::{Placement, Rect, place};
 use super::style::{BONE_COLOURS, FIXED_COLOURS, MUSCLE_COLOURS, pick};
-use super::svg::{SvgDoc, num};
+use super::svg::{SvgDoc, drawable, num};
 use super::ticks::{nice_step, tick_label, ticks};
 
 /// Longest side of the data, in pixels.
@@ -86,7 +86,7 @@ impl Layout {
 }
 
 fn finite(p: &Point) -> bool {
-    p.x.is_finite() && p.y.is_finite()
+    drawable(p.x) && drawable(p.y)
 }
 
 /// Every finite coordinate of both frames.
@@ -653,6 +653,27 @@ mod tests {
             x_scale > 0.0 && (x_scale - y_scale).abs() < 0.05,
             "{x_scale} {y_scale}"
         );
+    }
+
+    #[test]
+    fn extreme_coordinates_do_not_panic() {
+        for (a, b) in [
+            ((-f64::MAX, 0.0), (f64::MAX, 1.0)),
+            ((0.0, 0.0), (1e-300, 1e-300)),
+        ] {
+            let f = Frame {
+                segments: vec![seg(SegmentKind::Bone, "x", a, b)],
+                points: vec![pt(1, "a", a, true), pt(2, "b", b, false)],
+            };
+            let r = Report {
+                drawing: Some(Drawing {
+                    initial: f.clone(),
+                    last: f,
+                }),
+                ..Report::default()
+            };
+            parse(&linkage_svg(&r, "extreme", "mm").unwrap());
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::chart::{colour, err, extent, padded, slug, with_legend_room};
 use super::stats::mean_sd;
 use super::style::{axis_label, display_unit};
-use super::svg::message_svg;
+use super::svg::{drawable, message_svg, plain};
 
 /// Panel size in pixels.
 const SIZE: (u32, u32) = (720, 440);
@@ -64,7 +64,7 @@ pub fn profile_svgs(
             }
         }
     }
-    let x_label = quantity_axis(mechanism, driver, units);
+    let x_label = plain(&quantity_axis(mechanism, driver, units));
     keys.into_iter()
         .filter_map(|key| {
             let steps = step_stats(reports, driver, key);
@@ -72,10 +72,10 @@ pub fn profile_svgs(
                 return None;
             }
             let panel = Panel {
-                title: format!("{set_label}: {key}"),
-                subtitle: meaning(mechanism, key),
+                title: plain(&format!("{set_label}: {key}")),
+                subtitle: plain(&meaning(mechanism, key)),
                 x_label: x_label.clone(),
-                y_label: quantity_axis(mechanism, key, units),
+                y_label: plain(&quantity_axis(mechanism, key, units)),
                 specimens: reports.iter().filter(|r| has_values(r, key)).count(),
                 steps,
             };
@@ -125,8 +125,9 @@ fn step_stats(reports: &[&Report], driver: &str, key: &str) -> Vec<Option<StepSt
     let rows = reports.iter().map(|r| r.steps.len()).max().unwrap_or(0);
     (0..rows)
         .map(|i| {
-            let x = mean_sd(reports.iter().filter_map(|r| r.step_value(i, driver)))?;
-            let y = mean_sd(reports.iter().filter_map(|r| r.step_value(i, key)))?;
+            let value = |r: &&Report, k: &str| r.step_value(i, k).filter(|v| drawable(*v));
+            let x = mean_sd(reports.iter().filter_map(|r| value(r, driver)))?;
+            let y = mean_sd(reports.iter().filter_map(|r| value(r, key)))?;
             Some(StepStat {
                 x: x.mean,
                 mean: y.mean,
@@ -393,6 +394,19 @@ mod tests {
         let files = profile_svgs("odd", &Stub, &[&short, &long], "mm");
         assert_eq!(files.len(), 1);
         parse(&files[0].1);
+    }
+
+    #[test]
+    fn extreme_values_do_not_panic() {
+        let mut r = Report::with_step_keys(["input_rotation_deg", "gape", "kt"]);
+        r.push_step([0.0, f64::MAX, 1e-300]);
+        r.push_step([1e-300, -f64::MAX, 2e-300]);
+        r.push_step([f64::MAX, 0.0, -1e-300]);
+        let reps = [r.clone(), r];
+        let refs: Vec<&Report> = reps.iter().collect();
+        for (_, svg) in profile_svgs("huge", &Stub, &refs, "mm") {
+            parse(&svg);
+        }
     }
 
     #[test]

@@ -7,7 +7,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::chart::{colour, err, extent, padded, with_legend_room};
 use super::stats::mean_sd;
-use super::svg::message_svg;
+use super::svg::{drawable, message_svg, plain};
 
 /// One group of the survey: the values of `key` for the specimens of one species under one
 /// mechanism (one value per specimen).
@@ -19,7 +19,7 @@ pub struct SurveyPoint {
     pub mechanism: String,
     /// Summary key the values are (`"kt"`).
     pub key: String,
-    /// One value per specimen; non-finite values are ignored.
+    /// One value per specimen; non-finite (and absurdly large) values are ignored.
     pub values: Vec<f64>,
 }
 
@@ -39,7 +39,7 @@ struct Series {
 pub fn survey_svg(rows: &[SurveyPoint]) -> String {
     let rows: Vec<&SurveyPoint> = rows
         .iter()
-        .filter(|r| r.values.iter().any(|v| v.is_finite()))
+        .filter(|r| r.values.iter().any(|v| drawable(*v)))
         .collect();
     if rows.is_empty() {
         return message_svg(TITLE, "no values to plot");
@@ -76,7 +76,7 @@ fn values_of<'a>(rows: &'a [&SurveyPoint], species: &'a str, s: &'a Series) -> V
     rows.iter()
         .filter(|r| r.species == species && r.mechanism == s.mechanism && r.key == s.key)
         .flat_map(|r| r.values.iter().copied())
-        .filter(|v| v.is_finite())
+        .filter(|v| drawable(*v))
         .collect()
 }
 
@@ -88,7 +88,7 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
     }));
     let keys = first_seen(series.iter().map(|s| s.key.as_str()));
     let y_label = match keys.as_slice() {
-        [only] => (*only).to_owned(),
+        [only] => plain(only),
         _ => "value".to_owned(),
     };
 
@@ -197,12 +197,8 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
             .pos(Pos::new(HPos::Center, VPos::Top));
         for (i, name) in species.iter().enumerate() {
             let (px, py) = chart.backend_coord(&(i as f64, y0));
-            root.draw(&Text::new(
-                name.to_string(),
-                (px, py + 8),
-                name_style.clone(),
-            ))
-            .map_err(err)?;
+            root.draw(&Text::new(plain(name), (px, py + 8), name_style.clone()))
+                .map_err(err)?;
         }
         chart
             .configure_series_labels()
@@ -333,6 +329,22 @@ mod tests {
         for label in ["oral kt", "oral kt_finite", "value"] {
             assert!(t.contains(&label.to_owned()), "{label} missing in {t:?}");
         }
+    }
+
+    #[test]
+    fn odd_names_stay_xml() {
+        let svg = survey_svg(&[row("A & <B>\u{1}", "o\"ral", "k't", &[0.5])]);
+        let t = texts(&parse(&svg));
+        assert!(t.contains(&"A & <B>".to_owned()), "{t:?}");
+    }
+
+    #[test]
+    fn extreme_values_do_not_panic() {
+        let svg = survey_svg(&[
+            row("A", "oral", "kt", &[f64::MAX, -f64::MAX, 0.0]),
+            row("B", "oral", "kt", &[1e-300, 2e-300]),
+        ]);
+        parse(&svg);
     }
 
     #[test]

@@ -108,6 +108,20 @@ fn push_attrs(out: &mut String, attrs: Attrs) {
     }
 }
 
+/// Magnitudes beyond this are treated as absent: ranges built from them overflow `f64`.
+const DRAWABLE_LIMIT: f64 = 1e300;
+
+/// Whether `v` can be placed on an axis (finite and not near `f64::MAX`).
+pub(crate) fn drawable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= DRAWABLE_LIMIT
+}
+
+/// `s` without control characters, which XML cannot hold (for text handed to plotters, which
+/// escapes markup but keeps them).
+pub(crate) fn plain(s: &str) -> String {
+    s.chars().filter(|c| !c.is_control()).collect()
+}
+
 /// `s` with the XML special characters escaped.
 pub(crate) fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
@@ -167,6 +181,11 @@ mod tests {
     #[test]
     fn escapes_markup_and_drops_control_characters() {
         assert_eq!(escape("a<b & \"c\"\u{1}"), "a&lt;b &amp; &quot;c&quot;");
+    }
+
+    #[test]
+    fn huge_values_are_not_drawable() {
+        assert!(drawable(-1e12) && !drawable(f64::MAX) && !drawable(f64::NAN));
     }
 
     #[test]
