@@ -1,0 +1,152 @@
+//! The report of one simulation: step rows, summary, labels and drawing.
+
+use std::borrow::Cow;
+
+use linkage_core::driver::LengthDriver;
+use linkage_core::fourbar::{AngularVelocities, FourBar, Link, PointId};
+use linkage_core::mechanism::Key;
+use linkage_core::report::Report;
+
+use super::run::Run;
+use super::{FourBarModel, ROTATION_KEY, TRANSMISSION};
+use crate::draw;
+
+impl FourBarModel {
+    /// Step columns: the driver first, then the links, the transmission angle and the
+    /// shortening driver's length.
+    fn step_keys(&self, shortening: bool) -> Vec<Key> {
+        let mut keys = Vec::with_capacity(3 + 2 * self.reported.len());
+        let driver = self.shortening.as_ref().filter(|_| shortening);
+        if let Some(d) = driver {
+            keys.push(d.percent_key.clone());
+        }
+        keys.push(Cow::Borrowed(ROTATION_KEY));
+        for r in &self.reported {
+            keys.push(r.rotation.clone());
+            keys.push(r.kt_step.clone());
+        }
+        keys.push(Cow::Borrowed(TRANSMISSION));
+        if let Some(d) = driver {
+            keys.push(d.length_key.clone());
+        }
+        keys
+    }
+
+    pub(super) fn report(&self, run: &Run) -> Report {
+        let Run {
+            fb, motion, sense, ..
+        } = run;
+        let sense = *sense;
+        let n = motion.poses.len();
+        let mut report = Report::with_step_keys(self.step_keys(run.shortening.is_some()));
+        report.steps.reserve(n);
+        let mut first_w = None;
+        let mut last_w = None;
+        let mut row: Vec<f64> = Vec::with_capacity(report.step_keys.len());
+        for (i, pose) in motion.poses.iter().enumerate() {
+            let w = fb.angular_velocities(pose).ok();
+            if i == 0 {
+                first_w = w;
+            }
+            if i + 1 == n {
+                last_w = w;
+            }
+            row.clear();
+            let rot = &motion.rotations[i];
+            if let Some((_, fraction)) = run.shortening {
+                row.push(100.0 * fraction * i as f64 / (n - 1) as f64);
+            }
+            row.push(match run.requested_deg {
+                Some(r) => r * i as f64 / (n - 1) as f64,
+                None => (sense * rot.input).to_degrees(),
+            });
+            for r in &self.reported {
+                row.push((sense * rot.of(r.link)).to_degrees());
+                row.push(self.kt_value(kt_of(w, r.link)));
+            }
+            row.push(pose.transmission_angle().to_degrees());
+            if let Some((rest, fraction)) = run.shortening {
+                row.push(match run.muscle {
+                    Some(m) => m.length(fb, pose),
+                    None => rest * (1.0 - fraction * i as f64 / (n - 1) as f64),
+                });
+            }
+            report.push_step(row.iter().copied());
+        }
+        let total = |l: Link| sense * motion.total_rotation(l);
+        let input = run
+            .requested_deg
+            .map_or_else(|| total(Link::Input), f64::to_radians);
+        let kt = |l: Link| {
+            self.kt_value(if input.abs() > 1e-12 {
+                total(l) / input
+            } else {
+                f64::NAN
+            })
+        };
+        let kt_at = |w: Option<AngularVelocities>, l: Link| self.kt_value(kt_of(w, l));
+        let first = &motion.poses[0];
+        let last = &motion.poses[n - 1];
+        report.summary.reserve(self.summary.len());
+        if self.headline_alias {
+            let h = self.reported[0].link;
+            report.push_summary("kt", kt(h));
+            report.push_summary("kt_instantaneous_start", kt_at(first_w, h));
+            report.push_summary("kt_instantaneous_end", kt_at(last_w, h));
+        }
+        report.push_summary(
+            ROTATION_KEY,
+            run.requested_deg.unwrap_or(input.to_degrees()),
+        );
+        for r in &self.reported {
+            report.push_summary(r.rotation.clone(), total(r.link).to_degrees());
+            report.push_summary(r.kt.clone(), kt(r.link));
+            report.push_summary(r.kt_start.clone(), kt_at(first_w, r.link));
+            report.push_summary(r.kt_end.clone(), kt_at(last_w, r.link));
+        }
+        report.push_summary(
+            "transmission_angle_initial_deg",
+            first.transmission_angle().to_degrees(),
+        );
+        report.push_summary(
+            "transmission_angle_end_deg",
+            last.transmission_angle().to_degrees(),
+        );
+        for (p, id) in self.points.iter().zip(&run.tracked) {
+            let d = fb.position(last, *id) - fb.position(first, *id);
+            report.push_summary(p.displacement.clone(), d.norm());
+        }
+        report.push_label("grashof_type", fb.lengths().grashof_type().label());
+        report.drawing = Some(draw::drawing(self, run_view(run), first, last));
+        report
+    }
+}
+
+/// What the drawing needs from a run.
+pub(crate) struct RunView<'a> {
+    /// The linkage.
+    pub fb: &'a FourBar,
+    /// The muscle driver and its origin.
+    pub muscle: Option<LengthDriver>,
+    /// Tracked points.
+    pub tracked: &'a [PointId],
+}
+
+fn run_view(run: &Run) -> RunView<'_> {
+    RunView {
+        fb: &run.fb,
+        muscle: run.muscle,
+        tracked: &run.tracked,
+    }
+}
+
+impl FourBarModel {
+    #[inline]
+    fn kt_value(&self, kt: f64) -> f64 {
+        if self.kt_magnitude { kt.abs() } else { kt }
+    }
+}
+
+fn kt_of(w: Option<AngularVelocities>, link: Link) -> f64 {
+    w.map_or(f64::NAN, |w| w.of(link))
+}

@@ -1,0 +1,148 @@
+//! The quantity tables (keys, units, meanings) a model's mechanism describes itself with.
+
+use std::borrow::Cow;
+
+use linkage_core::mechanism::{Key, Quantity};
+
+use super::{FourBarModel, ROTATION_KEY, TRANSMISSION};
+
+impl FourBarModel {
+    /// Fills `summary` and `steps` from the reported links, driver and points.
+    pub fn with_quantities(mut self) -> Self {
+        let mut summary = Vec::new();
+        let headline = &self.reported[0];
+        if self.headline_alias {
+            summary.push(q(
+                "kt",
+                "1",
+                format!(
+                    "headline KT: finite KT of the {} ({})",
+                    headline.name, headline.kt
+                ),
+            ));
+            summary.push(q(
+                "kt_instantaneous_start",
+                "1",
+                format!("instantaneous KT of the {} at the start", headline.name),
+            ));
+            summary.push(q(
+                "kt_instantaneous_end",
+                "1",
+                format!("instantaneous KT of the {} at the end", headline.name),
+            ));
+        }
+        summary.push(q(
+            ROTATION_KEY,
+            "deg",
+            format!(
+                "rotation of the {} (input), opening positive",
+                self.links[0]
+            ),
+        ));
+        let mut steps = Vec::new();
+        match &self.shortening {
+            None => steps.push(q(
+                ROTATION_KEY,
+                "deg",
+                format!("rotation of the {} (driver)", self.links[0]),
+            )),
+            Some(s) => {
+                steps.push(q(
+                    s.percent_key.clone(),
+                    "percent",
+                    format!(
+                        "shortening of the {} (driver), percent of its resting length",
+                        s.label
+                    ),
+                ));
+                steps.push(q(
+                    ROTATION_KEY,
+                    "deg",
+                    format!("rotation of the {} (input)", self.links[0]),
+                ));
+            }
+        }
+        for r in &self.reported {
+            summary.push(q(
+                r.rotation.clone(),
+                "deg",
+                format!("rotation of the {}, in the input's opening sense", r.name),
+            ));
+            summary.push(q(
+                r.kt.clone(),
+                "1",
+                format!(
+                    "finite KT: rotation of the {} / rotation of the {}",
+                    r.name, self.links[0]
+                ),
+            ));
+            summary.push(q(
+                r.kt_start.clone(),
+                "1",
+                format!("instantaneous KT of the {} at the start", r.name),
+            ));
+            summary.push(q(
+                r.kt_end.clone(),
+                "1",
+                format!("instantaneous KT of the {} at the end", r.name),
+            ));
+            steps.push(q(
+                r.rotation.clone(),
+                "deg",
+                format!("cumulative rotation of the {}", r.name),
+            ));
+            steps.push(q(
+                r.kt_step.clone(),
+                "1",
+                format!("instantaneous KT of the {}", r.name),
+            ));
+        }
+        summary.push(q(
+            "transmission_angle_initial_deg",
+            "deg",
+            "angle between coupler and output at the start".into(),
+        ));
+        summary.push(q(
+            "transmission_angle_end_deg",
+            "deg",
+            "angle between coupler and output at the end".into(),
+        ));
+        steps.push(q(
+            TRANSMISSION,
+            "deg",
+            "angle between coupler and output (90° best, 0°/180° toggle)".into(),
+        ));
+        if let Some(s) = &self.shortening {
+            steps.push(q(
+                s.length_key.clone(),
+                "length",
+                format!("length of the {}", s.label),
+            ));
+        }
+        for p in &self.points {
+            summary.push(q(
+                p.displacement.clone(),
+                "length",
+                format!("displacement of {} over the motion", p.name),
+            ));
+        }
+        summary.push(Quantity {
+            key: Cow::Borrowed("grashof_type"),
+            unit: Cow::Borrowed(""),
+            meaning: Cow::Borrowed("Grashof class of the link lengths (label)"),
+            paper_label: None,
+        });
+        self.summary = summary;
+        self.steps = steps;
+        self
+    }
+}
+
+fn q(key: impl Into<Key>, unit: &'static str, meaning: String) -> Quantity {
+    Quantity {
+        key: key.into(),
+        unit: Cow::Borrowed(unit),
+        meaning: Cow::Owned(meaning),
+        paper_label: None,
+    }
+}

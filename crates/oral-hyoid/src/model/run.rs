@@ -1,0 +1,214 @@
+//! One simulation's motion: the four-bar built from the specimen, the opening sense and the
+//! driven sequence of poses.
+
+use linkage_core::driver::LengthDriver;
+use linkage_core::fourbar::{FourBar, LinkLengths, PointId, Pose};
+use linkage_core::geometry::cross;
+use linkage_core::mechanism::Specimen;
+use linkage_core::motion::Motion;
+
+use super::{FourBarModel, Opening, ROTATION_KEY, STEPS_KEY, Shortening};
+use crate::closure;
+use crate::construct::{self, Geometry};
+use crate::error::{OralHyoidError, bad_parameter};
+
+pub(super) fn steps_of(specimen: &Specimen) -> Result<usize, OralHyoidError> {
+    let n = specimen.number_or(STEPS_KEY, 30.0)?;
+    if (1.0..=100_000.0).contains(&n) && n.fract() == 0.0 {
+        Ok(n as usize)
+    } else {
+        Err(bad_parameter(
+            STEPS_KEY,
+            format!("expected a whole number from 1 to 100000, found {n}"),
+        )
+        .into())
+    }
+}
+
+/// The motion of one simulation, with the resting length of a shortening driver.
+pub(super) struct Run {
+    pub fb: FourBar,
+    pub motion: Motion,
+    /// World-frame sign of an opening input rotation.
+    pub sense: f64,
+    /// Resting length and shortening fraction of the shortening driver, if any.
+    pub shortening: Option<(f64, f64)>,
+    /// The muscle driver, for lengths and drawings.
+    pub muscle: Option<LengthDriver>,
+    pub tracked: Vec<PointId>,
+    /// The requested input rotation (deg, opening positive) of a rotation-driven motion,
+    /// reported exactly rather than as measured.
+    pub requested_deg: Option<f64>,
+}
+
+impl FourBarModel {
+    pub(super) fn run(&self, specimen: &Specimen, steps: usize) -> Result<Run, OralHyoidError> {
+        let (mut fb, geometry) = construct::four_bar(&self.joints, specimen)?;
+        let start = fb.start_pose();
+        let sense = self.opening_sense(&fb, &start)?;
+        let rotation_deg = specimen.number_or(ROTATION_KEY, self.default_rotation_deg)?;
+        let rotation = rotation_deg.to_radians();
+        let needs_landmarks = |what: &str| -> Result<(), OralHyoidError> {
+            if geometry == Geometry::Lengths {
+                Err(bad_parameter(
+                    construct::LENGTH_KEYS[0],
+                    format!(
+                        "{what} needs landmark coordinates; a four-bar given by lengths has none"
+                    ),
+                )
+                .into())
+            } else {
+                Ok(())
+            }
+        };
+        let mut tracked = Vec::with_capacity(self.points.len());
+        for p in &self.points {
+            needs_landmarks(&format!("tracked point `{}`", p.name))?;
+            let at = specimen.landmark(&p.name)?;
+            tracked.push(fb.attach(p.name.clone().into_owned(), p.link, at));
+        }
+        let Some(driver) = &self.shortening else {
+            let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
+                OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
+            })?;
+            return Ok(Run {
+                fb,
+                motion,
+                sense,
+                shortening: None,
+                muscle: None,
+                tracked,
+                requested_deg: Some(rotation_deg),
+            });
+        };
+        let fraction = specimen.number_or(&driver.parameter, driver.default)?;
+        if fraction.is_nan() || fraction >= 1.0 {
+            return Err(bad_parameter(
+                &driver.parameter,
+                format!("a shortening fraction must be below 1, found {fraction}"),
+            )
+            .into());
+        }
+        if fraction == 0.0 && driver.kind == Shortening::OutputLink {
+            let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
+                OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
+            })?;
+            return Ok(Run {
+                fb,
+                motion,
+                sense,
+                shortening: None,
+                muscle: None,
+                tracked,
+                requested_deg: Some(rotation_deg),
+            });
+        }
+        match &driver.kind {
+            Shortening::Muscle {
+                origin,
+                insertion,
+                insertion_link,
+            } => {
+                needs_landmarks(&format!("the muscle driver `{}`", driver.label))?;
+                let origin = specimen.landmark(origin)?;
+                let at = specimen.landmark(insertion)?;
+                let id = fb.attach(insertion.clone().into_owned(), *insertion_link, at);
+                let muscle = LengthDriver {
+                    origin,
+                    insertion: id,
+                };
+                let rest = muscle.length(&fb, &start);
+                let targets =
+                    (1..=steps).map(|i| rest * (1.0 - fraction * i as f64 / steps as f64));
+                let motion = fb.drive_lengths(&muscle, targets).map_err(|(i, e)| {
+                    OralHyoidError::linkage(
+                        format!(
+                            "step {i} ({:.1}% {} shortening)",
+                            100.0 * fraction * i as f64 / steps as f64,
+                            driver.label
+                        ),
+                        e,
+                    )
+                })?;
+                Ok(Run {
+                    fb,
+                    motion,
+                    sense,
+                    shortening: Some((rest, fraction)),
+                    muscle: Some(muscle),
+                    tracked,
+                    requested_deg: None,
+                })
+            }
+            Shortening::OutputLink => {
+                let rest = fb.lengths().output;
+                let pivots = (start.joints[0], start.joints[3]);
+                let mut motion = Motion::starting_at(start);
+                for i in 1..=steps {
+                    let t = i as f64 / steps as f64;
+                    let lengths = LinkLengths {
+                        output: rest * (1.0 - fraction * t),
+                        ..fb.lengths()
+                    };
+                    let angle = start.input_angle + sense * rotation * t;
+                    let pose =
+                        closure::close(pivots, &lengths, fb.mode(), angle).ok_or_else(|| {
+                            OralHyoidError::linkage(
+                                format!(
+                                    "step {i} ({:.1}% {} shortening)",
+                                    100.0 * fraction * t,
+                                    driver.label
+                                ),
+                                linkage_core::error::LinkageError::CannotClose {
+                                    input_angle_deg: angle.to_degrees(),
+                                },
+                            )
+                        })?;
+                    motion.push(&fb, pose);
+                }
+                Ok(Run {
+                    fb,
+                    motion,
+                    sense,
+                    shortening: Some((rest, fraction)),
+                    muscle: None,
+                    tracked,
+                    requested_deg: Some(rotation_deg),
+                })
+            }
+        }
+    }
+
+    /// World-frame sign of the opening rotation of the input.
+    fn opening_sense(&self, fb: &FourBar, start: &Pose) -> Result<f64, OralHyoidError> {
+        let [p0, a, b, p1] = start.joints;
+        let side = match self.opening {
+            Opening::CounterClockwise => return Ok(1.0),
+            Opening::InputAwayFromGround => cross(p1 - p0, a - p0),
+            Opening::OutputTowardGround => {
+                let toward = cross(b - p1, p0 - p1);
+                let rate = fb
+                    .angular_velocities(start)
+                    .map_err(|e| OralHyoidError::linkage("finding the opening direction", e))?
+                    .output;
+                toward * rate
+            }
+        };
+        if side.abs() <= 1e-12 * (p1 - p0).norm_squared() || !side.is_finite() {
+            return Err(bad_parameter(
+                ROTATION_KEY,
+                format!(
+                    "the opening direction is undefined: the {} lies along the {} at the start",
+                    if self.opening == Opening::InputAwayFromGround {
+                        &self.links[0]
+                    } else {
+                        &self.links[2]
+                    },
+                    self.links[3]
+                ),
+            )
+            .into());
+        }
+        Ok(side.signum())
+    }
+}
