@@ -118,7 +118,13 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
     let (y0, y1) = padded(y0, y1);
     let (y0, y1) = with_legend_room(y0, y1, 0.25);
     let n = species.len();
-    let width = (160 + 130 * n as u32).clamp(640, 4000);
+    // Each species gets room for its name (about 7 px a character at 13 px).
+    let longest = species.iter().map(|s| s.chars().count()).max().unwrap_or(0);
+    let per_species = (longest.saturating_mul(7).saturating_add(24)).max(130);
+    let width = per_species
+        .saturating_mul(n)
+        .saturating_add(160)
+        .clamp(640, 8000) as u32;
 
     let mut svg = String::new();
     {
@@ -141,7 +147,7 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
             .label_style(("sans-serif", 12))
             .axis_desc_style(("sans-serif", 14))
             .bold_line_style(RGBColor(225, 225, 225))
-            .light_line_style(RGBColor(242, 242, 242))
+            .light_line_style(RGBColor(247, 247, 247))
             .draw()
             .map_err(err)?;
 
