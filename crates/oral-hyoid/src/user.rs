@@ -85,13 +85,10 @@ impl UserFourBar {
         }
         let joints = d.names("joints", None, 4)?;
         let links = d.names("links", Some(&["input", "coupler", "output", "ground"]), 4)?;
-        let mut seen = std::collections::BTreeSet::new();
-        for j in &joints {
-            if !seen.insert(j.clone()) {
-                return Err(bad_parameter(
-                    "joints",
-                    format!("joint `{j}` is named twice"),
-                ));
+        for (key, names) in [("joints", &joints), ("links", &links)] {
+            let mut seen = std::collections::BTreeSet::new();
+            if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+                return Err(bad_parameter(key, format!("`{twice}` is named twice")));
             }
         }
         let meanings = match declaration.get("joint_meanings") {

@@ -572,6 +572,11 @@ fn declaration_errors_name_the_key() {
         ("joints", texts(&["a", "b", "c"]), "expected 4 names"),
         ("joints", texts(&["a", "b", "c", "a"]), "named twice"),
         (
+            "links",
+            texts(&["jaw", "jaw", "nasal", "skull"]),
+            "named twice",
+        ),
+        (
             "opening",
             ParamValue::Text("up".into()),
             "input_away_from_ground",
