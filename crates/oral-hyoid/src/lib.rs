@@ -1,12 +1,39 @@
 //! # oral-hyoid
 //!
 //! The four-bar linkages of the fish head other than the pharyngeal jaws, on
-//! [`linkage_core`]: the generic four-bar the CLI runs on any four joints
-//! ([`GenericFourBar`], id `four-bar`), and the presets built on the same engine.
+//! [`linkage_core`], all configurations of one engine ([`model::FourBarModel`]):
 //!
-//! Every mechanism here accepts either the four joint landmarks or, instead, link lengths
+//! - [`GenericFourBar`] (`four-bar`): any four joints, counterclockwise positive, signed KT;
+//!   its [`Mechanism::declare`](linkage_core::mechanism::Mechanism::declare) builds a
+//!   [`UserFourBar`] from a specimen set's `[linkage]` table.
+//! - [`OralJaw`] (`oral`): lower jaw, maxilla, nasal (Westneat 1990, 1994).
+//! - [`Opercular`] (`opercular`): opercle, interopercle, lower jaw (Anker 1974; Westneat 1990).
+//! - [`Hyoid`] (`hyoid`): neurocranium, hyoid, sternohyoideus (Muller 1987; Westneat 1990).
+//!
+//! The presets derive the opening direction from the anatomy, so a positive
+//! `input_rotation_deg` always opens the mouth and a mirror-image specimen gives the same KT.
+//! Every mechanism accepts either the four joint landmarks or, instead, link lengths
 //! (`ground_length`, `input_length`, `coupler_length`, `output_length` with `diagonal` or
-//! `input_angle_deg`); landmarks are then not needed. See `docs/oral-hyoid.md`.
+//! `input_angle_deg`); landmarks are then not needed. Format and conventions:
+//! `docs/oral-hyoid.md`.
+//!
+//! ```
+//! use linkage_core::prelude::*;
+//! use oral_hyoid::OralJaw;
+//! let mut s = Specimen::new("red drum 1");
+//! for (name, x, y) in [
+//!     ("quadrate_articular", 0.0, 0.0),
+//!     ("lower_jaw_maxilla", -1.4, 0.4),
+//!     ("maxilla_nasal", -2.8, 0.8),
+//!     ("nasal_neurocranium", -1.6, 1.8),
+//! ] {
+//!     s.landmarks.insert(name.into(), Point::new(x, y));
+//! }
+//! let r = OralJaw.simulate(&s).unwrap();
+//! let kt = r.summary_value("maxillary_kt").unwrap();
+//! assert!((0.5..1.5).contains(&kt));
+//! assert_eq!(r.summary_value("kt"), Some(kt));
+//! ```
 
 mod closure;
 pub mod construct;

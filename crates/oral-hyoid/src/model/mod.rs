@@ -93,7 +93,7 @@ impl ReportedLink {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shortening {
     /// A muscle between a grounded landmark and a landmark on a moving link
-    /// (linkage-core's [`LengthDriver`]).
+    /// (linkage-core's [`LengthDriver`](linkage_core::driver::LengthDriver)).
     Muscle {
         /// Landmark of its origin (on the fixed link).
         origin: Key,
