@@ -51,7 +51,8 @@ impl Layout {
         let (w, h) = (x_max - x_min, y_max - y_min);
         // A single point or a straight line still gets a visible extent.
         let longest = w.max(h);
-        let longest = if longest > 0.0 { longest } else { 1.0 };
+        // Subnormal extents would make the scale infinite.
+        let longest = if longest.is_normal() { longest } else { 1.0 };
         let scale = DATA_PX / longest;
         let label_px = longest_label(drawing) as f64 * LABEL_FONT_PX * 0.62 + 12.0;
         let frame_w = w * scale + 2.0 * PAD_PX + label_px;

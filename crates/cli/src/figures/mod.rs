@@ -3,7 +3,8 @@
 //! - [`linkage_svg`]: the linkage at the start and end of the motion (the paper's Figures 3B
 //!   and 4), hand-written SVG on equal-aspect axes.
 //! - [`profile_svgs`]: mean ± SD motion profiles of a specimen set, one file per step
-//!   quantity, named `profiles-<set>-<key>.svg`.
+//!   quantity, named `profiles-<set>-<key>.svg` (set and key lower-cased, runs of other
+//!   characters than letters, digits and `_` made `-`; a name already taken gets `-2`, `-3`).
 //! - [`survey_svg`]: KT by species and mechanism.
 //!
 //! The charts use plotters' SVG backend without its font features: text goes into the SVG as

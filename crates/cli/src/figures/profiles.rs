@@ -65,7 +65,8 @@ pub fn profile_svgs(
         }
     }
     let x_label = plain(&quantity_axis(mechanism, driver, units));
-    keys.into_iter()
+    let mut files: Vec<(String, String)> = keys
+        .into_iter()
         .filter_map(|key| {
             let steps = step_stats(reports, driver, key);
             if steps.iter().all(Option::is_none) {
@@ -85,7 +86,25 @@ pub fn profile_svgs(
                 svg,
             ))
         })
-        .collect()
+        .collect();
+    unique_names(&mut files);
+    files
+}
+
+/// Keys that differ only in case or punctuation slug alike: number the later ones.
+fn unique_names(files: &mut [(String, String)]) {
+    let mut seen: Vec<String> = Vec::new();
+    for (name, _) in files.iter_mut() {
+        let stem = name.trim_end_matches(".svg").to_owned();
+        let mut candidate = name.clone();
+        let mut n = 2;
+        while seen.contains(&candidate) {
+            candidate = format!("{stem}-{n}.svg");
+            n += 1;
+        }
+        seen.push(candidate.clone());
+        *name = candidate;
+    }
 }
 
 fn has_values(report: &Report, key: &str) -> bool {
@@ -407,6 +426,24 @@ mod tests {
         for (_, svg) in profile_svgs("huge", &Stub, &refs, "mm") {
             parse(&svg);
         }
+    }
+
+    #[test]
+    fn file_names_never_repeat() {
+        let mut r = Report::with_step_keys(["input_rotation_deg", "Gape", "gape", "GAPE"]);
+        r.push_step([0.0, 1.0, 2.0, 3.0]);
+        let names: Vec<String> = profile_svgs("s", &Stub, &[&r], "")
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "profiles-s-gape.svg",
+                "profiles-s-gape-2.svg",
+                "profiles-s-gape-3.svg"
+            ]
+        );
     }
 
     #[test]

@@ -157,12 +157,8 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
             let dots = mine.iter().flat_map(|(_, x, v)| {
                 v.iter().enumerate().map(move |(j, &y)| {
                     // Deterministic jitter (golden-ratio sequence) keeps ties visible.
-                    let dx = ((j as f64 * 0.618_034).fract() - 0.5) * 0.5 * slot_width;
-                    Circle::new(
-                        (x - 0.15 * slot_width + dx * 0.4, y),
-                        3,
-                        ink.stroke_width(1),
-                    )
+                    let dx = ((j as f64 * 0.618_034).fract() - 0.5) * 0.2 * slot_width;
+                    Circle::new((x - 0.15 * slot_width + dx, y), 3, ink.stroke_width(1))
                 })
             });
             chart
