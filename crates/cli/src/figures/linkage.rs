@@ -200,7 +200,8 @@ fn draw(drawing: &Drawing, title: &str, units: &str) -> String {
     // Labels go over both frames, so the end-of-motion ones are not hidden under bones.
     draw_labels(&mut doc, &last_labels, "labels last", "#8a8a8a");
     draw_labels(&mut doc, &initial_labels, "labels initial", "#222");
-    draw_legend(&mut doc, &layout, &legend);
+    let has_end = !(drawing.last.segments.is_empty() && drawing.last.points.is_empty());
+    draw_legend(&mut doc, &layout, &legend, has_end);
     doc.finish()
 }
 
@@ -420,7 +421,14 @@ fn stayed(layout: &Layout, initial: &Frame, p: &DrawnPoint) -> bool {
         })
 }
 
-fn draw_legend(doc: &mut SvgDoc, layout: &Layout, legend: &[(SegmentKind, String, &'static str)]) {
+/// The legend: one entry per link or muscle, then the styles (the end-of-motion entry only
+/// when that frame has something in it, as `jawlink check` draws the start alone).
+fn draw_legend(
+    doc: &mut SvgDoc,
+    layout: &Layout,
+    legend: &[(SegmentKind, String, &'static str)],
+    has_end: bool,
+) {
     let (fx, fy, fw, _) = layout.frame;
     let x = fx + fw + 20.0;
     let mut y = fy + 8.0;
@@ -454,22 +462,24 @@ fn draw_legend(doc: &mut SvgDoc, layout: &Layout, legend: &[(SegmentKind, String
         &[("class", "legend-entry")],
     );
     y += 20.0;
-    doc.line(
-        (x, y),
-        (x + 28.0, y),
-        &[
-            ("stroke", "#222"),
-            ("stroke-width", "3"),
-            ("stroke-dasharray", "6 4"),
-            ("opacity", "0.45"),
-        ],
-    );
-    doc.text(
-        (x + 36.0, y + 4.0),
-        "end of motion",
-        &[("class", "legend-entry")],
-    );
-    y += 20.0;
+    if has_end {
+        doc.line(
+            (x, y),
+            (x + 28.0, y),
+            &[
+                ("stroke", "#222"),
+                ("stroke-width", "3"),
+                ("stroke-dasharray", "6 4"),
+                ("opacity", "0.45"),
+            ],
+        );
+        doc.text(
+            (x + 36.0, y + 4.0),
+            "end of motion",
+            &[("class", "legend-entry")],
+        );
+        y += 20.0;
+    }
     let joint = [
         ("fill", "white"),
         ("stroke", "#222"),
@@ -654,6 +664,21 @@ mod tests {
             x_scale > 0.0 && (x_scale - y_scale).abs() < 0.05,
             "{x_scale} {y_scale}"
         );
+    }
+
+    #[test]
+    fn a_start_only_drawing_has_no_end_of_motion_entry() {
+        let mut r = report();
+        if let Some(d) = r.drawing.as_mut() {
+            d.last = Frame::default();
+        }
+        let doc = parse(&linkage_svg(&r, "start", "mm").unwrap());
+        let legend = elements(&doc, "text", |n| {
+            n.attribute("class") == Some("legend-entry")
+        });
+        assert_eq!(legend.len(), 5 + 3);
+        assert!(!texts(&doc).contains(&"end of motion".to_owned()));
+        assert!(!texts(&doc).iter().any(|t| t.ends_with('\'')));
     }
 
     #[test]
