@@ -672,7 +672,8 @@ mod tests {
         if let Some(d) = r.drawing.as_mut() {
             d.last = Frame::default();
         }
-        let doc = parse(&linkage_svg(&r, "start", "mm").unwrap());
+        let svg = linkage_svg(&r, "start", "mm").unwrap();
+        let doc = parse(&svg);
         let legend = elements(&doc, "text", |n| {
             n.attribute("class") == Some("legend-entry")
         });
