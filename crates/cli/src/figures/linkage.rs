@@ -200,8 +200,7 @@ fn draw(drawing: &Drawing, title: &str, units: &str) -> String {
     // Labels go over both frames, so the end-of-motion ones are not hidden under bones.
     draw_labels(&mut doc, &last_labels, "labels last", "#8a8a8a");
     draw_labels(&mut doc, &initial_labels, "labels initial", "#222");
-    let has_end = !(drawing.last.segments.is_empty() && drawing.last.points.is_empty());
-    draw_legend(&mut doc, &layout, &legend, has_end);
+    draw_legend(&mut doc, &layout, &legend, Shown::of(drawing));
     doc.finish()
 }
 
@@ -421,13 +420,31 @@ fn stayed(layout: &Layout, initial: &Frame, p: &DrawnPoint) -> bool {
         })
 }
 
-/// The legend: one entry per link or muscle, then the styles (the end-of-motion entry only
-/// when that frame has something in it, as `jawlink check` draws the start alone).
+/// Which style entries the legend needs: only what the drawing shows (`jawlink check`
+/// draws the start alone; a bare four-bar has joints only).
+struct Shown {
+    end: bool,
+    joints: bool,
+    landmarks: bool,
+}
+
+impl Shown {
+    fn of(drawing: &Drawing) -> Self {
+        let points = || drawing.initial.points.iter().chain(&drawing.last.points);
+        Self {
+            end: !(drawing.last.segments.is_empty() && drawing.last.points.is_empty()),
+            joints: points().any(|p| p.is_joint),
+            landmarks: points().any(|p| !p.is_joint),
+        }
+    }
+}
+
+/// The legend: one entry per link or muscle, then the styles in use.
 fn draw_legend(
     doc: &mut SvgDoc,
     layout: &Layout,
     legend: &[(SegmentKind, String, &'static str)],
-    has_end: bool,
+    shown: Shown,
 ) {
     let (fx, fy, fw, _) = layout.frame;
     let x = fx + fw + 20.0;
@@ -462,7 +479,7 @@ fn draw_legend(
         &[("class", "legend-entry")],
     );
     y += 20.0;
-    if has_end {
+    if shown.end {
         doc.line(
             (x, y),
             (x + 28.0, y),
@@ -480,20 +497,21 @@ fn draw_legend(
         );
         y += 20.0;
     }
-    let joint = [
-        ("fill", "white"),
-        ("stroke", "#222"),
-        ("stroke-width", "1.5"),
-    ];
-    doc.circle((x + 14.0, y), 4.5, &joint);
-    doc.text((x + 36.0, y + 4.0), "joint", &[("class", "legend-entry")]);
-    y += 20.0;
-    doc.rect((x + 11.5, y - 2.5), (5.0, 5.0), &[("fill", "#222")]);
-    doc.text(
-        (x + 36.0, y + 4.0),
-        "landmark",
-        &[("class", "legend-entry")],
-    );
+    if shown.joints {
+        let joint = [
+            ("fill", "white"),
+            ("stroke", "#222"),
+            ("stroke-width", "1.5"),
+        ];
+        doc.circle((x + 14.0, y), 4.5, &joint);
+        doc.text((x + 36.0, y + 4.0), "joint", &[("class", "legend-entry")]);
+        y += 20.0;
+    }
+    if shown.landmarks {
+        doc.rect((x + 11.5, y - 2.5), (5.0, 5.0), &[("fill", "#222")]);
+        let entry = [("class", "legend-entry")];
+        doc.text((x + 36.0, y + 4.0), "landmark", &entry);
+    }
     doc.close_group();
 }
 
@@ -679,6 +697,13 @@ mod tests {
         });
         assert_eq!(legend.len(), 5 + 3);
         assert!(!texts(&doc).contains(&"end of motion".to_owned()));
+        // Joints only: no landmark entry either.
+        if let Some(d) = r.drawing.as_mut() {
+            d.initial.points.retain(|p| p.is_joint);
+        }
+        let svg = linkage_svg(&r, "joints", "mm").unwrap();
+        let t = texts(&parse(&svg));
+        assert!(t.contains(&"joint".to_owned()) && !t.contains(&"landmark".to_owned()));
         assert!(!texts(&doc).iter().any(|t| t.ends_with('\'')));
     }
 
