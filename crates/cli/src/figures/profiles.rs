@@ -45,8 +45,9 @@ struct Panel {
 /// Returns `(file name, svg)` pairs in the order of the reports' step columns. The x axis is
 /// the first step column (the driver); every other column with at least one value gets a
 /// panel, labelled with the unit from `mechanism.step_quantities()` (`"length"` becomes
-/// `units`). Specimens are aligned by step index. With one specimen (SD undefined) only the
-/// mean is drawn. No reports or no step columns give no files.
+/// `units`). Specimens are aligned by step index; reports whose first column is not the first
+/// report's driver are left out. With one specimen (SD undefined) only the mean is drawn. No
+/// reports or no step columns give no files.
 pub fn profile_svgs(
     set_label: &str,
     mechanism: &dyn Mechanism,
@@ -56,6 +57,13 @@ pub fn profile_svgs(
     let Some(driver) = reports.iter().find_map(|r| r.step_keys.first()) else {
         return Vec::new();
     };
+    // A report driven by another column cannot share the x axis.
+    let reports: Vec<&Report> = reports
+        .iter()
+        .copied()
+        .filter(|r| r.step_keys.first() == Some(driver))
+        .collect();
+    let reports = reports.as_slice();
     let mut keys: Vec<&str> = Vec::new();
     for r in reports {
         for k in r.step_keys.iter().skip(1) {
@@ -426,6 +434,17 @@ mod tests {
         for (_, svg) in profile_svgs("huge", &Stub, &refs, "mm") {
             parse(&svg);
         }
+    }
+
+    #[test]
+    fn reports_with_another_driver_are_left_out() {
+        let mut other = Report::with_step_keys(["time", "gape"]);
+        other.push_step([0.0, 100.0]);
+        let reps = [report(1.0, false), other];
+        let refs: Vec<&Report> = reps.iter().collect();
+        let files = profile_svgs("mixed", &Stub, &refs, "mm");
+        let t = texts(&parse(&files[0].1));
+        assert!(t.contains(&"mean (n = 1)".to_owned()), "{t:?}");
     }
 
     #[test]
