@@ -37,6 +37,14 @@ fn bench(c: &mut Criterion) {
         let p = |i: usize| Point::new(joints[i][0], joints[i][1]);
         b.iter(|| {
             let fb = FourBar::from_joints(p(0), p(1), p(2), p(3)).unwrap();
+            let m = oral_hyoid::sweep::sweep(&fb, black_box(rad(30.0)), 30).unwrap();
+            black_box(m.finite_kt(Link::Coupler, Link::Input))
+        })
+    });
+    c.bench_function("oral_kt_sweep_30deg_30steps_linkage_core_sweep", |b| {
+        let p = |i: usize| Point::new(joints[i][0], joints[i][1]);
+        b.iter(|| {
+            let fb = FourBar::from_joints(p(0), p(1), p(2), p(3)).unwrap();
             let m = fb.sweep(black_box(rad(30.0)), 30).unwrap();
             black_box(m.finite_kt(Link::Coupler, Link::Input))
         })

@@ -42,6 +42,7 @@ pub mod error;
 pub mod generic;
 pub mod model;
 pub mod presets;
+pub mod sweep;
 pub mod user;
 
 pub use error::OralHyoidError;

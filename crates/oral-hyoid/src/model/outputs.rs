@@ -9,7 +9,7 @@ use linkage_core::report::Report;
 
 use super::run::Run;
 use super::{FourBarModel, ROTATION_KEY, TRANSMISSION};
-use crate::draw;
+use crate::{draw, sweep};
 
 impl FourBarModel {
     /// Step columns: the driver first, then the links, the transmission angle and the
@@ -38,6 +38,7 @@ impl FourBarModel {
         } = run;
         let sense = *sense;
         let n = motion.poses.len();
+        let start_difference = sweep::coupler_output_difference(&motion.poses[0]);
         let mut report = Report::with_step_keys(self.step_keys(run.shortening.is_some()));
         report.steps.reserve(n);
         let mut first_w = None;
@@ -64,7 +65,7 @@ impl FourBarModel {
                 row.push((sense * rot.of(r.link)).to_degrees());
                 row.push(self.kt_value(kt_of(w, r.link)));
             }
-            row.push(pose.transmission_angle().to_degrees());
+            row.push(sweep::transmission_angle(start_difference, rot).to_degrees());
             if let Some((rest, fraction)) = run.shortening {
                 row.push(match run.muscle {
                     Some(m) => m.length(fb, pose),
@@ -106,11 +107,11 @@ impl FourBarModel {
         }
         report.push_summary(
             "transmission_angle_initial_deg",
-            first.transmission_angle().to_degrees(),
+            sweep::transmission_angle(start_difference, &motion.rotations[0]).to_degrees(),
         );
         report.push_summary(
             "transmission_angle_end_deg",
-            last.transmission_angle().to_degrees(),
+            sweep::transmission_angle(start_difference, &motion.rotations[n - 1]).to_degrees(),
         );
         for (p, id) in self.points.iter().zip(&run.tracked) {
             let d = fb.position(last, *id) - fb.position(first, *id);
