@@ -5,7 +5,7 @@
 //! coupler–output joint, the output pivot (grounded). The ground link joins the two pivots.
 
 use crate::error::LinkageError;
-use crate::geometry::{Point, Vector, cross, direction, perp, wrap_angle};
+use crate::geometry::{Point, Vector, cross, direction, perp, signed_angle};
 
 /// One of the four links.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -595,11 +595,13 @@ impl FourBar {
     /// Rotations (radians) of the three moving links from `from` to `to`, wrapped to
     /// (-π, π] each.
     pub fn rotations_between(&self, from: &Pose, to: &Pose) -> AngularVelocities {
-        let r = |l| wrap_angle(to.link_angle(l) - from.link_angle(l));
+        // One atan2 per link: the signed angle between the link's two directions.
+        let [p0, a0, b0, q0] = from.joints;
+        let [p1, a1, b1, q1] = to.joints;
         AngularVelocities {
-            input: r(Link::Input),
-            coupler: r(Link::Coupler),
-            output: r(Link::Output),
+            input: signed_angle(a0 - p0, a1 - p1),
+            coupler: signed_angle(b0 - a0, b1 - a1),
+            output: signed_angle(b0 - q0, b1 - q1),
         }
     }
 
