@@ -142,9 +142,13 @@ impl FourBar {
             reachable_max: max_len,
         })?;
 
-        // Refine: Newton from the current estimate while it stays inside the bracket,
-        // bisection otherwise.
-        let mut t = 0.5 * (ta + tb);
+        // Refine: Newton (from the first estimate when it lies in the bracket) while it
+        // stays inside the bracket, bisection otherwise.
+        let inside = |x: f64, ta: f64, tb: f64| x > ta.min(tb) && x < ta.max(tb);
+        let mut t = match newton {
+            Some(d) if inside(theta0 + d, ta, tb) => theta0 + d,
+            _ => 0.5 * (ta + tb),
+        };
         for _ in 0..200 {
             let (pose, g, rate) = eval(t).ok_or(LinkageError::CannotClose {
                 input_angle_deg: t.to_degrees(),
@@ -159,9 +163,8 @@ impl FourBar {
                 tb = t;
             }
             let next = rate.map(|r| t - g / r);
-            let inside = |x: f64| x > ta.min(tb) && x < ta.max(tb);
             t = match next {
-                Some(x) if x.is_finite() && inside(x) => x,
+                Some(x) if x.is_finite() && inside(x, ta, tb) => x,
                 _ => 0.5 * (ta + tb),
             };
         }

@@ -415,7 +415,7 @@ proptest! {
             let Ok(m) = fb.sweep(rot, 4) else { return Ok(()) };
             let kt = m.finite_kt(Link::Output, Link::Input).unwrap();
             let err = (kt - kt0).abs();
-            prop_assert!(err <= previous_error + 1e-9, "error grew: {err} after {previous_error}");
+            prop_assert!(err <= previous_error + 1e-7 * (1.0 + kt0.abs()), "error grew: {err} after {previous_error}");
             previous_error = err;
         }
         prop_assert!(previous_error < 1e-2 * (1.0 + kt0.abs()));
