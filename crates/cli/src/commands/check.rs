@@ -1,9 +1,142 @@
-//! `jawlink check`.
+//! `jawlink check`: validate inputs and print every link's and muscle's initial length and
+//! direction, read from the report's drawing (so it works for every mechanism); with
+//! `--out DIR`, an SVG of each specimen's initial linkage.
 
+use std::fmt::Write as _;
+use std::io::{self, Write};
+use std::path::Path;
+
+use linkage_core::geometry::direction;
+use linkage_core::report::{Frame, Report, SegmentKind};
+
+use super::run::{file_stem, slug};
 use super::{Context, Status};
+use crate::cli::CheckArgs;
+use crate::pipeline;
+use crate::validation::PreparedSet;
+
+/// The initial segments of a report as table lines.
+pub fn segment_table(report: &Report, units: &str) -> String {
+    let mut s = String::new();
+    let Some(drawing) = &report.drawing else {
+        s.push_str("  (this mechanism reports no drawing)\n");
+        return s;
+    };
+    let w = drawing
+        .initial
+        .segments
+        .iter()
+        .map(|g| g.label.len())
+        .max()
+        .unwrap_or(0)
+        .max(7);
+    let length = format!("length_{}", if units.is_empty() { "units" } else { units });
+    let lw = length.len().max(10);
+    let names = |p| point_name(&drawing.initial, p);
+    let nw = drawing
+        .initial
+        .points
+        .iter()
+        .map(|p| p.name.len())
+        .max()
+        .unwrap_or(0)
+        .max(4);
+    let _ = writeln!(
+        s,
+        "  {:<w$}  {:<6}  {:<nw$}  {:<nw$}  {length:>lw$}  {:>10}",
+        "segment", "kind", "from", "to", "angle_deg"
+    );
+    for g in &drawing.initial.segments {
+        let kind = match g.kind {
+            SegmentKind::Fixed => "fixed",
+            SegmentKind::Bone => "bone",
+            SegmentKind::Muscle => "muscle",
+        };
+        let v = g.to - g.from;
+        let _ = writeln!(
+            s,
+            "  {:<w$}  {kind:<6}  {:<nw$}  {:<nw$}  {:>lw$.4}  {:>10.2}",
+            g.label,
+            names(g.from),
+            names(g.to),
+            v.norm(),
+            direction(v).to_degrees(),
+        );
+    }
+    s
+}
+
+/// The name of the drawn point at `at`, or `-`.
+fn point_name(frame: &Frame, at: linkage_core::geometry::Point) -> &str {
+    frame
+        .points
+        .iter()
+        .find(|p| (p.at - at).norm() <= 1e-9 * (1.0 + at.coords.norm()))
+        .map_or("-", |p| p.name.as_ref())
+}
+
+/// The report with only its initial frame, for the check drawing.
+fn initial_only(report: &Report) -> Report {
+    let mut r = report.clone();
+    if let Some(d) = r.drawing.as_mut() {
+        d.last = Frame::default();
+    }
+    r
+}
+
+fn write_svg(dir: &Path, set: &PreparedSet, id: &str, report: &Report) -> io::Result<()> {
+    let stem = file_stem(set.label());
+    let units = set.header.units.as_deref().unwrap_or("");
+    let title = format!("{stem}: specimen {id} (initial)");
+    if let Some(svg) = crate::figures::linkage_svg(&initial_only(report), &title, units) {
+        let name = format!("check-{}-{}.svg", slug(&stem), slug(id));
+        crate::atomic::write(dir.join(name), svg.as_bytes())?;
+    }
+    Ok(())
+}
 
 /// Runs `jawlink check`.
-pub fn run(ctx: &mut Context, args: &crate::cli::CheckArgs) -> Status {
-    let _ = args;
+pub fn run(ctx: &mut Context, args: &CheckArgs) -> Status {
+    let loaded = ctx.load(&args.input);
+    if let Some(dir) = &args.out {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            ctx.output_error("creating the output directory", &e);
+            return ctx.status;
+        }
+    }
+    let bar = pipeline::progress();
+    let mut stdout = io::BufWriter::new(io::stdout().lock());
+    for (set, stream) in loaded {
+        let units = set.header.units.clone().unwrap_or_default();
+        let result = pipeline::process(&set, stream, &bar, |outcomes| -> io::Result<()> {
+            for o in outcomes {
+                match &o.result {
+                    Err(f) => ctx.fail(f),
+                    Ok(r) => {
+                        let head = format!(
+                            "{}: specimen {} ({}): ok\n",
+                            set.label(),
+                            o.id,
+                            set.mechanism().id()
+                        );
+                        stdout.write_all(head.as_bytes())?;
+                        stdout.write_all(segment_table(r, &units).as_bytes())?;
+                        if let Some(dir) = &args.out {
+                            write_svg(dir, &set, &o.id, r)?;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        });
+        if let Err(e) = result {
+            ctx.output_error("writing output", &e);
+            return ctx.status;
+        }
+    }
+    bar.finish_and_clear();
+    if let Err(e) = stdout.flush() {
+        ctx.output_error("writing stdout", &e);
+    }
     ctx.status
 }

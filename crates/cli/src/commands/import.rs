@@ -1,9 +1,187 @@
-//! `jawlink import`.
+//! `jawlink import`: a tpsDig or landmark CSV file (or a set) written as the equivalent
+//! specimen-set TOML, landmarks by name in the mechanism's numbering order.
+
+use std::fmt::Write as _;
+use std::io::Write;
+
+use linkage_core::mechanism::ParamValue;
 
 use super::{Context, Status};
+use crate::cli::ImportArgs;
+use crate::set::RawParam;
+use crate::validation::{self, PreparedSet};
+
+/// A TOML key, quoted unless bare-safe.
+fn key(k: &str) -> String {
+    if !k.is_empty()
+        && k.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        k.to_owned()
+    } else {
+        string(k)
+    }
+}
+
+/// A TOML basic string.
+fn string(s: &str) -> String {
+    toml::Value::String(s.to_owned()).to_string()
+}
+
+/// A float that reads back as the same number.
+fn float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// A parameter value as TOML.
+fn value(v: &ParamValue) -> String {
+    match v {
+        ParamValue::Number(x) => float(*x),
+        ParamValue::Text(s) => string(s),
+        ParamValue::Flag(b) => b.to_string(),
+        ParamValue::List(items) => {
+            let items: Vec<String> = items.iter().map(value).collect();
+            format!("[{}]", items.join(", "))
+        }
+    }
+}
+
+fn params(s: &mut String, table: &str, ps: &[(String, ParamValue)]) {
+    if ps.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "[{table}]");
+    for (k, v) in ps {
+        let _ = writeln!(s, "{} = {}", key(k), value(v));
+    }
+}
+
+fn raw_params(ps: &[RawParam]) -> Vec<(String, ParamValue)> {
+    ps.iter()
+        .map(|p| (p.key.value.clone(), p.value.clone()))
+        .collect()
+}
+
+/// The set header as TOML.
+fn header(set: &PreparedSet, args: &ImportArgs) -> String {
+    let h = &set.header;
+    let mut s = format!("# Imported by `jawlink import` from {}\n", h.source.name);
+    let _ = writeln!(s, "mechanism = {}", string(set.mechanism().id()));
+    for (k, v) in [
+        ("species", &h.species),
+        ("units", &h.units),
+        (
+            "source",
+            &args.source.clone().or_else(|| h.citation.clone()),
+        ),
+    ] {
+        if let Some(v) = v {
+            let _ = writeln!(s, "{k} = {}", string(v));
+        }
+    }
+    let mut set_params = raw_params(&h.parameters);
+    for o in &args.input.params {
+        set_params.retain(|(k, _)| *k != o.key);
+        set_params.push((o.key.clone(), o.value.clone()));
+    }
+    if !set_params.is_empty() {
+        s.push('\n');
+    }
+    params(&mut s, "parameters", &set_params);
+    if let Some(decl) = &h.linkage {
+        let decl: Vec<(String, ParamValue)> = decl
+            .value
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        s.push('\n');
+        params(&mut s, "linkage", &decl);
+    }
+    s
+}
 
 /// Runs `jawlink import`.
-pub fn run(ctx: &mut Context, args: &crate::cli::ImportArgs) -> Status {
-    let _ = args;
+pub fn run(ctx: &mut Context, args: &ImportArgs) -> Status {
+    if args.input.files.len() != 1 {
+        eprintln!("error: `jawlink import` takes exactly one input file");
+        ctx.status.fatal = true;
+        return ctx.status;
+    }
+    let Some((set, stream)) = ctx.load(&args.input).pop() else {
+        return ctx.status;
+    };
+    let mut text = header(&set, args);
+    let mut seen = std::collections::HashSet::new();
+    let m = set.mechanism();
+    for raw in stream {
+        let raw = match raw {
+            Ok(r) => r,
+            Err(f) => {
+                ctx.fail(&f);
+                continue;
+            }
+        };
+        if !seen.insert(raw.id.clone()) {
+            let f = crate::diagnostics::Failure::new(
+                &set.header.source,
+                raw.loc.clone(),
+                format!("duplicate specimen id `{}`", raw.id),
+            )
+            .for_specimen(&raw.id);
+            ctx.fail(&f);
+            continue;
+        }
+        let specimen = match validation::specimen(&set, &raw) {
+            Ok(s) => s,
+            Err(f) => {
+                ctx.fail(&f);
+                continue;
+            }
+        };
+        let _ = writeln!(text, "\n[[specimens]]\nid = {}", string(&raw.id));
+        if let Some(image) = &raw.image {
+            let _ = writeln!(text, "image = {}", string(image));
+        }
+        if let Some(scale) = raw.scale {
+            let _ = writeln!(
+                text,
+                "tps_scale = {}  # already applied to the coordinates",
+                float(scale)
+            );
+        }
+        params(
+            &mut text,
+            "specimens.parameters",
+            &raw_params(&raw.parameters),
+        );
+        let _ = writeln!(text, "[specimens.landmarks]");
+        let mut defs: Vec<_> = m.landmarks().iter().collect();
+        defs.sort_by_key(|l| l.number);
+        let mut missing = Vec::new();
+        for l in defs {
+            match specimen.landmarks.get(l.name.as_ref()) {
+                Some(p) => {
+                    let _ = writeln!(text, "{} = [{}, {}]", key(&l.name), float(p.x), float(p.y));
+                }
+                None => missing.push(l.name.as_ref()),
+            }
+        }
+        if !missing.is_empty() {
+            let _ = writeln!(text, "# missing: {}", missing.join(", "));
+        }
+    }
+    let result = match &args.out {
+        Some(path) => crate::atomic::write(path, text.as_bytes()),
+        None => std::io::stdout().lock().write_all(text.as_bytes()),
+    };
+    if let Err(e) = result {
+        ctx.output_error("writing the set", &e);
+    }
     ctx.status
 }

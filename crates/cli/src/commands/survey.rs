@@ -1,9 +1,361 @@
-//! `jawlink survey`.
+//! `jawlink survey`: KT-like summary keys (`kt` and keys containing `kt`) compared across
+//! species and mechanisms (n, mean, SD), and oral beside pharyngeal `kt` for species with
+//! both (functional decoupling).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::{self, Write};
+
+use serde_json::json;
 
 use super::{Context, Status};
+use crate::cli::SurveyArgs;
+use crate::figures::{SurveyPoint, survey_svg};
+use crate::pipeline;
+use crate::writers::table::format_value;
+use crate::writers::{OutputFormat, csv_field, number};
+
+/// Species label used when a set names none.
+pub const NO_SPECIES: &str = "(species not given)";
+
+/// Whether a summary key is KT-like.
+pub fn is_kt_key(key: &str) -> bool {
+    key.contains("kt")
+}
+
+/// The values of one key for one species and mechanism.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Species.
+    pub species: String,
+    /// Mechanism id.
+    pub mechanism: String,
+    /// Summary key.
+    pub key: String,
+    /// One value per specimen.
+    pub values: Vec<f64>,
+}
+
+impl Group {
+    /// Mean, `None` when empty.
+    pub fn mean(&self) -> Option<f64> {
+        (!self.values.is_empty())
+            .then(|| self.values.iter().sum::<f64>() / self.values.len() as f64)
+    }
+
+    /// Sample standard deviation, `None` below two values.
+    pub fn sd(&self) -> Option<f64> {
+        let n = self.values.len();
+        let m = self.mean()?;
+        (n >= 2).then(|| {
+            (self.values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        })
+    }
+}
+
+/// Oral and pharyngeal `kt` of one species.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decoupling {
+    /// Species.
+    pub species: String,
+    /// Oral `kt` group.
+    pub oral: Group,
+    /// Pharyngeal `kt` group.
+    pub pharyngeal: Group,
+}
+
+impl Decoupling {
+    /// Mean oral `kt` minus mean pharyngeal `kt`.
+    pub fn difference(&self) -> Option<f64> {
+        Some(self.oral.mean()? - self.pharyngeal.mean()?)
+    }
+}
+
+/// Collects groups in order of first appearance, sorted by species then mechanism.
+#[derive(Debug, Default)]
+pub struct Survey {
+    groups: BTreeMap<(String, String), Vec<Group>>,
+}
+
+impl Survey {
+    /// Adds one specimen's KT-like values.
+    pub fn add(
+        &mut self,
+        species: &str,
+        mechanism: &str,
+        summary: &[(linkage_core::mechanism::Key, f64)],
+    ) {
+        let list = self
+            .groups
+            .entry((species.to_owned(), mechanism.to_owned()))
+            .or_default();
+        for (k, v) in summary.iter().filter(|(k, _)| is_kt_key(k)) {
+            match list.iter_mut().find(|g| g.key == *k) {
+                Some(g) => g.values.push(*v),
+                None => list.push(Group {
+                    species: species.to_owned(),
+                    mechanism: mechanism.to_owned(),
+                    key: k.to_string(),
+                    values: vec![*v],
+                }),
+            }
+        }
+    }
+
+    /// Every group.
+    pub fn groups(&self) -> Vec<&Group> {
+        self.groups.values().flatten().collect()
+    }
+
+    /// Species with both oral and pharyngeal `kt`.
+    pub fn decoupling(&self) -> Vec<Decoupling> {
+        let kt = |species: &str, mechanism: &str| {
+            self.groups
+                .get(&(species.to_owned(), mechanism.to_owned()))?
+                .iter()
+                .find(|g| g.key == "kt")
+                .cloned()
+        };
+        let mut species: Vec<&str> = self.groups.keys().map(|(s, _)| s.as_str()).collect();
+        species.dedup();
+        species
+            .into_iter()
+            .filter_map(|s| {
+                Some(Decoupling {
+                    species: s.to_owned(),
+                    oral: kt(s, "oral")?,
+                    pharyngeal: kt(s, "pharyngeal")?,
+                })
+            })
+            .collect()
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_owned(), format_value)
+}
+
+/// The survey as readable tables.
+pub fn table(survey: &Survey) -> String {
+    let groups = survey.groups();
+    let sw = groups
+        .iter()
+        .map(|g| g.species.len())
+        .max()
+        .unwrap_or(0)
+        .max(7);
+    let mw = groups
+        .iter()
+        .map(|g| g.mechanism.len())
+        .max()
+        .unwrap_or(0)
+        .max(9);
+    let kw = groups.iter().map(|g| g.key.len()).max().unwrap_or(0).max(3);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>10}",
+        "species", "mechanism", "key", "n", "mean", "sd"
+    );
+    for g in &groups {
+        let _ = writeln!(
+            s,
+            "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>10}",
+            g.species,
+            g.mechanism,
+            g.key,
+            g.values.len(),
+            opt(g.mean()),
+            opt(g.sd())
+        );
+    }
+    let dec = survey.decoupling();
+    if !dec.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nfunctional decoupling: oral and pharyngeal kt (mean) by species"
+        );
+        let _ = writeln!(
+            s,
+            "{:<sw$}  {:>8}  {:>10}  {:>14}  {:>10}  {:>16}",
+            "species", "n_oral", "oral_kt", "n_pharyngeal", "pharyngeal_kt", "oral_minus_phar"
+        );
+        for d in &dec {
+            let _ = writeln!(
+                s,
+                "{:<sw$}  {:>8}  {:>10}  {:>14}  {:>10}  {:>16}",
+                d.species,
+                d.oral.values.len(),
+                opt(d.oral.mean()),
+                d.pharyngeal.values.len(),
+                opt(d.pharyngeal.mean()),
+                opt(d.difference())
+            );
+        }
+    }
+    s
+}
+
+fn cell(out: &mut Vec<u8>, v: Option<f64>) {
+    out.push(b',');
+    if let Some(v) = v {
+        number(out, v);
+    }
+}
+
+/// `survey.csv`: one row per species, mechanism and key.
+pub fn groups_csv(survey: &Survey) -> Vec<u8> {
+    let mut out = b"species,mechanism,key,n,mean,sd\n".to_vec();
+    for g in survey.groups() {
+        csv_field(&mut out, &g.species);
+        out.push(b',');
+        csv_field(&mut out, &g.mechanism);
+        out.push(b',');
+        csv_field(&mut out, &g.key);
+        let _ = write!(out, ",{}", g.values.len());
+        cell(&mut out, g.mean());
+        cell(&mut out, g.sd());
+        out.push(b'\n');
+    }
+    out
+}
+
+/// `decoupling.csv`: oral and pharyngeal `kt` side by side.
+pub fn decoupling_csv(survey: &Survey) -> Vec<u8> {
+    let mut out =
+        b"species,oral_n,oral_kt_mean,oral_kt_sd,pharyngeal_n,pharyngeal_kt_mean,pharyngeal_kt_sd,kt_difference\n"
+            .to_vec();
+    for d in survey.decoupling() {
+        csv_field(&mut out, &d.species);
+        let _ = write!(out, ",{}", d.oral.values.len());
+        cell(&mut out, d.oral.mean());
+        cell(&mut out, d.oral.sd());
+        let _ = write!(out, ",{}", d.pharyngeal.values.len());
+        cell(&mut out, d.pharyngeal.mean());
+        cell(&mut out, d.pharyngeal.sd());
+        cell(&mut out, d.difference());
+        out.push(b'\n');
+    }
+    out
+}
+
+/// The survey as JSON (`groups`, `decoupling`, `errors`).
+pub fn to_json(survey: &Survey, errors: &[serde_json::Value]) -> serde_json::Value {
+    let group = |g: &Group| json!({"species": g.species, "mechanism": g.mechanism, "key": g.key, "n": g.values.len(), "mean": g.mean(), "sd": g.sd()});
+    let groups: Vec<_> = survey.groups().into_iter().map(group).collect();
+    let dec: Vec<_> = survey
+        .decoupling()
+        .iter()
+        .map(|d| json!({"species": d.species, "oral": group(&d.oral), "pharyngeal": group(&d.pharyngeal), "kt_difference": d.difference()}))
+        .collect();
+    let mut v = json!({"groups": groups, "decoupling": dec, "errors": errors});
+    strip_nulls(&mut v);
+    v
+}
+
+/// Removes `null` members (absent values are left out, never null or NaN).
+fn strip_nulls(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.retain(|k, x| !x.is_null() || k == "specimen");
+            m.values_mut().for_each(strip_nulls);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(strip_nulls),
+        _ => {}
+    }
+}
+
+fn write_out(dir: &std::path::Path, survey: &Survey) -> io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    crate::atomic::write(dir.join("survey.csv"), &groups_csv(survey))?;
+    crate::atomic::write(dir.join("decoupling.csv"), &decoupling_csv(survey))?;
+    let points: Vec<SurveyPoint> = survey
+        .groups()
+        .into_iter()
+        .filter(|g| g.key == "kt")
+        .map(|g| SurveyPoint {
+            species: g.species.clone(),
+            mechanism: g.mechanism.clone(),
+            key: g.key.clone(),
+            values: g.values.clone(),
+        })
+        .collect();
+    crate::atomic::write(dir.join("survey.svg"), survey_svg(&points).as_bytes())
+}
 
 /// Runs `jawlink survey`.
-pub fn run(ctx: &mut Context, args: &crate::cli::SurveyArgs) -> Status {
-    let _ = args;
+pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
+    let loaded = ctx.load(&args.input);
+    let mut errors: Vec<crate::diagnostics::Failure> = ctx.load_failures.clone();
+    let mut survey = Survey::default();
+    let bar = pipeline::progress();
+    for (set, stream) in loaded {
+        let species = set
+            .header
+            .species
+            .clone()
+            .unwrap_or_else(|| NO_SPECIES.to_owned());
+        let mechanism = set.mechanism().id().to_owned();
+        let _ = pipeline::process(&set, stream, &bar, |outcomes| -> Result<(), ()> {
+            for o in outcomes {
+                match &o.result {
+                    Ok(r) => survey.add(&species, &mechanism, &r.summary),
+                    Err(f) => {
+                        ctx.fail(f);
+                        errors.push(f.clone());
+                    }
+                }
+            }
+            Ok(())
+        });
+    }
+    bar.finish_and_clear();
+    let text = match args.format {
+        OutputFormat::Table => table(&survey).into_bytes(),
+        OutputFormat::Csv => groups_csv(&survey),
+        OutputFormat::Json => {
+            let errs: Vec<_> = errors
+                .iter()
+                .map(crate::writers::json::error_json)
+                .collect();
+            let mut t = serde_json::to_vec_pretty(&to_json(&survey, &errs)).unwrap_or_default();
+            t.push(b'\n');
+            t
+        }
+    };
+    if let Err(e) = io::stdout().lock().write_all(&text) {
+        ctx.output_error("writing stdout", &e);
+    }
+    if let Some(dir) = &args.out {
+        if let Err(e) = write_out(dir, &survey) {
+            ctx.output_error("writing the output directory", &e);
+        }
+    }
     ctx.status
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_sd_and_decoupling() {
+        let mut s = Survey::default();
+        s.add("A", "oral", &[("kt".into(), 1.0), ("ma".into(), 5.0)]);
+        s.add("A", "oral", &[("kt".into(), 3.0)]);
+        s.add(
+            "A",
+            "pharyngeal",
+            &[("kt".into(), 0.5), ("kt_pb3_lp".into(), 2.0)],
+        );
+        s.add("B", "oral", &[("kt".into(), 1.0)]);
+        let g = s.groups();
+        assert_eq!(g.len(), 4);
+        assert_eq!(g[0].mean(), Some(2.0));
+        assert!((g[0].sd().unwrap() - 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(g[3].sd(), None);
+        let d = s.decoupling();
+        assert_eq!(d.len(), 1);
+        assert_eq!(d[0].difference(), Some(1.5));
+    }
 }

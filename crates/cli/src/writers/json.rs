@@ -107,8 +107,8 @@ impl Serialize for Row<'_> {
     }
 }
 
-/// One entry of `errors`.
-fn error_json(f: &Failure) -> serde_json::Value {
+/// One entry of the JSON `errors` list.
+pub fn error_json(f: &Failure) -> serde_json::Value {
     let mut v = serde_json::json!({
         "set": f.source.name,
         "specimen": f.specimen,
