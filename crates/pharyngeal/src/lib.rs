@@ -71,10 +71,12 @@ pub fn simulate_bite(lm: &Landmarks, params: &BiteParameters) -> Result<Bite, Ph
     let motion = motion::solve(lm, params)?;
     let rest = &motion.steps[0];
     let ma = forces::MechanicalAdvantages::of(&rest.landmarks, rest.le_insertion);
+    let sense = kinematics::closing_sense(&rest.landmarks);
     let ctx = steps::StepContext {
-        sense: kinematics::closing_sense(&rest.landmarks),
+        sense,
         ma,
         forces: params.forces,
+        rest: kinematics::kinematics(rest, rest, sense),
     };
     let rows: Vec<StepValues> = motion
         .steps

@@ -226,13 +226,42 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
             ..driver
         };
         let target = lp_rest * (1.0 - params.lp_fraction(k));
-        pose = linkage
-            .fb
-            .solve_length(&driver, target, &near)
-            .map_err(step_err)?;
+        pose = solve_lp(&linkage.fb, &driver, target, &near).map_err(step_err)?;
         steps.push(configuration(&linkage, &pose, k));
     }
     Ok(BiteMotion { frame, steps })
+}
+
+/// The pose at which the LP has length `target`, by continuity from `near`: plain Newton
+/// steps on the input angle with the analytic length rate (3-4 evaluations for a 0.5% step),
+/// falling back to the bracketing [`FourBar::solve_length`] when a step is large, leaves
+/// the assembly range or does not converge.
+fn solve_lp(
+    fb: &FourBar,
+    driver: &LengthDriver,
+    target: f64,
+    near: &Pose,
+) -> Result<Pose, LinkageError> {
+    // Beyond this total turn of the OP from `near` the fast path hands over (continuity).
+    const MAX_TURN: f64 = 0.2;
+    let tol = 1e-13 * target.max(1.0);
+    let mut theta = near.input_angle;
+    for _ in 0..12 {
+        let Ok(pose) = fb.assemble(theta) else { break };
+        let (len, rate) = driver.length_and_rate(fb, &pose);
+        let gap = len - target;
+        if gap.abs() <= tol {
+            return Ok(pose);
+        }
+        let Some(step) = rate.map(|r| -gap / r).filter(|s| s.is_finite()) else {
+            break;
+        };
+        theta += step;
+        if (theta - near.input_angle).abs() > MAX_TURN {
+            break;
+        }
+    }
+    fb.solve_length(driver, target, near)
 }
 
 #[cfg(test)]

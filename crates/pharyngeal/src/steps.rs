@@ -106,6 +106,8 @@ pub struct StepContext {
     pub ma: MechanicalAdvantages,
     /// Muscle forces.
     pub forces: MuscleForces,
+    /// Kinematics at rest (the reference of every change).
+    pub rest: Kinematics,
 }
 
 fn ratio(a: f64, b: f64) -> f64 {
@@ -115,7 +117,7 @@ fn ratio(a: f64, b: f64) -> f64 {
 /// All values of step `now`.
 pub fn step(rest: &Configuration, now: &Configuration, ctx: &StepContext) -> StepDetail {
     let k = kinematics(rest, now, ctx.sense);
-    let k0 = kinematics(rest, rest, ctx.sense);
+    let k0 = &ctx.rest;
     let f = paper_forces(&now.landmarks, now.le_insertion, &ctx.ma, &ctx.forces);
     let s = now.static_forces.0;
     let values = StepValues {

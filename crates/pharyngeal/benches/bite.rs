@@ -1,0 +1,73 @@
+//! One specimen's full bite simulation (rest + 20 steps of 0.5% LP shortening).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use jawlink_fixtures::pharyngeal::table3;
+use linkage_core::prelude::*;
+use pharyngeal::PharyngealJaw;
+
+fn fish_2() -> Specimen {
+    let fish = table3()[1];
+    let mut s = Specimen::new("fish-2");
+    for (def, &(x, y)) in PharyngealJaw.landmarks().iter().zip(fish.landmarks.iter()) {
+        s.landmarks.insert(def.name.to_string(), Point::new(x, y));
+    }
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let s = fish_2();
+    let lm = pharyngeal::Landmarks::from_specimen(&s).expect("landmarks");
+    let params = pharyngeal::BiteParameters::default();
+    {
+        use linkage_core::driver::LengthDriver;
+        use linkage_core::fourbar::{FourBar, Link};
+        let p = |n: usize| lm.at(n);
+        let mut fb = FourBar::from_joints(p(8), p(5), p(3), p(2)).unwrap();
+        let id = fb.attach("lp", Link::Coupler, p(4));
+        let d = LengthDriver {
+            origin: p(1),
+            insertion: id,
+        };
+        let rest = d.length(&fb, &fb.start_pose());
+        c.bench_function("tmp_solve_length_20", |b| {
+            b.iter(|| {
+                let mut pose = fb.start_pose();
+                for k in 1..=20 {
+                    pose = fb
+                        .solve_length(&d, rest * (1.0 - 0.005 * k as f64), &pose)
+                        .unwrap();
+                }
+                pose
+            })
+        });
+        c.bench_function("tmp_assemble_20", |b| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                for k in 1..=20 {
+                    acc += fb
+                        .assemble(fb.start_input_angle() + 0.001 * k as f64)
+                        .unwrap()
+                        .joints[2]
+                        .x;
+                }
+                acc
+            })
+        });
+    }
+    c.bench_function("pharyngeal_motion_only", |b| {
+        b.iter(|| pharyngeal::motion::solve(std::hint::black_box(&lm), &params).expect("solves"))
+    });
+    c.bench_function("pharyngeal_bite_without_report", |b| {
+        b.iter(|| pharyngeal::simulate_bite(std::hint::black_box(&lm), &params).expect("solves"))
+    });
+    c.bench_function("pharyngeal_simulate_fish_2_21_steps", |b| {
+        b.iter(|| {
+            PharyngealJaw
+                .simulate(std::hint::black_box(&s))
+                .expect("simulates")
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
