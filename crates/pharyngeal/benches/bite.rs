@@ -18,42 +18,6 @@ fn bench(c: &mut Criterion) {
     let s = fish_2();
     let lm = pharyngeal::Landmarks::from_specimen(&s).expect("landmarks");
     let params = pharyngeal::BiteParameters::default();
-    {
-        use linkage_core::driver::LengthDriver;
-        use linkage_core::fourbar::{FourBar, Link};
-        let p = |n: usize| lm.at(n);
-        let mut fb = FourBar::from_joints(p(8), p(5), p(3), p(2)).unwrap();
-        let id = fb.attach("lp", Link::Coupler, p(4));
-        let d = LengthDriver {
-            origin: p(1),
-            insertion: id,
-        };
-        let rest = d.length(&fb, &fb.start_pose());
-        c.bench_function("tmp_solve_length_20", |b| {
-            b.iter(|| {
-                let mut pose = fb.start_pose();
-                for k in 1..=20 {
-                    pose = fb
-                        .solve_length(&d, rest * (1.0 - 0.005 * k as f64), &pose)
-                        .unwrap();
-                }
-                pose
-            })
-        });
-        c.bench_function("tmp_assemble_20", |b| {
-            b.iter(|| {
-                let mut acc = 0.0;
-                for k in 1..=20 {
-                    acc += fb
-                        .assemble(fb.start_input_angle() + 0.001 * k as f64)
-                        .unwrap()
-                        .joints[2]
-                        .x;
-                }
-                acc
-            })
-        });
-    }
     c.bench_function("pharyngeal_motion_only", |b| {
         b.iter(|| pharyngeal::motion::solve(std::hint::black_box(&lm), &params).expect("solves"))
     });
