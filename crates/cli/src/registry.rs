@@ -5,7 +5,13 @@ use std::sync::Arc;
 use linkage_core::mechanism::Mechanism;
 
 /// Every mechanism `jawlink` can run, in the order `jawlink mechanisms` lists them.
-pub static MECHANISMS: &[&dyn Mechanism] = &[&pharyngeal::PharyngealJaw];
+pub static MECHANISMS: &[&dyn Mechanism] = &[
+    &oral_hyoid::GenericFourBar,
+    &oral_hyoid::OralJaw,
+    &oral_hyoid::Opercular,
+    &oral_hyoid::Hyoid,
+    &pharyngeal::PharyngealJaw,
+];
 
 /// A mechanism to run: a registered one, or one declared by a set's `[linkage]` table.
 #[derive(Clone)]
