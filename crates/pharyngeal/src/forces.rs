@@ -127,13 +127,14 @@ pub fn paper_forces(
 }
 
 /// Bite force at the canine tip 7 along the gape-closing direction (perpendicular to the
-/// CB5 line 8-10, toward it), by virtual work through the one-degree-of-freedom linkage:
+/// CB5 line 8-10, toward it from the tooth's rest side), by virtual work through the one-degree-of-freedom linkage:
 /// f = Σ F·∂p/∂θ / (n·∂p₇/∂θ). OP is a strut of fixed length in each step, so its tension
 /// does no virtual work.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticBiteForces(pub PerMuscle);
 
-/// Unit normal from the tooth toward the line 8-10 (the gape-closing direction).
+/// Unit normal from the tooth toward the line 8-10 (the gape-closing direction), for the
+/// rest configuration `lm`.
 pub fn closing_direction(lm: &Landmarks) -> Vector {
     let (a, b, t) = (
         lm.at(OP_ORIGIN),
@@ -149,8 +150,8 @@ pub(crate) fn static_bite_forces(
     pose: &Pose,
     lm: &Landmarks,
     f: &MuscleForces,
+    dir: Vector,
 ) -> StaticBiteForces {
-    let dir = closing_direction(lm);
     let p5 = lm.at(EB4_FULCRUM);
     let m = linkage.fb.position(pose, linkage.le_mid);
     let bite = |loads: &[PointForce]| {

@@ -35,7 +35,8 @@ pub struct Kinematics {
     pub eb4_absolute_rotation: f64,
     /// Rotation of PB3 (line 2→3) about 2 since rest (radians, closing sense).
     pub pb3_rotation: f64,
-    /// Gape: distance from 7 to the line 8-10.
+    /// Gape: distance from 7 to the line 8-10, negative once the tooth has crossed that line
+    /// (the jaws would interpenetrate).
     pub gape: f64,
     /// Distance travelled by the tooth 7 since rest.
     pub bite_vector_distance: f64,
@@ -60,6 +61,18 @@ pub struct Kinematics {
     pub op_eb4_angle: f64,
     /// ∠(2,6,5), OD insertion angle on PB3 (radians).
     pub od_pb3_angle: f64,
+}
+
+/// Distance from 7 to the line 8-10, positive on the tooth's side at rest.
+fn signed_gape(rest: &Landmarks, now: &Landmarks) -> f64 {
+    let line = now.at(CB5_ANTERIOR_TIP) - now.at(OP_ORIGIN);
+    let side = |lm: &Landmarks| cross(line, lm.at(PB3_CANINE_TIP) - lm.at(OP_ORIGIN));
+    let d = distance_to_line(
+        now.at(PB3_CANINE_TIP),
+        now.at(OP_ORIGIN),
+        now.at(CB5_ANTERIOR_TIP),
+    );
+    if side(now) * side(rest) < 0.0 { -d } else { d }
 }
 
 fn rotation(from: Vector, to: Vector, sense: f64) -> f64 {
@@ -103,11 +116,7 @@ pub fn kinematics(rest: &Configuration, now: &Configuration, sense: f64) -> Kine
             line(c, PB3_ANTERIOR_TIP, EB4_PB3_JOINT),
             sense,
         ),
-        gape: distance_to_line(
-            c.at(PB3_CANINE_TIP),
-            c.at(OP_ORIGIN),
-            c.at(CB5_ANTERIOR_TIP),
-        ),
+        gape: signed_gape(r, c),
         bite_vector_distance: chord.norm(),
         bite_vector_angle,
         le_length: d(c.at(LE_ORIGIN), now.le_insertion),

@@ -97,6 +97,15 @@ impl Bite {
     pub fn to_report(&self) -> Report {
         let mut report = Report::with_step_keys(STEP_QUANTITIES.iter().map(|q| q.key.clone()));
         self.summary.push_into(&mut report);
+        if let Some((k, row)) = self.steps.iter().enumerate().find(|(_, r)| r.gape < 0.0) {
+            report.push_label(
+                "occlusion",
+                format!(
+                    "the tooth 7 crosses the CB5 line 8-10 at step {k} ({:.1}% LP shortening)",
+                    row.lp_shortening_percent
+                ),
+            );
+        }
         for row in &self.steps {
             report.push_step(row.row());
         }

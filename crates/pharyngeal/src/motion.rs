@@ -12,7 +12,7 @@ use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, P
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::error::PharyngealError;
-use crate::forces::{StaticBiteForces, static_bite_forces};
+use crate::forces::{StaticBiteForces, closing_direction, static_bite_forces};
 use crate::landmarks::*;
 use crate::parameters::BiteParameters;
 
@@ -188,6 +188,7 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
     };
     let lp_rest = driver.length(&linkage.fb, &linkage.fb.start_pose());
     let forces = params.forces;
+    let closing = closing_direction(&lm);
 
     let n = params.step_count();
     let mut steps = Vec::with_capacity(n + 1);
@@ -199,7 +200,7 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
             op_fraction: params.op_fraction(k),
             landmarks,
             le_insertion: linkage.fb.position(pose, linkage.le_mid),
-            static_forces: static_bite_forces(linkage, pose, &landmarks, &forces),
+            static_forces: static_bite_forces(linkage, pose, &landmarks, &forces, closing),
         }
     };
     steps.push(configuration(&linkage, &pose, 0));

@@ -42,7 +42,7 @@ step_columns! {
     pb3_rotation_deg: "deg", Some("PB3 rotation"), "Rotation of PB3 (line 2->3) about 2 since rest, closing sense (item 4)";
     kt: "1", Some("KT"), "Kinematic transmission PB3/EB4: PB3 rotation over EB4 rotation (item 5)";
     kt_pb3_lp: "1", Some("KT PB3/LP"), "Kinematic transmission PB3/LP: PB3 rotation over LP rotation (item 5)";
-    gape: "length", Some("Gape"), "Gape: distance from the PB3 tooth 7 to the CB5 line 8-10 (item 6)";
+    gape: "length", Some("Gape"), "Gape: distance from the PB3 tooth 7 to the CB5 line 8-10, negative past that line (item 6)";
     gape_change: "length", Some("Gape Change"), "Gape at rest minus gape now (item 6)";
     bite_vector_distance: "length", Some("Bite Vector Distance"), "Distance travelled by the tooth 7 since rest (item 7)";
     bite_vector_angle_deg: "deg", Some("Bite Vector Angle"), "Angle of the tooth's path chord from down (perpendicular to 1->12), positive mediad toward 2 (item 8)";

@@ -83,7 +83,6 @@ const KNOWN_DEVIATIONS: &[(u32, &str, Reason)] = &[
     (4, "gape_initial", Rounding),                  // 0.45 vs 0.4445
     (1, "gape_closed", Fish1),                      // 0.13 vs 0.0839
     (2, "gape_closed", Rounding),                   // 0.43 vs 0.4206
-    (1, "gape_change", Fish1),                      // 0.24 vs 0.0680
     (1, "bite_vector_distance", Fish1),             // 0.3 vs 0.3240
     (2, "bite_vector_distance", Rounding),          // 0.46 vs 0.4680
     (3, "bite_vector_distance", Rounding),          // 0.21 vs 0.2040
@@ -534,4 +533,75 @@ fn drawing_has_both_frames() {
     assert!((tooth(&d.initial) - Point::new(3.64, 1.94)).norm() < 1e-12);
     let moved = (tooth(&d.last) - tooth(&d.initial)).norm();
     assert!((moved - r.summary_value("bite_vector_distance").unwrap()).abs() < 1e-12);
+}
+
+/// The model's predictions for the withheld fish 5 and 6 (Table 4/5 quantities), kept as a
+/// snapshot so that any change to them is seen; printed as the Markdown table of the docs.
+#[test]
+fn predictions_for_fish_5_and_6() {
+    let cells = published_results();
+    let mut keys: Vec<(&str, &str)> = Vec::new();
+    for c in &cells {
+        if !keys.iter().any(|(k, _)| *k == c.key) {
+            keys.push((c.key, c.label));
+        }
+    }
+    let r5 = simulate(&fish(5));
+    let r6 = simulate(&fish(6));
+    let mut predictions = BTreeMap::new();
+    println!("| Table | label | key | fish 5 | fish 6 |\n|---|---|---|---|---|");
+    for (key, label) in &keys {
+        let table = cells.iter().find(|c| c.key == *key).unwrap().table;
+        let digits = if key.ends_with("_deg") { 1 } else { 2 };
+        let (a, b) = (
+            r5.summary_value(key).unwrap(),
+            r6.summary_value(key).unwrap(),
+        );
+        println!("| {table} | {label} | `{key}` | {a:.digits$} | {b:.digits$} |");
+        predictions.insert(format!("{key}.fish_5"), round6(a));
+        predictions.insert(format!("{key}.fish_6"), round6(b));
+    }
+    insta::assert_yaml_snapshot!("fish_5_6_predictions", predictions);
+}
+
+/// Prints every published cell of fish 1-4 beside the model (the docs' comparison table).
+#[test]
+fn comparison_table() {
+    let reports: BTreeMap<u32, Report> = (1..=4).map(|n| (n, simulate(&fish(n)))).collect();
+    for c in published_results() {
+        let v = reports[&c.fish].summary_value(c.key).unwrap();
+        let ok = (v - c.value).abs() <= c.tolerance() + 1e-9;
+        let d = c.decimals as usize + 1;
+        println!(
+            "CMP|{}|{}|{}|{:.p$}|{:.d$}|{}",
+            c.key,
+            c.label,
+            c.fish,
+            c.value,
+            v,
+            if ok { "yes" } else { "no" },
+            p = c.decimals as usize
+        );
+    }
+    for n in 1..=6 {
+        let r = simulate(&fish(n));
+        let keys = [
+            "bite_force_static_lp",
+            "bite_force_static_le",
+            "bite_force_static_od",
+            "bite_force_static_op",
+            "bite_force_static_total",
+            "bite_force_static_total_initial",
+            "bite_force_total",
+            "eb4_absolute_rotation_deg",
+            "lp_rotation_deg",
+            "kt_pb3_lp",
+            "le_length_change",
+        ];
+        let vals: Vec<String> = keys
+            .iter()
+            .map(|k| format!("{:.2}", r.summary_value(k).unwrap()))
+            .collect();
+        println!("EXTRA|{n}|{}", vals.join("|"));
+    }
 }
