@@ -6,7 +6,7 @@
 
 use linkage_core::force::PointForce;
 use linkage_core::fourbar::{PointId, Pose};
-use linkage_core::geometry::{Point, Vector, angle_at, perp};
+use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::landmarks::*;
 use crate::motion::Linkage;
@@ -64,9 +64,8 @@ impl PerMuscle {
 /// The paper's force bookkeeping at one position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperForces {
-    /// Insertion angles α (radians): LP ∠(1,4,5), LE ∠(12,M,5), OP ∠(8,5,4), OD ∠(2,6,5).
-    pub insertion_angle: PerMuscle,
-    /// EMA = MA·sin α (OD negative: its lever lifts PB3).
+    /// EMA = MA·sin α (OD negative: its lever lifts PB3). Insertion angles α: LP ∠(1,4,5),
+    /// LE ∠(12,M,5), OP ∠(8,5,4), OD ∠(2,6,5).
     pub ema: PerMuscle,
     /// "Tq": F·|sin α| (the published torques are dimensionless: Tq·MA = EMA at 1 N).
     pub torque: PerMuscle,
@@ -77,6 +76,14 @@ pub struct PaperForces {
     pub linkage: PerMuscle,
 }
 
+/// Sine (≥ 0) and cosine of the unsigned angle ∠(a,v,c), without an angle in between.
+#[inline]
+fn sin_cos_at(a: Point, v: Point, c: Point) -> (f64, f64) {
+    let (u, w) = (a - v, c - v);
+    let n = u.norm() * w.norm();
+    (cross(u, w).abs() / n, u.dot(&w) / n)
+}
+
 /// The paper's decomposition at one position (`lm` current landmarks, `m` current LE insertion).
 pub fn paper_forces(
     lm: &Landmarks,
@@ -85,31 +92,28 @@ pub fn paper_forces(
     f: &MuscleForces,
 ) -> PaperForces {
     let p = |n| lm.at(n);
-    let alpha = PerMuscle {
-        lp: angle_at(p(LP_ORIGIN), p(LP_INSERTION), p(EB4_FULCRUM)),
-        le: angle_at(p(LE_ORIGIN), m, p(EB4_FULCRUM)),
-        op: angle_at(p(OP_ORIGIN), p(EB4_FULCRUM), p(LP_INSERTION)),
-        od: angle_at(p(PB3_ANTERIOR_TIP), p(OD_INSERTION), p(EB4_FULCRUM)),
-    };
-    let theta3 = angle_at(p(EB4_FULCRUM), p(EB4_PB3_JOINT), p(PB3_ANTERIOR_TIP));
-    let (lever_factor, link_factor) = (-theta3.cos(), theta3.sin());
-    let beta_op = angle_at(p(OP_ORIGIN), p(EB4_FULCRUM), p(EB4_PB3_JOINT));
-    let beta_od = angle_at(p(OD_INSERTION), p(EB4_FULCRUM), p(EB4_PB3_JOINT));
+    let lp = sin_cos_at(p(LP_ORIGIN), p(LP_INSERTION), p(EB4_FULCRUM));
+    let le = sin_cos_at(p(LE_ORIGIN), m, p(EB4_FULCRUM));
+    let op = sin_cos_at(p(OP_ORIGIN), p(EB4_FULCRUM), p(LP_INSERTION));
+    let od = sin_cos_at(p(PB3_ANTERIOR_TIP), p(OD_INSERTION), p(EB4_FULCRUM));
+    let theta3 = sin_cos_at(p(EB4_FULCRUM), p(EB4_PB3_JOINT), p(PB3_ANTERIOR_TIP));
+    let (lever_factor, link_factor) = (-theta3.1, theta3.0);
+    let beta_op = sin_cos_at(p(OP_ORIGIN), p(EB4_FULCRUM), p(EB4_PB3_JOINT));
+    let beta_od = sin_cos_at(p(OD_INSERTION), p(EB4_FULCRUM), p(EB4_PB3_JOINT));
     let ema = PerMuscle {
-        lp: ma.lp * alpha.lp.sin(),
-        le: ma.le * alpha.le.sin(),
-        op: ma.op * alpha.op.sin(),
-        od: -ma.od * alpha.od.sin(),
+        lp: ma.lp * lp.0,
+        le: ma.le * le.0,
+        op: ma.op * op.0,
+        od: -ma.od * od.0,
     };
-    let across_op = alpha.op.sin() * beta_op.sin() * link_factor;
+    let across_op = op.0 * beta_op.0 * link_factor;
     PaperForces {
-        insertion_angle: alpha,
         ema,
         torque: PerMuscle {
-            lp: f.lp * alpha.lp.sin().abs(),
-            le: f.le * alpha.le.sin().abs(),
-            op: f.op * alpha.op.sin().abs(),
-            od: f.od * alpha.od.sin().abs(),
+            lp: f.lp * lp.0,
+            le: f.le * le.0,
+            op: f.op * op.0,
+            od: f.od * od.0,
         },
         lever: PerMuscle {
             lp: f.lp * ema.lp * lever_factor,
@@ -118,10 +122,10 @@ pub fn paper_forces(
             od: f.od * ema.od,
         },
         linkage: PerMuscle {
-            lp: f.lp * alpha.lp.cos().abs() * across_op,
-            le: f.le * alpha.le.cos().abs() * across_op,
-            op: f.op * beta_op.cos().abs() * link_factor,
-            od: f.od * beta_od.cos().abs() * link_factor,
+            lp: f.lp * lp.1.abs() * across_op,
+            le: f.le * le.1.abs() * across_op,
+            op: f.op * beta_op.1.abs() * link_factor,
+            od: f.od * beta_od.1.abs() * link_factor,
         },
     }
 }
@@ -149,11 +153,11 @@ pub(crate) fn static_bite_forces(
     linkage: &Linkage,
     pose: &Pose,
     lm: &Landmarks,
+    m: Point,
     f: &MuscleForces,
     dir: Vector,
 ) -> StaticBiteForces {
     let p5 = lm.at(EB4_FULCRUM);
-    let m = linkage.fb.position(pose, linkage.le_mid);
     let bite = |loads: &[PointForce]| {
         linkage
             .fb

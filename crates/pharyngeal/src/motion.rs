@@ -90,10 +90,10 @@ struct Bodies {
 pub(crate) struct Linkage {
     pub fb: FourBar,
     pub lp_insertion: PointId,
-    pub le_insertion: PointId,
     pub le_mid: PointId,
     pub od_insertion: PointId,
     pub canine_tip: PointId,
+    bodies: Bodies,
 }
 
 impl Linkage {
@@ -102,31 +102,34 @@ impl Linkage {
         let on_eb4 = |v| body_point(v, p5, p3);
         let on_pb3 = |v| body_point(v, p2, p3);
         let lp_insertion = fb.attach("lp_insertion", Link::Coupler, on_eb4(b.lp_insertion));
-        let le_insertion = fb.attach("le_insertion", Link::Coupler, on_eb4(b.le_insertion));
         let le_mid = fb.attach("le_insertion_midpoint", Link::Coupler, on_eb4(b.le_mid));
         let od_insertion = fb.attach("od_insertion", Link::Output, on_pb3(b.od_insertion));
         let canine_tip = fb.attach("pb3_canine_tip", Link::Output, on_pb3(b.canine_tip));
         Self {
             fb,
             lp_insertion,
-            le_insertion,
             le_mid,
             od_insertion,
             canine_tip,
+            bodies: *b,
         }
     }
 
     /// All twelve landmarks (local frame) in `pose`; grounded ones from `ground`.
-    fn landmarks(&self, pose: &Pose, ground: &Landmarks) -> Landmarks {
+    /// All twelve landmarks (local frame) in `pose`, grounded ones from `ground`, and the LE
+    /// insertion M. Body points come from the joints and body coordinates (the same points
+    /// `FourBar::position` gives, without its trigonometry).
+    fn landmarks(&self, pose: &Pose, ground: &Landmarks) -> (Landmarks, Point) {
         let mut lm = *ground;
-        let pos = |id| self.fb.position(pose, id);
-        lm.set(EB4_FULCRUM, pose.joint(PointId::INPUT_COUPLER));
-        lm.set(EB4_PB3_JOINT, pose.joint(PointId::COUPLER_OUTPUT));
-        lm.set(LP_INSERTION, pos(self.lp_insertion));
-        lm.set(LE_INSERTION, pos(self.le_insertion));
-        lm.set(OD_INSERTION, pos(self.od_insertion));
-        lm.set(PB3_CANINE_TIP, pos(self.canine_tip));
-        lm
+        let [_, p5, p3, p2] = pose.joints;
+        let b = &self.bodies;
+        lm.set(EB4_FULCRUM, p5);
+        lm.set(EB4_PB3_JOINT, p3);
+        lm.set(LP_INSERTION, body_point(b.lp_insertion, p5, p3));
+        lm.set(LE_INSERTION, body_point(b.le_insertion, p5, p3));
+        lm.set(OD_INSERTION, body_point(b.od_insertion, p2, p3));
+        lm.set(PB3_CANINE_TIP, body_point(b.canine_tip, p2, p3));
+        (lm, body_point(b.le_mid, p5, p3))
     }
 }
 
@@ -194,13 +197,20 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
     let mut steps = Vec::with_capacity(n + 1);
     let mut pose = linkage.fb.start_pose();
     let configuration = |linkage: &Linkage, pose: &Pose, k: usize| {
-        let landmarks = linkage.landmarks(pose, &lm);
+        let (landmarks, le_insertion) = linkage.landmarks(pose, &lm);
         Configuration {
             lp_fraction: params.lp_fraction(k),
             op_fraction: params.op_fraction(k),
             landmarks,
-            le_insertion: linkage.fb.position(pose, linkage.le_mid),
-            static_forces: static_bite_forces(linkage, pose, &landmarks, &forces, closing),
+            le_insertion,
+            static_forces: static_bite_forces(
+                linkage,
+                pose,
+                &landmarks,
+                le_insertion,
+                &forces,
+                closing,
+            ),
         }
     };
     steps.push(configuration(&linkage, &pose, 0));
