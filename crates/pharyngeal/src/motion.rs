@@ -237,10 +237,27 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
             ..driver
         };
         let target = lp_rest * (1.0 - params.lp_fraction(k));
-        pose = solve_lp(&linkage.fb, &driver, target, &near).map_err(step_err)?;
+        pose = solve_lp(&linkage, &driver, target, &near).map_err(step_err)?;
         steps.push(configuration(&linkage, &pose, k));
     }
     Ok(BiteMotion { frame, steps })
+}
+
+impl Linkage {
+    /// What [`LengthDriver::length_and_rate`] gives for the LP, from the joints and the body
+    /// coordinates of 4 (no trigonometry): the length |1-4| and its derivative with respect
+    /// to the OP angle, `None` at a toggle.
+    fn lp_length_and_rate(&self, origin: Point, pose: &Pose) -> (f64, Option<f64>) {
+        let [p8, p5, p3, _] = pose.joints;
+        let p4 = body_point(self.bodies.lp_insertion, p5, p3);
+        let d = p4 - origin;
+        let len = d.norm();
+        let rate = self.fb.angular_velocities(pose).ok().map(|w| {
+            let v4 = perp(p5 - p8) + w.coupler * perp(p4 - p5);
+            d.dot(&v4) / len
+        });
+        (len, rate)
+    }
 }
 
 /// The pose at which the LP has length `target`, by continuity from `near`: plain Newton
@@ -248,18 +265,19 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
 /// falling back to the bracketing [`FourBar::solve_length`] when a step is large, leaves
 /// the assembly range or does not converge.
 fn solve_lp(
-    fb: &FourBar,
+    linkage: &Linkage,
     driver: &LengthDriver,
     target: f64,
     near: &Pose,
 ) -> Result<Pose, LinkageError> {
+    let fb = &linkage.fb;
     // Beyond this total turn of the OP from `near` the fast path hands over (continuity).
     const MAX_TURN: f64 = 0.2;
     let tol = 1e-13 * target.max(1.0);
     let mut theta = near.input_angle;
     for _ in 0..12 {
         let Ok(pose) = fb.assemble(theta) else { break };
-        let (len, rate) = driver.length_and_rate(fb, &pose);
+        let (len, rate) = linkage.lp_length_and_rate(driver.origin, &pose);
         let gap = len - target;
         if gap.abs() <= tol {
             return Ok(pose);
@@ -288,6 +306,31 @@ mod tests {
         );
         let back = body_point(body_coords(p, o, t), o, t);
         assert!((back - p).norm() < 1e-14);
+    }
+
+    #[test]
+    fn lp_rate_matches_the_length_driver() {
+        let p = |x: f64, y: f64| Point::new(x, y);
+        let fb = FourBar::from_joints(p(1.93, 1.98), p(2.80, 3.53), p(3.52, 2.49), p(5.68, 2.56));
+        let (p5, p3) = (p(2.80, 3.53), p(3.52, 2.49));
+        let b = Bodies {
+            lp_insertion: body_coords(p(1.94, 3.45), p5, p3),
+            le_insertion: body_coords(p(2.45, 3.50), p5, p3),
+            le_mid: body_coords(p(2.37, 3.49), p5, p3),
+            od_insertion: body_coords(p(4.74, 2.78), p(5.68, 2.56), p3),
+            canine_tip: body_coords(p(3.64, 1.94), p(5.68, 2.56), p3),
+        };
+        let linkage = Linkage::attach(fb.unwrap(), &b);
+        let driver = LengthDriver {
+            origin: p(4.33, 5.13),
+            insertion: linkage.lp_insertion,
+        };
+        for turn in [0.0, -0.05, -0.2, 0.1] {
+            let pose = linkage.fb.rotate_input(turn).unwrap();
+            let (l1, r1) = driver.length_and_rate(&linkage.fb, &pose);
+            let (l2, r2) = linkage.lp_length_and_rate(driver.origin, &pose);
+            assert!((l1 - l2).abs() < 1e-12 && (r1.unwrap() - r2.unwrap()).abs() < 1e-12);
+        }
     }
 
     #[test]
