@@ -1,6 +1,7 @@
-//! Closed-form loop closure with a changed output length, for drivers that shorten the
-//! output link itself (the sternohyoideus of the hyoid four-bar). linkage-core's
-//! `FourBar::assemble` keeps its lengths fixed, so this small duplicate lives here.
+//! Closed-form loop closure (linkage-core's, duplicated) for what `FourBar::assemble` does
+//! not offer: a changed output length, for drivers that shorten the output link itself (the
+//! sternohyoideus of the hyoid four-bar), and an input given by its direction vector, for
+//! the lean sweep.
 
 use linkage_core::fourbar::{AssemblyMode, LinkLengths, Pose};
 use linkage_core::geometry::{Point, Vector, perp};
@@ -13,9 +14,22 @@ pub fn close(
     mode: AssemblyMode,
     input_angle: f64,
 ) -> Option<Pose> {
-    let (p0, p1) = pivots;
     let (s, c) = input_angle.sin_cos();
-    let a = p0 + lengths.input * Vector::new(c, s);
+    close_along(pivots, lengths, mode, Vector::new(c, s), input_angle)
+}
+
+/// [`close`] with the input's unit direction given, so that a sweep can turn it by
+/// complex multiplication instead of a `sin_cos` per step.
+#[inline]
+pub fn close_along(
+    pivots: (Point, Point),
+    lengths: &LinkLengths,
+    mode: AssemblyMode,
+    input_direction: Vector,
+    input_angle: f64,
+) -> Option<Pose> {
+    let (p0, p1) = pivots;
+    let a = p0 + lengths.input * input_direction;
     let e = p1 - a;
     let d2 = e.norm_squared();
     let (b, o) = (lengths.coupler, lengths.output);

@@ -45,7 +45,7 @@ impl FourBarModel {
         let mut last_w = None;
         let mut row: Vec<f64> = Vec::with_capacity(report.step_keys.len());
         for (i, pose) in motion.poses.iter().enumerate() {
-            let w = fb.angular_velocities(pose).ok();
+            let w = sweep::rates(pose);
             if i == 0 {
                 first_w = w;
             }
