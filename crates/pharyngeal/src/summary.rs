@@ -10,16 +10,21 @@ use crate::steps::StepValues;
 
 /// Declares the summary struct and its quantity table from one list.
 macro_rules! summary_keys {
-    ($( $key:ident : $unit:literal, $label:expr, $meaning:literal; )*) => {
+    (
+        $( $key:ident : $unit:literal, $label:expr, $meaning:literal; )*
+        @labels $( $lkey:ident : $lmeaning:literal; )*
+    ) => {
         /// The summary of one simulated bite.
         #[derive(Debug, Clone, Copy, PartialEq, Default)]
         pub struct Summary {
             $( #[doc = $meaning] pub $key: f64, )*
         }
 
-        /// Keys, units, meanings and Table 4/5 labels of the summary, in report order.
+        /// Keys, units, meanings and Table 4/5 labels of the summary values, in report order,
+        /// then the categorical labels (unit `""`).
         pub const SUMMARY_QUANTITIES: &[Quantity] = &[
             $( Quantity::new(stringify!($key), $unit, $meaning, $label), )*
+            $( Quantity::new(stringify!($lkey), "", $lmeaning, None), )*
         ];
 
         impl Summary {
@@ -97,6 +102,8 @@ summary_keys! {
     bite_force_static_op: "N", None, "Companion: OP bite force at 7 by virtual work, at the end (zero: a fixed-length strut)";
     bite_force_static_total: "N", None, "Companion: total bite force at 7 by virtual work, at the end";
     bite_force_static_total_initial: "N", None, "Companion: total bite force at 7 by virtual work, at rest";
+    @labels
+    occlusion: "Present when the tooth 7 crosses the CB5 line 8-10 during the bite: the step where it does";
 }
 
 /// The summary from the first (rest) and last step.

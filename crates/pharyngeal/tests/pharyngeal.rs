@@ -605,3 +605,24 @@ fn comparison_table() {
         println!("EXTRA|{n}|{}", vals.join("|"));
     }
 }
+
+/// Fish 1's Table 3 coordinates take the tooth past the CB5 line: the gape turns negative
+/// and the report says where, rather than reporting an unsigned distance that reopens.
+#[test]
+fn occlusion_is_reported_with_a_signed_gape() {
+    let r = simulate(&fish(1));
+    assert_eq!(
+        r.label("occlusion"),
+        Some("the tooth 7 crosses the CB5 line 8-10 at step 14 (7.0% LP shortening)")
+    );
+    assert!(r.summary_value("gape_closed").unwrap() < 0.0);
+    assert!(
+        PharyngealJaw
+            .summary_quantities()
+            .iter()
+            .any(|q| q.key == "occlusion")
+    );
+    for n in 2..=6 {
+        assert_eq!(simulate(&fish(n)).label("occlusion"), None, "fish {n}");
+    }
+}
