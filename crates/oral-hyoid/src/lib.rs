@@ -23,9 +23,9 @@
 //! let mut s = Specimen::new("red drum 1");
 //! for (name, x, y) in [
 //!     ("quadrate_articular", 0.0, 0.0),
-//!     ("lower_jaw_maxilla", -1.4, 0.4),
-//!     ("maxilla_nasal", -2.8, 0.8),
-//!     ("nasal_neurocranium", -1.6, 1.8),
+//!     ("lower_jaw_maxilla", -1.8, 0.2),
+//!     ("maxilla_nasal", -2.8, 1.2),
+//!     ("nasal_neurocranium", -1.0, 2.4),
 //! ] {
 //!     s.landmarks.insert(name.into(), Point::new(x, y));
 //! }
