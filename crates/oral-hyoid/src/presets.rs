@@ -201,11 +201,11 @@ const HYOID: &[(&str, &str)] = &[
 ];
 
 preset!(
-    /// The hyoid four-bar (Muller 1987, J. Exp. Biol. 129; Westneat 1990): the neurocranium
-    /// with the suspensorium (input) rotates about the craniovertebral joint; the hyoid
-    /// (coupler) hangs from the suspensorium at the interhyal; the sternohyoideus (output)
-    /// runs from the hyoid to its origin on the cleithrum; the pectoral girdle is the fixed
-    /// link.
+    /// The hyoid four-bar (Muller 1987, J. Theor. Biol. 126:343–368; Westneat 1990): the
+    /// neurocranium with the suspensorium (input) rotates about the craniovertebral joint; the
+    /// hyoid (coupler) hangs from the suspensorium at the interhyal; the sternohyoideus
+    /// (output) runs from the hyoid to its origin on the cleithrum; the pectoral girdle is the
+    /// fixed link.
     ///
     /// Drivers: neurocranial elevation (`input_rotation_deg`, default 10°, in the sense that
     /// widens the angle between the pectoral girdle and the neurocranial link) and/or
