@@ -355,6 +355,7 @@ impl UserFourBar {
 }
 
 fn default_joint_meaning(i: usize, links: &[String]) -> String {
+    let links: Vec<String> = links.iter().map(|l| l.replace('_', " ")).collect();
     match i {
         0 => format!(
             "Pivot of the {} on the {} (input pivot)",

@@ -17,18 +17,25 @@ impl FourBarModel {
                 "1",
                 format!(
                     "headline KT: finite KT of the {} ({})",
-                    headline.name, headline.kt
+                    words(&headline.name),
+                    headline.kt
                 ),
             ));
             summary.push(q(
                 "kt_instantaneous_start",
                 "1",
-                format!("instantaneous KT of the {} at the start", headline.name),
+                format!(
+                    "instantaneous KT of the {} at the start",
+                    words(&headline.name)
+                ),
             ));
             summary.push(q(
                 "kt_instantaneous_end",
                 "1",
-                format!("instantaneous KT of the {} at the end", headline.name),
+                format!(
+                    "instantaneous KT of the {} at the end",
+                    words(&headline.name)
+                ),
             ));
         }
         summary.push(q(
@@ -36,7 +43,7 @@ impl FourBarModel {
             "deg",
             format!(
                 "rotation of the {} (input), opening positive",
-                self.links[0]
+                words(&self.links[0])
             ),
         ));
         let mut steps = Vec::new();
@@ -44,7 +51,7 @@ impl FourBarModel {
             None => steps.push(q(
                 ROTATION_KEY,
                 "deg",
-                format!("rotation of the {} (driver)", self.links[0]),
+                format!("rotation of the {} (driver)", words(&self.links[0])),
             )),
             Some(s) => {
                 steps.push(q(
@@ -52,13 +59,13 @@ impl FourBarModel {
                     "percent",
                     format!(
                         "shortening of the {} (driver), percent of its resting length",
-                        s.label
+                        words(&s.label)
                     ),
                 ));
                 steps.push(q(
                     ROTATION_KEY,
                     "deg",
-                    format!("rotation of the {} (input)", self.links[0]),
+                    format!("rotation of the {} (input)", words(&self.links[0])),
                 ));
             }
         }
@@ -66,35 +73,39 @@ impl FourBarModel {
             summary.push(q(
                 r.rotation.clone(),
                 "deg",
-                format!("rotation of the {}, in the input's opening sense", r.name),
+                format!(
+                    "rotation of the {}, in the input's opening sense",
+                    words(&r.name)
+                ),
             ));
             summary.push(q(
                 r.kt.clone(),
                 "1",
                 format!(
                     "finite KT: rotation of the {} / rotation of the {}",
-                    r.name, self.links[0]
+                    words(&r.name),
+                    words(&self.links[0])
                 ),
             ));
             summary.push(q(
                 r.kt_start.clone(),
                 "1",
-                format!("instantaneous KT of the {} at the start", r.name),
+                format!("instantaneous KT of the {} at the start", words(&r.name)),
             ));
             summary.push(q(
                 r.kt_end.clone(),
                 "1",
-                format!("instantaneous KT of the {} at the end", r.name),
+                format!("instantaneous KT of the {} at the end", words(&r.name)),
             ));
             steps.push(q(
                 r.rotation.clone(),
                 "deg",
-                format!("cumulative rotation of the {}", r.name),
+                format!("cumulative rotation of the {}", words(&r.name)),
             ));
             steps.push(q(
                 r.kt_step.clone(),
                 "1",
-                format!("instantaneous KT of the {}", r.name),
+                format!("instantaneous KT of the {}", words(&r.name)),
             ));
         }
         summary.push(q(
@@ -116,7 +127,7 @@ impl FourBarModel {
             steps.push(q(
                 s.length_key.clone(),
                 "length",
-                format!("length of the {}", s.label),
+                format!("length of the {}", words(&s.label)),
             ));
         }
         for p in &self.points {
@@ -145,4 +156,9 @@ fn q(key: impl Into<Key>, unit: &'static str, meaning: String) -> Quantity {
         meaning: Cow::Owned(meaning),
         paper_label: None,
     }
+}
+
+/// A snake-case name in words (`lower_jaw` → `lower jaw`), for meanings.
+fn words(name: &str) -> String {
+    name.replace('_', " ")
 }
