@@ -617,3 +617,41 @@ fn no_nan_reaches_a_report() {
         }
     }
 }
+
+#[test]
+fn closed_form_kt_does_not_depend_on_the_step_count() {
+    for (m, joints) in presets() {
+        let s = specimen(&joint_names(m), &joints);
+        let fine = value(&m.simulate(&s).unwrap(), "kt");
+        let coarse = value(&m.simulate(&with(s, "steps", 1.0)).unwrap(), "kt");
+        assert!((fine - coarse).abs() < 1e-12, "{}", m.id());
+    }
+}
+
+#[test]
+fn hyoid_shortening_is_mirror_invariant() {
+    let names = joint_names(&Hyoid);
+    let joints = fx::SCIAENOPS_HYOID_JOINTS;
+    let run = |j: &[[f64; 2]]| {
+        let s = with(specimen(&names, j), "sternohyoideus_shortening", 0.08);
+        Hyoid.simulate(&s).unwrap()
+    };
+    let a = run(&joints);
+    let b = run(&transform(&joints, |x, y| (-x, y)));
+    for (key, want) in &a.summary {
+        assert!((value(&b, key) - want).abs() < 1e-9, "{key}");
+    }
+}
+
+#[test]
+fn a_signed_declaration_keeps_the_counter_rotation_of_the_maxilla() {
+    let mut d = OralJaw::declaration();
+    d.insert("kt_sign".into(), ParamValue::Text("signed".into()));
+    let signed = UserFourBar::declare(&d).unwrap();
+    let s = specimen(&joint_names(&OralJaw), &fx::SCIAENOPS_ORAL_JOINTS);
+    let r = signed.simulate(&s).unwrap();
+    let preset = OralJaw.simulate(&s).unwrap();
+    // The maxilla turns against the depressing lower jaw in this specimen.
+    assert!(value(&r, "maxilla_rotation_deg") < 0.0);
+    assert!((value(&r, "maxillary_kt") + value(&preset, "maxillary_kt")).abs() < 1e-12);
+}
