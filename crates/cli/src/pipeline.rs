@@ -78,6 +78,8 @@ pub fn process<E>(
             .collect();
         bar.inc(outcomes.len() as u64);
         sink(&outcomes)?;
+        // Free the reports on the threads that made them (cheaper than one thread freeing all).
+        outcomes.into_par_iter().for_each(drop);
     }
     Ok(())
 }

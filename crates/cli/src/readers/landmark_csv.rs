@@ -78,8 +78,9 @@ impl CsvSpecimens {
         })
     }
 
-    /// The next row as (specimen id, landmark), `None` at the end.
-    fn row(&mut self) -> Option<Result<Row, Failure>> {
+    /// The next row as (specimen id, landmark), `None` at the end. The id is only allocated
+    /// when it differs from `current`.
+    fn row(&mut self, current: &str) -> Option<Result<Row, Failure>> {
         match self.reader.read_byte_record(&mut self.record) {
             Ok(false) => None,
             Err(e) => {
@@ -112,7 +113,12 @@ impl CsvSpecimens {
                         at,
                     })
                     .map_err(|m| Failure::new(&self.source, loc, format!("landmark `{key}`: {m}")));
-                Some(Ok((id.to_owned(), landmark)))
+                let id = if id == current {
+                    String::new()
+                } else {
+                    id.to_owned()
+                };
+                Some(Ok((id, landmark)))
             }
         }
     }
@@ -150,7 +156,7 @@ impl Iterator for CsvSpecimens {
         }
         let (id, first) = match self.pending.take() {
             Some(p) => p,
-            None => match self.row()? {
+            None => match self.row("")? {
                 Ok(p) => p,
                 Err(f) => {
                     self.done = f.severity == Severity::Fatal;
@@ -170,7 +176,7 @@ impl Iterator for CsvSpecimens {
         let mut error = None;
         push(first, &mut raw, &mut error);
         loop {
-            match self.row() {
+            match self.row(&raw.id) {
                 None => {
                     self.done = true;
                     break;
@@ -182,7 +188,7 @@ impl Iterator for CsvSpecimens {
                     }
                     error.get_or_insert(f);
                 }
-                Some(Ok((id, l))) if id == raw.id => push(l, &mut raw, &mut error),
+                Some(Ok((id, l))) if id.is_empty() => push(l, &mut raw, &mut error),
                 Some(Ok(next)) => {
                     self.pending = Some(next);
                     break;

@@ -9,6 +9,8 @@ use std::io::{self, Write};
 
 use linkage_core::report::Report;
 
+use rayon::prelude::*;
+
 use super::Sink;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
@@ -42,63 +44,76 @@ impl<W: Write> TableSink<W> {
             first_set: true,
         }
     }
-
-    fn by_specimen(&self, outcomes: &[Outcome]) -> String {
-        let mut s = String::new();
-        for o in outcomes {
-            let _ = write!(s, "{:<CELL$}", o.id);
-            match &o.result {
-                Ok(r) => {
-                    for (key, _) in &self.columns {
-                        let w = key.len().max(CELL);
-                        let _ = write!(s, "  {:>w$}", cell(r, key));
-                    }
-                }
-                Err(_) => s.push_str("  failed (error on stderr)"),
-            }
-            s.push('\n');
-        }
-        s
-    }
-
-    fn by_key(&self, outcomes: &[Outcome]) -> String {
-        let key_w = self
-            .columns
-            .iter()
-            .map(|(k, _)| k.len())
-            .max()
-            .unwrap_or(3)
-            .max(8);
-        let mut s = String::new();
-        for block in outcomes.chunks(SPECIMENS_PER_BLOCK) {
-            let _ = write!(s, "\n{:<key_w$}  {:<6}", "specimen", "unit");
-            for o in block {
-                let _ = write!(s, "  {:>CELL$}", o.id);
-            }
-            s.push('\n');
-            for (key, unit) in &self.columns {
-                let _ = write!(s, "{key:<key_w$}  {unit:<6}");
-                for o in block {
-                    let text = match &o.result {
-                        Ok(r) => cell(r, key),
-                        Err(_) => "failed".to_owned(),
-                    };
-                    let _ = write!(s, "  {text:>CELL$}");
-                }
-                s.push('\n');
-            }
-        }
-        s
-    }
 }
 
-/// A summary value or label as text, `-` when absent.
-fn cell(report: &Report, key: &str) -> String {
-    match (report.summary_value(key), report.label(key)) {
-        (Some(v), _) => format_value(v),
-        (None, Some(l)) => l.to_owned(),
-        (None, None) => "-".to_owned(),
+/// One row per specimen.
+fn by_specimen(columns: &[(String, String)], outcomes: &[Outcome]) -> String {
+    let mut s = String::new();
+    let mut buf = String::new();
+    for o in outcomes {
+        let _ = write!(s, "{:<CELL$}", o.id);
+        match &o.result {
+            Ok(r) => {
+                for (key, _) in columns {
+                    s.push_str("  ");
+                    push_right(&mut s, cell(&mut buf, r, key), key.len().max(CELL));
+                }
+            }
+            Err(_) => s.push_str("  failed (error on stderr)"),
+        }
+        s.push('\n');
     }
+    s
+}
+
+/// One row per key, specimens in columns.
+fn by_key(columns: &[(String, String)], outcomes: &[Outcome]) -> String {
+    let key_w = columns
+        .iter()
+        .map(|(k, _)| k.len())
+        .max()
+        .unwrap_or(3)
+        .max(8);
+    let mut s = String::new();
+    let mut buf = String::new();
+    for block in outcomes.chunks(SPECIMENS_PER_BLOCK) {
+        let _ = write!(s, "\n{:<key_w$}  {:<6}", "specimen", "unit");
+        for o in block {
+            let _ = write!(s, "  {:>CELL$}", o.id);
+        }
+        s.push('\n');
+        for (key, unit) in columns {
+            let _ = write!(s, "{key:<key_w$}  {unit:<6}");
+            for o in block {
+                let text = match &o.result {
+                    Ok(r) => cell(&mut buf, r, key),
+                    Err(_) => "failed",
+                };
+                s.push_str("  ");
+                push_right(&mut s, text, CELL);
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// A summary value or label as text into `buf`, `-` when absent.
+fn cell<'a>(buf: &'a mut String, report: &Report, key: &str) -> &'a str {
+    buf.clear();
+    match (report.summary_value(key), report.label(key)) {
+        (Some(v), _) => write_value(buf, v),
+        (None, Some(l)) => buf.push_str(l),
+        (None, None) => buf.push('-'),
+    }
+    buf
+}
+
+/// Appends `text` right-aligned in `width`.
+fn push_right(s: &mut String, text: &str, width: usize) {
+    let n = text.chars().count();
+    s.extend(std::iter::repeat_n(' ', width.saturating_sub(n)));
+    s.push_str(text);
 }
 
 /// Four decimals; scientific notation for very large or small magnitudes; rounding noise
@@ -111,12 +126,22 @@ fn cell(report: &Report, key: &str) -> String {
 /// assert_eq!(format_value(3.0e-4), "3.000e-4");
 /// ```
 pub fn format_value(v: f64) -> String {
+    let mut s = String::new();
+    write_value(&mut s, v);
+    s
+}
+
+/// [`format_value`] appended to `out`.
+pub fn write_value(out: &mut String, v: f64) {
     if v.abs() < 5e-13 {
-        "0.0000".to_owned()
+        out.push_str("0.0000");
     } else if v.abs() >= 1e6 || v.abs() < 1e-3 {
-        format!("{v:.3e}")
+        let _ = write!(out, "{v:.3e}");
     } else {
-        format!("{v:.4}")
+        // Integer arithmetic: much faster than `{:.4}` (which may take the exact slow path).
+        let scaled = (v.abs() * 1e4).round() as u64;
+        let sign = if v < 0.0 { "-" } else { "" };
+        let _ = write!(out, "{sign}{}.{:04}", scaled / 10_000, scaled % 10_000);
     }
 }
 
@@ -158,12 +183,22 @@ impl<W: Write> Sink for TableSink<W> {
     }
 
     fn chunk(&mut self, _set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
-        let text = if self.columns.len() <= WIDE_KEYS {
-            self.by_specimen(outcomes)
-        } else {
-            self.by_key(outcomes)
-        };
-        self.out.write_all(text.as_bytes())
+        let wide = self.columns.len() <= WIDE_KEYS;
+        let columns = &self.columns;
+        let blocks: Vec<String> = outcomes
+            .par_chunks(SPECIMENS_PER_BLOCK * 16)
+            .map(|b| {
+                if wide {
+                    by_specimen(columns, b)
+                } else {
+                    by_key(columns, b)
+                }
+            })
+            .collect();
+        for b in blocks {
+            self.out.write_all(b.as_bytes())?;
+        }
+        Ok(())
     }
 
     fn finish(&mut self) -> io::Result<()> {
