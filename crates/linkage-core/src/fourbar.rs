@@ -145,7 +145,8 @@ pub struct AttachedPoint {
     /// The link that carries it.
     pub link: Link,
     /// Coordinates in the link frame: origin at the link's first joint (input pivot, input–
-    /// coupler joint, output pivot), x axis toward its second joint. World coordinates for
+    /// coupler joint, output pivot), x axis the vector to its second joint (so in units of
+    /// the link length), y axis that vector turned +90°. World coordinates for
     /// [`Link::Ground`].
     local: Vector,
 }
@@ -397,10 +398,10 @@ impl FourBar {
     /// Attaches a named point to `link`, given its position in the starting configuration.
     /// Returns the handle used to query its position and velocity.
     pub fn attach(&mut self, name: impl Into<String>, link: Link, at: Point) -> PointId {
-        let (origin, angle) = self.link_frame(&self.start_pose, link);
-        let (s, c) = angle.sin_cos();
+        let (origin, axis) = self.link_frame(&self.start_pose, link);
         let v = at - origin;
-        let local = Vector::new(c * v.x + s * v.y, -s * v.x + c * v.y);
+        let inv = 1.0 / axis.norm_squared();
+        let local = Vector::new(axis.dot(&v) * inv, cross(axis, v) * inv);
         self.points.push(AttachedPoint {
             name: name.into(),
             link,
@@ -488,18 +489,20 @@ impl FourBar {
             return pose.joints[id.0];
         }
         let p = &self.points[id.0 - 4];
-        let (origin, angle) = self.link_frame(pose, p.link);
-        let (s, c) = angle.sin_cos();
-        origin + Vector::new(c * p.local.x - s * p.local.y, s * p.local.x + c * p.local.y)
+        let (origin, axis) = self.link_frame(pose, p.link);
+        origin + p.local.x * axis + p.local.y * perp(axis)
     }
 
-    fn link_frame(&self, pose: &Pose, link: Link) -> (Point, f64) {
-        let [p0, a, _, p1] = pose.joints;
+    /// A link's frame: its first joint and the vector to its second joint (trig-free; the
+    /// attached points' local coordinates are in units of that vector).
+    #[inline]
+    fn link_frame(&self, pose: &Pose, link: Link) -> (Point, Vector) {
+        let [p0, a, b, p1] = pose.joints;
         match link {
-            Link::Ground => (Point::origin(), 0.0),
-            Link::Input => (p0, pose.link_angle(Link::Input)),
-            Link::Coupler => (a, pose.link_angle(Link::Coupler)),
-            Link::Output => (p1, pose.link_angle(Link::Output)),
+            Link::Ground => (Point::origin(), Vector::x()),
+            Link::Input => (p0, a - p0),
+            Link::Coupler => (a, b - a),
+            Link::Output => (p1, b - p1),
         }
     }
 

@@ -480,4 +480,31 @@ proptest! {
         prop_assert!((m3.total_rotation(Link::Output) + out).abs() < 1e-8 * (1.0 + out.abs()));
         prop_assert!((m3.finite_kt(Link::Output, Link::Input).unwrap() - kt).abs() < 1e-8 * (1.0 + kt.abs()));
     }
+
+    #[test]
+    fn attached_points_move_rigidly_with_their_link(fb in arb_fourbar(), px in -3.0f64..3.0, py in -3.0f64..3.0, rot in -0.5f64..0.5) {
+        let mut fb = fb;
+        let start = fb.start_pose();
+        let at = start.joints[1] + Vector::new(px, py);
+        let ids = [
+            (fb.attach("on_input", Link::Input, at), 0, 1),
+            (fb.attach("on_coupler", Link::Coupler, at), 1, 2),
+            (fb.attach("on_output", Link::Output, at), 3, 2),
+        ];
+        if let Ok(pose) = fb.rotate_input(rot) {
+            for (id, j0, j1) in ids {
+                prop_assert!((fb.position(&start, id) - at).norm() < 1e-9);
+                let p = fb.position(&pose, id);
+                for j in [j0, j1] {
+                    let before = (at - start.joints[j]).norm();
+                    let after = (p - pose.joints[j]).norm();
+                    prop_assert!((before - after).abs() < 1e-9 * (1.0 + before));
+                }
+                // Same side of the link as at the start (rigid, not mirrored).
+                let side0 = cross(start.joints[j1] - start.joints[j0], at - start.joints[j0]);
+                let side1 = cross(pose.joints[j1] - pose.joints[j0], p - pose.joints[j0]);
+                prop_assert!(side0 * side1 >= -1e-9);
+            }
+        }
+    }
 }
