@@ -5,11 +5,12 @@ use std::collections::HashSet;
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use linkage_core::mechanism::{MechanismError, SpecimenError};
 use linkage_core::report::Report;
 use rayon::prelude::*;
 
 use crate::diagnostics::Failure;
-use crate::set::RawSpecimen;
+use crate::set::{Loc, RawSpecimen};
 use crate::validation::{self, PreparedSet};
 
 /// Specimens per chunk: simulated in parallel, then written in order.
@@ -94,7 +95,7 @@ fn run_one(set: &PreparedSet, raw: Result<RawSpecimen, Failure>, ordinal: usize)
         Ok(raw) => {
             let result = validation::specimen(set, &raw).and_then(|s| {
                 set.mechanism().simulate(&s).map_err(|e| {
-                    Failure::new(&set.header.source, raw.loc.clone(), e.to_string())
+                    Failure::new(&set.header.source, error_loc(set, &raw, &e), e.to_string())
                         .for_specimen(&raw.id)
                 })
             });
@@ -105,4 +106,17 @@ fn run_one(set: &PreparedSet, raw: Result<RawSpecimen, Failure>, ordinal: usize)
             }
         }
     }
+}
+
+/// Where a mechanism's error points: the parameter it names (specimen, then set), else the
+/// specimen.
+fn error_loc(set: &PreparedSet, raw: &RawSpecimen, e: &MechanismError) -> Loc {
+    let MechanismError::Specimen(SpecimenError::BadParameter { parameter, .. }) = e else {
+        return raw.loc.clone();
+    };
+    raw.parameters
+        .iter()
+        .chain(&set.header.parameters)
+        .find(|p| p.key.value == *parameter)
+        .map_or_else(|| raw.loc.clone(), |p| p.key.loc.clone())
 }

@@ -1,0 +1,534 @@
+//! Integration tests of the `jawlink` binary and its readers: snapshots of every command on
+//! the bundled fixtures (errors rendered without colour), the README's run command, the
+//! JSON contract, exit codes, and fuzzing of the readers (proptest plus a kept corpus).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use insta_cmd::{assert_cmd_snapshot, get_cargo_bin};
+use proptest::prelude::*;
+
+/// The workspace root (fixture paths in outputs are relative to it).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// `jawlink` run from the workspace root, without colour, with a fixed terminal width.
+fn jawlink() -> Command {
+    let mut c = Command::new(get_cargo_bin("jawlink"));
+    c.current_dir(root())
+        .env("NO_COLOR", "1")
+        .env("COLUMNS", "100")
+        .env_remove("CLICOLOR_FORCE");
+    c
+}
+
+/// Files of a fixtures directory with this extension, sorted, relative to the root.
+fn fixtures(dir: &str, ext: &str) -> Vec<String> {
+    let mut out: Vec<String> = std::fs::read_dir(root().join(dir))
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            name.ends_with(ext).then(|| format!("{dir}/{name}"))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn readme_run_command_succeeds_on_all_bundled_sets() {
+    let out = jawlink()
+        .arg("run")
+        .args(fixtures("fixtures/specimens", ".toml"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}
+
+#[test]
+fn mechanisms_lists_the_registry() {
+    assert_cmd_snapshot!(jawlink().arg("mechanisms"));
+}
+
+#[test]
+fn run_table_on_grubich_westneat() {
+    assert_cmd_snapshot!(jawlink().args(["run", "fixtures/specimens/grubich-westneat-2006.toml"]));
+}
+
+#[test]
+fn run_csv_input_as_csv() {
+    assert_cmd_snapshot!(jawlink().args([
+        "run",
+        "fixtures/csv/grubich-westneat-2006.csv",
+        "--mechanism",
+        "pharyngeal",
+        "--species",
+        "Sciaenops ocellatus",
+        "--format",
+        "csv"
+    ]));
+}
+
+#[test]
+fn run_four_bar_as_json() {
+    assert_cmd_snapshot!(jawlink().args([
+        "run",
+        "fixtures/specimens/four-bar-crank-rocker.toml",
+        "--param",
+        "steps=3",
+        "--format",
+        "json"
+    ]));
+}
+
+#[test]
+fn check_prints_initial_segments() {
+    assert_cmd_snapshot!(
+        jawlink().args(["check", "fixtures/specimens/grubich-westneat-2006.toml"])
+    );
+}
+
+#[test]
+fn survey_of_all_bundled_sets() {
+    assert_cmd_snapshot!(
+        jawlink()
+            .arg("survey")
+            .args(fixtures("fixtures/specimens", ".toml"))
+    );
+}
+
+#[test]
+fn import_tps() {
+    assert_cmd_snapshot!(jawlink().args([
+        "import",
+        "fixtures/tps/grubich-westneat-2006.tps",
+        "--mechanism",
+        "pharyngeal",
+        "--species",
+        "Sciaenops ocellatus",
+        "--units",
+        "cm"
+    ]));
+}
+
+#[test]
+fn bad_inputs_report_file_line_and_key() {
+    for file in fixtures("fixtures/bad", "") {
+        let mut cmd = jawlink();
+        cmd.args(["run", &file]);
+        if !file.ends_with(".toml") {
+            cmd.args(["--mechanism", "four-bar"]);
+        }
+        let name = Path::new(&file)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        insta::with_settings!({snapshot_suffix => name}, {
+            assert_cmd_snapshot!("bad", cmd);
+        });
+    }
+}
+
+#[test]
+fn usage_and_unreadable_files_exit_2() {
+    let code = |args: &[&str]| jawlink().args(args).output().unwrap().status.code();
+    assert_eq!(code(&["run"]), Some(2));
+    assert_eq!(code(&["run", "--format", "xml", "a.toml"]), Some(2));
+    assert_eq!(code(&["run", "no-such-file.toml"]), Some(2));
+    assert_eq!(
+        code(&["run", "fixtures/csv/grubich-westneat-2006.csv"]),
+        Some(2)
+    );
+    assert_eq!(code(&["run", "README.md"]), Some(2));
+    assert_eq!(code(&["run", "--param", "nokey", "a.toml"]), Some(2));
+}
+
+#[test]
+fn failed_specimens_exit_1_and_others_are_still_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = jawlink()
+        .args([
+            "run",
+            "fixtures/bad/missing-landmark.toml",
+            "--format",
+            "json",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["specimens"].as_array().unwrap().len(), 1);
+    assert_eq!(json["errors"][0]["specimen"], "2");
+    let file: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("results.json")).unwrap()).unwrap();
+    assert_eq!(file, json);
+    let summary = std::fs::read_to_string(dir.path().join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 2);
+}
+
+#[test]
+fn run_out_writes_tables_json_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let status = jawlink()
+        .args(["run", "fixtures/specimens/grubich-westneat-2006.toml"])
+        .args(["fixtures/specimens/four-bar-crank-rocker.toml", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap()
+        .status;
+    assert!(status.success());
+    let summary = std::fs::read_to_string(dir.path().join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 6 + 3);
+    assert!(summary.starts_with("set,specimen,species,mechanism,"));
+    let steps = std::fs::read_to_string(dir.path().join("steps.csv")).unwrap();
+    assert!(steps.starts_with("set,specimen,species,mechanism,step,"));
+    assert!(steps.lines().count() > 6 * 20);
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("results.json")).unwrap()).unwrap();
+    let specimens = json["specimens"].as_array().unwrap();
+    assert_eq!(specimens.len(), 9);
+    for s in specimens {
+        for key in [
+            "set",
+            "id",
+            "species",
+            "mechanism",
+            "summary",
+            "labels",
+            "steps",
+        ] {
+            assert!(s.get(key).is_some(), "{key} missing in {s}");
+        }
+        assert!(
+            s["summary"]
+                .as_object()
+                .unwrap()
+                .values()
+                .all(|v| v.is_f64())
+        );
+        assert!(
+            s["labels"]
+                .as_object()
+                .unwrap()
+                .values()
+                .all(|v| v.is_string())
+        );
+    }
+    assert_eq!(json["errors"], serde_json::json!([]));
+    let figures: Vec<_> = std::fs::read_dir(dir.path().join("figures"))
+        .unwrap()
+        .collect();
+    assert!(!figures.is_empty());
+    for f in figures {
+        let text = std::fs::read_to_string(f.unwrap().path()).unwrap();
+        roxmltree::Document::parse(&text).unwrap();
+    }
+    let leftovers = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".tmp")
+        })
+        .count();
+    assert_eq!(leftovers, 0);
+}
+
+#[test]
+fn check_and_survey_write_svgs() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = jawlink()
+        .args([
+            "check",
+            "fixtures/specimens/grubich-westneat-2006.toml",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap()
+        .status
+        .success();
+    assert!(ok);
+    let svgs = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(svgs, 6);
+    let sdir = dir.path().join("survey");
+    let ok = jawlink()
+        .arg("survey")
+        .args(fixtures("fixtures/specimens", ".toml"))
+        .arg("--out")
+        .arg(&sdir)
+        .output()
+        .unwrap()
+        .status
+        .success();
+    assert!(ok);
+    let svg = std::fs::read_to_string(sdir.join("survey.svg")).unwrap();
+    roxmltree::Document::parse(&svg).unwrap();
+    let csv = std::fs::read_to_string(sdir.join("survey.csv")).unwrap();
+    assert!(csv.starts_with("species,mechanism,key,n,mean,sd\n"));
+    let dec = std::fs::read_to_string(sdir.join("decoupling.csv")).unwrap();
+    assert!(dec.contains("Sciaenops ocellatus"));
+}
+
+#[test]
+fn param_overrides_every_input() {
+    let out = jawlink()
+        .args([
+            "run",
+            "fixtures/tps/grubich-westneat-2006.tps",
+            "-m",
+            "pharyngeal",
+        ])
+        .args(["--param", "lp_shortening=0.05", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for s in json["specimens"].as_array().unwrap() {
+        let p = s["summary"]["lp_percent"].as_f64().unwrap();
+        assert!((p - 0.05).abs() < 1e-9, "{p}");
+    }
+    let bad = jawlink()
+        .args([
+            "run",
+            "fixtures/specimens/four-bar-crank-rocker.toml",
+            "-p",
+            "stepz=3",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("did you mean `steps`?"));
+}
+
+#[test]
+fn tps_csv_and_toml_give_the_same_summary() {
+    let summary = |args: &[&str]| {
+        let out = jawlink()
+            .args(args)
+            .args(["--format", "json"])
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        json["specimens"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["summary"]["kt"].as_f64().unwrap())
+            .collect::<Vec<_>>()
+    };
+    let toml = summary(&["run", "fixtures/specimens/grubich-westneat-2006.toml"]);
+    let csv = summary(&[
+        "run",
+        "fixtures/csv/grubich-westneat-2006.csv",
+        "-m",
+        "pharyngeal",
+    ]);
+    let tps = summary(&[
+        "run",
+        "fixtures/tps/grubich-westneat-2006.tps",
+        "-m",
+        "pharyngeal",
+    ]);
+    for ((a, b), c) in toml.iter().zip(&csv).zip(&tps) {
+        assert!((a - b).abs() < 1e-9 && (a - c).abs() < 1e-6, "{a} {b} {c}");
+    }
+    assert_eq!(toml.len(), 6);
+}
+
+#[test]
+fn imported_set_runs_like_its_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = dir.path().join("imported.toml");
+    let ok = jawlink()
+        .args([
+            "import",
+            "fixtures/tps/grubich-westneat-2006.tps",
+            "-m",
+            "pharyngeal",
+            "--out",
+        ])
+        .arg(&set)
+        .output()
+        .unwrap()
+        .status
+        .success();
+    assert!(ok);
+    let a = jawlink()
+        .arg("run")
+        .arg(&set)
+        .args(["--format", "csv"])
+        .output()
+        .unwrap();
+    let b = jawlink()
+        .args([
+            "run",
+            "fixtures/tps/grubich-westneat-2006.tps",
+            "-m",
+            "pharyngeal",
+            "--format",
+            "csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(a.status.success() && b.status.success());
+    let strip = |out: &[u8]| {
+        String::from_utf8_lossy(out)
+            .lines()
+            .map(|l| l.split_once(',').map_or(l, |(_, rest)| rest).to_owned())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(strip(&a.stdout), strip(&b.stdout));
+}
+
+/// Reads `text` as `name` through every reader and, for readable sets, validates and
+/// simulates its specimens: must never panic.
+fn read_anything(name: &str, text: &[u8]) {
+    use jawlink::readers::{self, ReadOptions};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, text).unwrap();
+    let opts = ReadOptions {
+        mechanism: Some("four-bar".into()),
+        ..ReadOptions::default()
+    };
+    let Ok(input) = readers::open(path.to_str().unwrap(), &opts) else {
+        return;
+    };
+    let registry = jawlink::registry::MECHANISMS;
+    let Ok(set) = jawlink::validation::prepare(registry, input.header, &[]) else {
+        return;
+    };
+    for raw in input.specimens.take(50).flatten() {
+        if let Ok(s) = jawlink::validation::specimen(&set, &raw) {
+            let _ = set.mechanism().simulate(&s);
+        }
+    }
+}
+
+#[test]
+fn corpus_of_odd_inputs_never_panics() {
+    for kind in ["toml", "tps", "csv"] {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/corpus")
+            .join(kind);
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let bytes = std::fs::read(&path).unwrap();
+            read_anything(&format!("input.{kind}"), &bytes);
+        }
+    }
+    for file in fixtures("fixtures/bad", "") {
+        let bytes = std::fs::read(root().join(&file)).unwrap();
+        read_anything(
+            Path::new(&file).file_name().unwrap().to_str().unwrap(),
+            &bytes,
+        );
+    }
+}
+
+/// Lines drawn from each format's vocabulary, to reach deeper than random bytes.
+fn format_lines(kind: &'static str) -> impl Strategy<Value = String> {
+    let words: Vec<&'static str> = match kind {
+        "toml" => vec![
+            "mechanism = \"four-bar\"\n",
+            "mechanism = \"pharyngeal\"\n",
+            "mechanism = 3\n",
+            "[parameters]\n",
+            "steps = 0\n",
+            "steps = -5\n",
+            "input_rotation_deg = 1e308\n",
+            "[[specimens]]\n",
+            "id = \"1\"\n",
+            "id = 1\n",
+            "[specimens.landmarks]\n",
+            "input_pivot = [0, 0]\n",
+            "input_coupler = [0.0, 1.0]\n",
+            "coupler_output = [3.2, 2.4]\n",
+            "output_pivot = [4, 0]\n",
+            "1 = [nan, inf]\n",
+            "2 = [1e308, -1e308]\n",
+            "3 = []\n",
+            "[linkage]\n",
+            "joints = [1, \"a\"]\n",
+            "[specimens.parameters]\n",
+        ],
+        "tps" => vec![
+            "LM=4\n",
+            "LM=-1\n",
+            "lm=99999999999\n",
+            "0 0\n",
+            "0 1\n",
+            "3.2 2.4\r\n",
+            "4 0\r",
+            "-1 -1\n",
+            "nan nan\n",
+            "ID=a\n",
+            "SCALE=0\n",
+            "SCALE=1e-300\n",
+            "CURVES=1\n",
+            "POINTS=2\n",
+            "COMMENT=x\n",
+            "IMAGE=\n",
+            "\t  \n",
+        ],
+        _ => vec![
+            "specimen,landmark,x,y\n",
+            "a,1,0,0\n",
+            "a,2,0,1\n",
+            "a,3,3.2,2.4\n",
+            "a,4,4,0\n",
+            "b,input_pivot,,\n",
+            "a,9,1,1\n",
+            "\"q,1\",1,2,3\n",
+            "c,1,nan,1\n",
+            "c,1\n",
+            "x,y,landmark,specimen\n",
+            "\u{0}\u{ff}\n",
+        ],
+    };
+    proptest::collection::vec(proptest::sample::select(words), 0..40).prop_map(|v| v.concat())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    #[test]
+    fn toml_reader_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        read_anything("x.toml", &bytes);
+    }
+
+    #[test]
+    fn tps_reader_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        read_anything("x.tps", &bytes);
+    }
+
+    #[test]
+    fn csv_reader_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        read_anything("x.csv", &bytes);
+    }
+
+    #[test]
+    fn structured_toml_never_panics(text in format_lines("toml")) {
+        read_anything("x.toml", text.as_bytes());
+    }
+
+    #[test]
+    fn structured_tps_never_panics(text in format_lines("tps")) {
+        read_anything("x.tps", text.as_bytes());
+    }
+
+    #[test]
+    fn structured_csv_never_panics(text in format_lines("csv")) {
+        read_anything("x.csv", text.as_bytes());
+    }
+}
