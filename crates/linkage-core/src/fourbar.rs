@@ -343,11 +343,18 @@ impl FourBar {
         }
         let input_pivot = Point::origin();
         let output_pivot = Point::new(lengths.ground, 0.0);
-        let joints = close_loop(input_pivot, output_pivot, &lengths, mode, input_angle).ok_or(
-            LinkageError::CannotClose {
-                input_angle_deg: input_angle.to_degrees(),
-            },
-        )?;
+        let (sin, cos) = input_angle.sin_cos();
+        let joints = close_loop(
+            (input_pivot, output_pivot),
+            &lengths,
+            mode,
+            Vector::new(cos, sin),
+            input_angle,
+        )
+        .ok_or(LinkageError::CannotClose {
+            input_angle_deg: input_angle.to_degrees(),
+        })?
+        .joints;
         let mut fb = Self::from_joints(joints[0], joints[1], joints[2], joints[3])?;
         // Keep the exact lengths and mode asked for (the rebuilt ones differ by rounding).
         fb.lengths = lengths;
@@ -434,6 +441,11 @@ impl FourBar {
         }
     }
 
+    /// The two grounded pivots: (input pivot, output pivot).
+    pub fn pivots(&self) -> (Point, Point) {
+        (self.input_pivot, self.output_pivot)
+    }
+
     /// Link lengths.
     pub fn lengths(&self) -> LinkLengths {
         self.lengths
@@ -460,17 +472,14 @@ impl FourBar {
     /// Errors with [`LinkageError::CannotClose`] past a limit position of the input.
     #[inline]
     pub fn assemble(&self, input_angle: f64) -> Result<Pose, LinkageError> {
+        let (sin, cos) = input_angle.sin_cos();
         close_loop(
-            self.input_pivot,
-            self.output_pivot,
+            (self.input_pivot, self.output_pivot),
             &self.lengths,
             self.mode,
+            Vector::new(cos, sin),
             input_angle,
         )
-        .map(|joints| Pose {
-            input_angle,
-            joints,
-        })
         .ok_or(LinkageError::CannotClose {
             input_angle_deg: input_angle.to_degrees(),
         })
@@ -619,18 +628,32 @@ impl FourBar {
     }
 }
 
-/// The closed-form loop closure: circle of the coupler about the input–coupler joint meets
-/// circle of the output about the output pivot.
+/// The closed-form loop closure: the circle of the coupler about the input–coupler joint
+/// meets the circle of the output about the output pivot, on the side `mode` names.
+///
+/// The input is given by its unit direction (so a sweep can turn it without a `sin_cos` per
+/// step) and its angle (recorded in the pose); `lengths.ground` is not used (the pivots fix
+/// it), which lets drivers that change a link's length close the loop directly. `None` past
+/// a limit position.
+///
+/// ```
+/// use linkage_core::fourbar::{close_loop, AssemblyMode, LinkLengths};
+/// use linkage_core::geometry::{Point, Vector};
+/// let l = LinkLengths { ground: 4.0, input: 1.0, coupler: 3.5, output: 3.0 };
+/// let pose = close_loop((Point::origin(), Point::new(4.0, 0.0)), &l, AssemblyMode::Left,
+///     Vector::y(), std::f64::consts::FRAC_PI_2).unwrap();
+/// assert!(((pose.joints[2] - pose.joints[1]).norm() - 3.5).abs() < 1e-12);
+/// ```
 #[inline]
-fn close_loop(
-    p0: Point,
-    p1: Point,
+pub fn close_loop(
+    pivots: (Point, Point),
     lengths: &LinkLengths,
     mode: AssemblyMode,
+    input_direction: Vector,
     input_angle: f64,
-) -> Option<[Point; 4]> {
-    let (s, c) = input_angle.sin_cos();
-    let a = p0 + lengths.input * Vector::new(c, s);
+) -> Option<Pose> {
+    let (p0, p1) = pivots;
+    let a = p0 + lengths.input * input_direction;
     let e = p1 - a;
     let d2 = e.norm_squared();
     let (b, o) = (lengths.coupler, lengths.output);
@@ -638,17 +661,15 @@ fn close_loop(
     // d: x = (b² − o² + d²) / (2d), h² = b² − x².
     let x_d = 0.5 * (b * b - o * o + d2); // = x·d
     let h2_d2 = b * b * d2 - x_d * x_d; // = h²·d²
-    // NaN-safe: a NaN d2 or h2_d2 fails `is_finite` or the comparison and returns None.
-    if d2.is_nan()
-        || d2 <= 0.0
-        || h2_d2.is_nan()
-        || h2_d2 < -1e-12 * b * b * d2
-        || !h2_d2.is_finite()
-    {
+    // NaN-safe: a NaN d2 or h2_d2 fails a test below and returns None.
+    if d2.is_nan() || d2 <= 0.0 || !h2_d2.is_finite() || h2_d2 < -1e-12 * b * b * d2 {
         return None;
     }
     let h_d = mode.sign() * h2_d2.max(0.0).sqrt(); // = h·d
     let inv_d2 = 1.0 / d2;
-    let bpt = a + (x_d * inv_d2) * e + (h_d * inv_d2) * perp(e);
-    Some([p0, a, bpt, p1])
+    let joint = a + (x_d * inv_d2) * e + (h_d * inv_d2) * perp(e);
+    Some(Pose {
+        input_angle,
+        joints: [p0, a, joint, p1],
+    })
 }

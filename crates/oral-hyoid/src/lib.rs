@@ -35,7 +35,6 @@
 //! assert_eq!(r.summary_value("kt"), Some(kt));
 //! ```
 
-mod closure;
 pub mod construct;
 mod draw;
 pub mod error;

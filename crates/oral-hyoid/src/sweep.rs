@@ -4,11 +4,9 @@
 //! link and step, and the generic four-bar runs 100,000-specimen surveys).
 
 use linkage_core::error::LinkageError;
-use linkage_core::fourbar::{AngularVelocities, FourBar, Pose};
+use linkage_core::fourbar::{AngularVelocities, FourBar, Pose, close_loop};
 use linkage_core::geometry::{Vector, cross};
 use linkage_core::motion::Motion;
-
-use crate::closure;
 
 #[inline]
 fn coupler_and_output(pose: &Pose) -> (Vector, Vector) {
@@ -134,7 +132,7 @@ fn each_step(
                 step_sin * direction.x + step_cos * direction.y,
             )
         };
-        let pose = closure::close_along(pivots, &lengths, mode, direction, angle).ok_or(
+        let pose = close_loop(pivots, &lengths, mode, direction, angle).ok_or(
             LinkageError::CannotClose {
                 input_angle_deg: angle.to_degrees(),
             },

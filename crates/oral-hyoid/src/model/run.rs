@@ -2,13 +2,13 @@
 //! driven sequence of poses.
 
 use linkage_core::driver::LengthDriver;
-use linkage_core::fourbar::{FourBar, LinkLengths, PointId, Pose};
+use linkage_core::fourbar::{FourBar, LinkLengths, PointId, Pose, close_loop};
 use linkage_core::geometry::cross;
 use linkage_core::mechanism::Specimen;
 use linkage_core::motion::Motion;
 
 use super::{FourBarModel, Opening, ROTATION_KEY, STEPS_KEY, Shortening};
-use crate::closure;
+
 use crate::construct::{self, Geometry};
 use crate::error::{OralHyoidError, bad_parameter};
 
@@ -151,8 +151,10 @@ impl FourBarModel {
                         ..fb.lengths()
                     };
                     let angle = start.input_angle + sense * rotation * t;
-                    let pose =
-                        closure::close(pivots, &lengths, fb.mode(), angle).ok_or_else(|| {
+                    let (sin, cos) = angle.sin_cos();
+                    let direction = linkage_core::geometry::Vector::new(cos, sin);
+                    let pose = close_loop(pivots, &lengths, fb.mode(), direction, angle)
+                        .ok_or_else(|| {
                             OralHyoidError::linkage(
                                 format!(
                                     "step {i} ({:.1}% {} shortening)",
