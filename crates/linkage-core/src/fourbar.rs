@@ -5,7 +5,7 @@
 //! coupler–output joint, the output pivot (grounded). The ground link joins the two pivots.
 
 use crate::error::LinkageError;
-use crate::geometry::{Point, Vector, cross, direction, perp, signed_angle};
+use crate::geometry::{Point, Vector, cross, direction, perp, turn_angle};
 
 /// One of the four links.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -528,13 +528,15 @@ impl FourBar {
         // ω_c·perp(r_cp) − ω_o·perp(r_out) = −perp(r_in); dotting with r_out and r_cp
         // removes one unknown each (perp(u)·v = u×v).
         let det = cross(r_cp, r_out);
-        if det.abs() <= 1e-12 * r_cp.norm() * r_out.norm() {
+        // |sin| of the transmission angle below 1e-12, tested on squares (no square roots).
+        if det * det <= 1e-24 * r_cp.norm_squared() * r_out.norm_squared() {
             return Err(LinkageError::Toggle {
                 input_angle_deg: pose.input_angle.to_degrees(),
             });
         }
-        let coupler = -cross(r_in, r_out) / det;
-        let output = -cross(r_in, r_cp) / det;
+        let inv = 1.0 / det;
+        let coupler = -cross(r_in, r_out) * inv;
+        let output = -cross(r_in, r_cp) * inv;
         Ok(AngularVelocities {
             input: 1.0,
             coupler,
@@ -607,13 +609,13 @@ impl FourBar {
     /// Rotations (radians) of the three moving links from `from` to `to`, wrapped to
     /// (-π, π] each.
     pub fn rotations_between(&self, from: &Pose, to: &Pose) -> AngularVelocities {
-        // One atan2 per link: the signed angle between the link's two directions.
+        // The signed angle between the link's two directions (cheap for small turns).
         let [p0, a0, b0, q0] = from.joints;
         let [p1, a1, b1, q1] = to.joints;
         AngularVelocities {
-            input: signed_angle(a0 - p0, a1 - p1),
-            coupler: signed_angle(b0 - a0, b1 - a1),
-            output: signed_angle(b0 - q0, b1 - q1),
+            input: turn_angle(a0 - p0, a1 - p1),
+            coupler: turn_angle(b0 - a0, b1 - a1),
+            output: turn_angle(b0 - q0, b1 - q1),
         }
     }
 

@@ -67,6 +67,32 @@ pub fn signed_angle(from: Vector, to: Vector) -> f64 {
     cross(from, to).atan2(from.dot(&to))
 }
 
+/// [`signed_angle`] made cheap for the small turns of a motion step: within ±0.05 rad the
+/// Taylor series of atan is exact to rounding after seven terms (the first omitted term,
+/// z¹⁵/15, is below 1e-16·|z|) and much cheaper than `atan2`; larger turns use `atan2`.
+///
+/// ```
+/// use linkage_core::geometry::{signed_angle, turn_angle, Vector};
+/// let (a, b) = (Vector::new(1.0, 0.2), Vector::new(0.98, 0.25));
+/// assert!((turn_angle(a, b) - signed_angle(a, b)).abs() < 1e-16);
+/// ```
+#[inline]
+pub fn turn_angle(from: Vector, to: Vector) -> f64 {
+    let (y, x) = (cross(from, to), from.dot(&to));
+    if x > 0.0 && y.abs() <= 0.05 * x {
+        let z = y / x;
+        let z2 = z * z;
+        let poly = 1.0
+            + z2 * (-1.0 / 3.0
+                + z2 * (1.0 / 5.0
+                    + z2 * (-1.0 / 7.0
+                        + z2 * (1.0 / 9.0 + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0))))));
+        z * poly
+    } else {
+        y.atan2(x)
+    }
+}
+
 /// Unsigned angle at `vertex` between the rays to `a` and to `c`, in [0, π]: the paper's
 /// "∠(a, vertex, c)".
 ///

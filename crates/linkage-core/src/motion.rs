@@ -1,7 +1,8 @@
 //! Motions: sequences of poses reached by continuity, and finite kinematic transmission.
 
 use crate::error::LinkageError;
-use crate::fourbar::{AngularVelocities, FourBar, Link, Pose};
+use crate::fourbar::{AngularVelocities, FourBar, Link, Pose, close_loop};
+use crate::geometry::Vector;
 
 /// A sequence of poses from the starting configuration, with the cumulative rotation of
 /// every moving link (unwrapped step by step, so rotations beyond ±180° are kept).
@@ -79,19 +80,101 @@ impl FourBar {
     /// assert!(kt.abs() < 1.0);
     /// ```
     pub fn sweep(&self, total_rotation: f64, steps: usize) -> Result<Motion, LinkageError> {
+        let mut motion = Motion {
+            poses: Vec::with_capacity(steps + 1),
+            rotations: Vec::with_capacity(steps + 1),
+        };
+        self.sweep_each(total_rotation, steps, |pose, rotations| {
+            motion.poses.push(*pose);
+            motion.rotations.push(rotations);
+        })?;
+        Ok(motion)
+    }
+
+    /// The cumulative rotations at the end of the same sweep as [`FourBar::sweep`], without
+    /// storing poses: the finite-KT kernel of large surveys.
+    ///
+    /// ```
+    /// use linkage_core::fourbar::{AssemblyMode, FourBar, LinkLengths};
+    /// let l = LinkLengths { ground: 4.0, input: 1.0, coupler: 3.5, output: 3.0 };
+    /// let fb = FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap();
+    /// let total = fb.sweep_total_rotations(0.5, 30).unwrap();
+    /// let kt = total.output / total.input;
+    /// assert!(kt > 0.0 && kt < 1.0);
+    /// ```
+    pub fn sweep_total_rotations(
+        &self,
+        total_rotation: f64,
+        steps: usize,
+    ) -> Result<AngularVelocities, LinkageError> {
+        let mut last = AngularVelocities {
+            input: 0.0,
+            coupler: 0.0,
+            output: 0.0,
+        };
+        self.sweep_each(total_rotation, steps, |_, rotations| last = rotations)?;
+        Ok(last)
+    }
+
+    /// Calls `visit` with every pose of the sweep (the start included) and the cumulative
+    /// rotations reaching it. The input rotation is exact as requested; the coupler and
+    /// output rotations are unwrapped step by step.
+    pub fn sweep_each(
+        &self,
+        total_rotation: f64,
+        steps: usize,
+        mut visit: impl FnMut(&Pose, AngularVelocities),
+    ) -> Result<(), LinkageError> {
         if steps == 0 || !total_rotation.is_finite() {
             return Err(LinkageError::InvalidRequest(format!(
                 "a sweep needs at least one step and a finite rotation (steps {steps}, rotation {total_rotation})"
             )));
         }
-        let mut motion = Motion::starting_at(self.start_pose());
-        motion.poses.reserve(steps);
-        motion.rotations.reserve(steps);
-        let theta0 = self.start_input_angle();
+        let start = self.start_pose();
+        let mut rotations = AngularVelocities {
+            input: 0.0,
+            coupler: 0.0,
+            output: 0.0,
+        };
+        visit(&start, rotations);
+        let theta0 = start.input_angle;
+        let inv = 1.0 / steps as f64;
+        // The input direction turns by a fixed step: a complex multiplication per step, with
+        // an exact `sin_cos` every 32 steps to bound the rounding drift.
+        let (step_sin, step_cos) = (total_rotation * inv).sin_cos();
+        let mut direction = Vector::zeros();
+        let mut previous = start;
         for i in 1..=steps {
-            let pose = self.assemble(theta0 + total_rotation * (i as f64 / steps as f64))?;
-            motion.push(self, pose);
+            let input = total_rotation * (i as f64 * inv);
+            let angle = theta0 + input;
+            direction = if i % 32 == 1 {
+                let (s, c) = angle.sin_cos();
+                Vector::new(c, s)
+            } else {
+                Vector::new(
+                    step_cos * direction.x - step_sin * direction.y,
+                    step_sin * direction.x + step_cos * direction.y,
+                )
+            };
+            let pose = close_loop(
+                self.pivots(),
+                &self.lengths(),
+                self.mode(),
+                direction,
+                angle,
+            )
+            .ok_or(LinkageError::CannotClose {
+                input_angle_deg: angle.to_degrees(),
+            })?;
+            let turn = self.rotations_between(&previous, &pose);
+            rotations = AngularVelocities {
+                input,
+                coupler: rotations.coupler + turn.coupler,
+                output: rotations.output + turn.output,
+            };
+            visit(&pose, rotations);
+            previous = pose;
         }
-        Ok(motion)
+        Ok(())
     }
 }

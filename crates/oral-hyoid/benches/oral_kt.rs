@@ -37,19 +37,11 @@ fn bench(c: &mut Criterion) {
         let p = |i: usize| Point::new(joints[i][0], joints[i][1]);
         b.iter(|| {
             let fb = FourBar::from_joints(p(0), p(1), p(2), p(3)).unwrap();
-            let total = oral_hyoid::sweep::total_rotations(&fb, black_box(rad(30.0)), 30).unwrap();
+            let total = fb.sweep_total_rotations(black_box(rad(30.0)), 30).unwrap();
             black_box(total.coupler / total.input)
         })
     });
-    c.bench_function("oral_motion_30deg_30steps_lean_sweep", |b| {
-        let p = |i: usize| Point::new(joints[i][0], joints[i][1]);
-        b.iter(|| {
-            let fb = FourBar::from_joints(p(0), p(1), p(2), p(3)).unwrap();
-            let m = oral_hyoid::sweep::sweep(&fb, black_box(rad(30.0)), 30).unwrap();
-            black_box(m.finite_kt(Link::Coupler, Link::Input))
-        })
-    });
-    c.bench_function("oral_kt_sweep_30deg_30steps_linkage_core_sweep", |b| {
+    c.bench_function("oral_motion_30deg_30steps_stored_poses", |b| {
         let p = |i: usize| Point::new(joints[i][0], joints[i][1]);
         b.iter(|| {
             let fb = FourBar::from_joints(p(0), p(1), p(2), p(3)).unwrap();

@@ -45,7 +45,7 @@ impl FourBarModel {
         let mut last_w = None;
         let mut row: Vec<f64> = Vec::with_capacity(report.step_keys.len());
         for (i, pose) in motion.poses.iter().enumerate() {
-            let w = sweep::rates(pose);
+            let w = fb.angular_velocities(pose).ok();
             if i == 0 {
                 first_w = w;
             }

@@ -68,7 +68,7 @@ impl FourBarModel {
             tracked.push(fb.attach(p.name.clone().into_owned(), p.link, at));
         }
         let Some(driver) = &self.shortening else {
-            let motion = crate::sweep::sweep(&fb, sense * rotation, steps).map_err(|e| {
+            let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
                 OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
             })?;
             return Ok(Run {
@@ -90,7 +90,7 @@ impl FourBarModel {
             .into());
         }
         if fraction == 0.0 && driver.kind == Shortening::OutputLink {
-            let motion = crate::sweep::sweep(&fb, sense * rotation, steps).map_err(|e| {
+            let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
                 OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
             })?;
             return Ok(Run {
