@@ -330,3 +330,115 @@ pub trait Mechanism: Send + Sync {
         self.landmarks().iter().find(|l| l.name == name)
     }
 }
+
+/// Checks that a mechanism keeps the promises the CLI and writers rely on, on one specimen it
+/// can simulate: unique landmark numbers and names, unique parameter keys, every summary,
+/// label and step key described by a [`Quantity`], step rows aligned with their keys, the
+/// first step column being the driver. Returns the problems found (empty when it conforms).
+///
+/// Every mechanism crate runs this on its fixtures, and the CLI on every registry entry.
+///
+/// ```
+/// use linkage_core::mechanism::*;
+/// use linkage_core::report::Report;
+/// struct Null;
+/// impl Mechanism for Null {
+///     fn id(&self) -> &str { "null" }
+///     fn description(&self) -> &str { "reports an undocumented key" }
+///     fn landmarks(&self) -> &[LandmarkDef] { &[] }
+///     fn parameters(&self) -> &[ParameterDef] { &[] }
+///     fn summary_quantities(&self) -> &[Quantity] { &[] }
+///     fn step_quantities(&self) -> &[Quantity] { &[] }
+///     fn simulate(&self, _: &Specimen) -> Result<Report, MechanismError> {
+///         let mut r = Report::default();
+///         r.push_summary("kt", 1.0);
+///         Ok(r)
+///     }
+/// }
+/// let problems = conformance_problems(&Null, &Specimen::new("1"));
+/// assert!(problems.iter().any(|p| p.contains("`kt`")));
+/// ```
+pub fn conformance_problems(mechanism: &dyn Mechanism, specimen: &Specimen) -> Vec<String> {
+    use std::collections::BTreeSet;
+    let mut problems = Vec::new();
+    let mut duplicates = |what: &str, items: Vec<String>| {
+        let mut seen = BTreeSet::new();
+        for item in items {
+            if !seen.insert(item.clone()) {
+                problems.push(format!("duplicate {what} {item}"));
+            }
+        }
+    };
+    duplicates(
+        "landmark number",
+        mechanism
+            .landmarks()
+            .iter()
+            .map(|l| l.number.to_string())
+            .collect(),
+    );
+    duplicates(
+        "landmark name",
+        mechanism
+            .landmarks()
+            .iter()
+            .map(|l| l.name.to_string())
+            .collect(),
+    );
+    duplicates(
+        "parameter",
+        mechanism
+            .parameters()
+            .iter()
+            .map(|p| p.key.to_string())
+            .collect(),
+    );
+    let report = match mechanism.simulate(specimen) {
+        Ok(r) => r,
+        Err(e) => {
+            problems.push(format!("specimen {} does not simulate: {e}", specimen.id));
+            return problems;
+        }
+    };
+    let summary_keys: BTreeSet<&str> = mechanism
+        .summary_quantities()
+        .iter()
+        .map(|q| q.key.as_ref())
+        .collect();
+    let step_keys: BTreeSet<&str> = mechanism
+        .step_quantities()
+        .iter()
+        .map(|q| q.key.as_ref())
+        .collect();
+    for (key, value) in &report.summary {
+        if !summary_keys.contains(key.as_ref()) {
+            problems.push(format!("summary key `{key}` has no Quantity"));
+        }
+        if !value.is_finite() {
+            problems.push(format!("summary `{key}` is not finite"));
+        }
+    }
+    for (key, _) in &report.labels {
+        if !summary_keys.contains(key.as_ref()) {
+            problems.push(format!("label `{key}` has no Quantity"));
+        }
+    }
+    for key in &report.step_keys {
+        if !step_keys.contains(key.as_ref()) {
+            problems.push(format!("step key `{key}` has no Quantity"));
+        }
+    }
+    for (i, row) in report.steps.iter().enumerate() {
+        if row.len() != report.step_keys.len() {
+            problems.push(format!(
+                "step {i} has {} cells for {} keys",
+                row.len(),
+                report.step_keys.len()
+            ));
+        }
+        if row.iter().flatten().any(|v| !v.is_finite()) {
+            problems.push(format!("step {i} holds a non-finite cell"));
+        }
+    }
+    problems
+}

@@ -655,3 +655,20 @@ fn a_signed_declaration_keeps_the_counter_rotation_of_the_maxilla() {
     assert!(value(&r, "maxilla_rotation_deg") < 0.0);
     assert!((value(&r, "maxillary_kt") + value(&preset, "maxillary_kt")).abs() < 1e-12);
 }
+
+/// Every fixture specimen of every mechanism keeps the contract the CLI relies on.
+#[test]
+fn every_fixture_conforms_to_the_mechanism_contract() {
+    for (name, text) in fx::ALL {
+        let set = load(text);
+        for sp in &set.specimens {
+            let problems =
+                linkage_core::mechanism::conformance_problems(set.mechanism.as_ref(), sp);
+            assert!(
+                problems.is_empty(),
+                "{name} specimen {}: {problems:?}",
+                sp.id
+            );
+        }
+    }
+}
