@@ -8,6 +8,7 @@ use linkage_core::force::PointForce;
 use linkage_core::fourbar::{PointId, Pose};
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
+use crate::insertion::InsertionSet;
 use crate::landmarks::*;
 use crate::motion::Linkage;
 use crate::parameters::MuscleForces;
@@ -84,35 +85,34 @@ fn sin_cos_at(a: Point, v: Point, c: Point) -> (f64, f64) {
     (cross(u, w).abs() / n, u.dot(&w) / n)
 }
 
-/// The paper's decomposition at one position (`lm` current landmarks, `m` current LE insertion).
+/// The paper's decomposition at one position (`lm` current landmarks) with the LP, LE and
+/// OP insertion angles and β_OP of `angles` (geometric, or as the program kept them: see
+/// [`crate::insertion`]). The OD angles and θ3 are always measured on `lm`.
 pub fn paper_forces(
     lm: &Landmarks,
-    m: Point,
+    angles: &InsertionSet,
     ma: &MechanicalAdvantages,
     f: &MuscleForces,
 ) -> PaperForces {
     let p = |n| lm.at(n);
-    let lp = sin_cos_at(p(LP_ORIGIN), p(LP_INSERTION), p(EB4_FULCRUM));
-    let le = sin_cos_at(p(LE_ORIGIN), m, p(EB4_FULCRUM));
-    let op = sin_cos_at(p(OP_ORIGIN), p(EB4_FULCRUM), p(LP_INSERTION));
+    let (lp, le, op, beta_op) = (angles.lp, angles.le, angles.op, angles.op_outlever);
     let od = sin_cos_at(p(PB3_ANTERIOR_TIP), p(OD_INSERTION), p(EB4_FULCRUM));
     let theta3 = sin_cos_at(p(EB4_FULCRUM), p(EB4_PB3_JOINT), p(PB3_ANTERIOR_TIP));
     let (lever_factor, link_factor) = (-theta3.1, theta3.0);
-    let beta_op = sin_cos_at(p(OP_ORIGIN), p(EB4_FULCRUM), p(EB4_PB3_JOINT));
     let beta_od = sin_cos_at(p(OD_INSERTION), p(EB4_FULCRUM), p(EB4_PB3_JOINT));
     let ema = PerMuscle {
-        lp: ma.lp * lp.0,
-        le: ma.le * le.0,
-        op: ma.op * op.0,
+        lp: ma.lp * lp.sin,
+        le: ma.le * le.sin,
+        op: ma.op * op.sin,
         od: -ma.od * od.0,
     };
-    let across_op = op.0 * beta_op.0 * link_factor;
+    let across_op = op.sin * beta_op.sin * link_factor;
     PaperForces {
         ema,
         torque: PerMuscle {
-            lp: f.lp * lp.0,
-            le: f.le * le.0,
-            op: f.op * op.0,
+            lp: f.lp * lp.sin.abs(),
+            le: f.le * le.sin.abs(),
+            op: f.op * op.sin.abs(),
             od: f.od * od.0,
         },
         lever: PerMuscle {
@@ -122,9 +122,9 @@ pub fn paper_forces(
             od: f.od * ema.od,
         },
         linkage: PerMuscle {
-            lp: f.lp * lp.1.abs() * across_op,
-            le: f.le * le.1.abs() * across_op,
-            op: f.op * beta_op.1.abs() * link_factor,
+            lp: f.lp * lp.cos.abs() * across_op,
+            le: f.le * le.cos.abs() * across_op,
+            op: f.op * beta_op.cos.abs() * link_factor,
             od: f.od * beta_od.1.abs() * link_factor,
         },
     }

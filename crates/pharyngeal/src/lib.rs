@@ -32,6 +32,7 @@
 pub mod drawing;
 pub mod error;
 pub mod forces;
+pub mod insertion;
 pub mod kinematics;
 pub mod landmarks;
 pub mod motion;
@@ -64,6 +65,8 @@ pub struct Bite {
     pub steps: Vec<StepValues>,
     /// The summary.
     pub summary: Summary,
+    /// The insertion-angle bookkeeping used.
+    pub insertion_angles: insertion::InsertionAngles,
 }
 
 /// Simulates the bite of one specimen given its landmarks (typed entry point).
@@ -72,16 +75,26 @@ pub fn simulate_bite(lm: &Landmarks, params: &BiteParameters) -> Result<Bite, Ph
     let rest = &motion.steps[0];
     let ma = forces::MechanicalAdvantages::of(&rest.landmarks, rest.le_insertion);
     let sense = kinematics::closing_sense(&rest.landmarks);
+    let rest_kinematics = kinematics::kinematics(rest, rest, sense);
+    let n = motion.steps.len() - 1;
+    let book = insertion::AngleBook::new(
+        params.insertion_angles,
+        &rest.landmarks,
+        &insertion::InsertionSet::geometric(&rest.landmarks, rest.le_insertion),
+        rest_kinematics.lp_length * (1.0 - params.lp_fraction(n)),
+    );
     let ctx = steps::StepContext {
         sense,
         ma,
         forces: params.forces,
-        rest: kinematics::kinematics(rest, rest, sense),
+        rest: rest_kinematics,
+        book,
     };
     let rows: Vec<StepValues> = motion
         .steps
         .iter()
-        .map(|c| steps::step(rest, c, &ctx).values)
+        .enumerate()
+        .map(|(k, c)| steps::step(rest, c, &ctx, k == 0).values)
         .collect();
     let (first, last) = (&rows[0], &rows[rows.len() - 1]);
     let summary = summary::summarize(first, last, &ma, &params.forces, first.lp_length);
@@ -89,6 +102,7 @@ pub fn simulate_bite(lm: &Landmarks, params: &BiteParameters) -> Result<Bite, Ph
         motion,
         steps: rows,
         summary,
+        insertion_angles: params.insertion_angles,
     })
 }
 
@@ -97,6 +111,7 @@ impl Bite {
     pub fn to_report(&self) -> Report {
         let mut report = Report::with_step_keys(STEP_QUANTITIES.iter().map(|q| q.key.clone()));
         self.summary.push_into(&mut report);
+        report.push_label("insertion_angles", self.insertion_angles.name());
         if let Some((k, row)) = self.steps.iter().enumerate().find(|(_, r)| r.gape < 0.0) {
             report.push_label(
                 "occlusion",
@@ -135,7 +150,7 @@ impl Mechanism for PharyngealJaw {
     }
 
     fn parameters(&self) -> &[ParameterDef] {
-        PARAMETERS
+        &PARAMETERS[..]
     }
 
     fn summary_quantities(&self) -> &[Quantity] {

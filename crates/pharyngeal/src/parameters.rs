@@ -1,10 +1,39 @@
 //! The simulation's parameters (PharyngoModel 2.0 defaults: 10% LP shortening in 0.5% steps,
-//! isometric OP, 1 N per muscle).
+//! isometric OP, 1 N per muscle; insertion angles as PharyngoModel 2.0 kept them).
 
-use linkage_core::mechanism::{ParameterDef, Specimen, SpecimenError};
+use std::borrow::Cow;
+use std::sync::LazyLock;
+
+use linkage_core::mechanism::{ParamValue, ParameterDef, Specimen, SpecimenError};
+
+use crate::insertion::InsertionAngles;
 
 /// Parameters accepted by [`crate::PharyngealJaw`], with the paper's defaults.
-pub const PARAMETERS: &[ParameterDef; 7] = &[
+pub static PARAMETERS: LazyLock<[ParameterDef; 8]> = LazyLock::new(|| {
+    let [a, b, c, d, e, f, g] = NUMERIC_PARAMETERS;
+    [
+        a,
+        b,
+        c,
+        d,
+        e,
+        f,
+        g,
+        ParameterDef {
+            key: Cow::Borrowed("insertion_angles"),
+            default: ParamValue::Text(InsertionAngles::default().name().to_owned()),
+            unit: Cow::Borrowed(""),
+            meaning: Cow::Borrowed(
+                "Insertion angles of the paper-compatible forces: \"pharyngomodel\" (PharyngoModel 2.0's \
+                 bookkeeping as reconstructed: the initial LP angle read with the final LP length, LE and OP \
+                 angles moved by the change of the LP angle) or \"geometric\" (every angle measured on the \
+                 linkage at every step)",
+            ),
+        },
+    ]
+});
+
+const NUMERIC_PARAMETERS: [ParameterDef; 7] = [
     ParameterDef::number(
         "lp_shortening",
         0.10,
@@ -80,6 +109,8 @@ pub struct BiteParameters {
     pub op_shortening: f64,
     /// Muscle forces.
     pub forces: MuscleForces,
+    /// Insertion angles of the paper-compatible forces.
+    pub insertion_angles: InsertionAngles,
 }
 
 impl Default for BiteParameters {
@@ -94,6 +125,7 @@ impl Default for BiteParameters {
                 od: 1.0,
                 op: 1.0,
             },
+            insertion_angles: InsertionAngles::default(),
         }
     }
 }
@@ -119,6 +151,9 @@ impl BiteParameters {
                 od: s.number_or("force_od", d.forces.od)?,
                 op: s.number_or("force_op", d.forces.op)?,
             },
+            insertion_angles: InsertionAngles::parse(
+                s.text_or("insertion_angles", d.insertion_angles.name())?,
+            )?,
         };
         if !(0.0..1.0).contains(&p.lp_shortening) {
             return Err(bad(
@@ -197,5 +232,28 @@ mod tests {
         };
         assert_eq!(odd.step_count(), 3);
         assert!((odd.lp_fraction(3) - 0.012).abs() < 1e-15);
+    }
+
+    #[test]
+    fn insertion_angles_parameter() {
+        let mut s = Specimen::new("x");
+        let p = BiteParameters::from_specimen(&s).unwrap();
+        assert_eq!(p.insertion_angles, InsertionAngles::PharyngoModel);
+        s.parameters.insert(
+            "insertion_angles".into(),
+            ParamValue::Text("geometric".into()),
+        );
+        let p = BiteParameters::from_specimen(&s).unwrap();
+        assert_eq!(p.insertion_angles, InsertionAngles::Geometric);
+        s.parameters.insert(
+            "insertion_angles".into(),
+            ParamValue::Text("measured".into()),
+        );
+        let e = BiteParameters::from_specimen(&s).unwrap_err();
+        assert!(e.to_string().contains("pharyngomodel"), "{e}");
+        assert_eq!(
+            PARAMETERS[7].default,
+            ParamValue::Text("pharyngomodel".into())
+        );
     }
 }

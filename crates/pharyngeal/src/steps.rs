@@ -4,6 +4,7 @@ use linkage_core::geometry::deg;
 use linkage_core::mechanism::Quantity;
 
 use crate::forces::{MechanicalAdvantages, PaperForces, paper_forces};
+use crate::insertion::{AngleBook, InsertionSet};
 use crate::kinematics::{Kinematics, kinematics};
 use crate::motion::Configuration;
 use crate::parameters::MuscleForces;
@@ -60,9 +61,15 @@ step_columns! {
     le_eb4_angle_deg: "deg", None, "LE insertion angle, angle(12,M,5) (item 11)";
     op_eb4_angle_deg: "deg", None, "OP insertion angle, angle(8,5,4) (item 11)";
     od_pb3_angle_deg: "deg", None, "OD insertion angle on PB3, angle(2,6,5) (item 11)";
-    lp_ema: "1", Some("LP EMA"), "LP effective mechanical advantage, MA sin angle(1,4,5) (force item 2)";
-    le_ema: "1", Some("LE EMA"), "LE effective mechanical advantage, MA sin angle(12,M,5) (force item 2)";
-    op_ema: "1", Some("OP EMA"), "OP effective mechanical advantage, MA sin angle(8,5,4) (force item 2)";
+    op_outlever_angle_geometric_deg: "deg", None, "OP-outlever angle beta_OP, angle(8,5,3), measured on the linkage";
+    lp_insertion_angle_deg: "deg", None, "LP insertion angle used by the paper-compatible forces: angle(1,4,5), at rest as PharyngoModel 2.0 kept it unless insertion_angles = geometric";
+    le_insertion_angle_deg: "deg", None, "LE insertion angle used by the forces: angle(12,M,5) at rest plus the drift (pharyngomodel), or measured (geometric)";
+    op_insertion_angle_deg: "deg", None, "OP insertion angle used by the forces: angle(8,5,4) at rest plus the drift (pharyngomodel), or measured (geometric)";
+    op_outlever_angle_deg: "deg", None, "OP-outlever angle beta_OP used by the forces: angle(8,5,3) at rest minus the drift (pharyngomodel), or measured (geometric)";
+    insertion_angle_drift_deg: "deg", None, "Drift D of the bookkeeping: change of the LP insertion angle since its initial (program) value, added to the LE and OP angles (0 when geometric)";
+    lp_ema: "1", Some("LP EMA"), "LP effective mechanical advantage, MA sin of the LP insertion angle (force item 2)";
+    le_ema: "1", Some("LE EMA"), "LE effective mechanical advantage, MA sin of the LE insertion angle (force item 2)";
+    op_ema: "1", Some("OP EMA"), "OP effective mechanical advantage, MA sin of the OP insertion angle (force item 2)";
     od_ema: "1", Some("OD EMA"), "OD effective mechanical advantage, -MA sin angle(2,6,5) (force item 2)";
     torque_lp: "N", Some("Tq LP"), "LP lever torque as published: F |sin alpha| (force item 3)";
     torque_le: "N", Some("Tq LE"), "LE lever torque as published: F |sin alpha| (force item 3)";
@@ -73,10 +80,10 @@ step_columns! {
     bite_force_lever_od: "N", Some("BFLevOD"), "OD lever bite force, F EMA (force item 4)";
     bite_force_lever_op: "N", Some("BFLevOP"), "OP lever bite force, F EMA (-cos angle(5,3,2)) (force item 4)";
     bite_force_lever: "N", Some("BFLev"), "Lever bite force of all four muscles (force item 4)";
-    bite_force_linkage_lp: "N", Some("BFLinkLP"), "LP linkage bite force, F |cos alpha| sin angle(8,5,4) sin angle(8,5,3) sin angle(5,3,2) (force item 5)";
+    bite_force_linkage_lp: "N", Some("BFLinkLP"), "LP linkage bite force, F |cos alpha| sin alpha_OP sin beta_OP sin angle(5,3,2) (force item 5)";
     bite_force_linkage_le: "N", Some("BFLinkLE"), "LE linkage bite force, as LP with its own alpha (force item 5)";
     bite_force_linkage_od: "N", Some("BFLinkOD"), "OD linkage bite force, F |cos angle(6,5,3)| sin angle(5,3,2) (force item 5)";
-    bite_force_linkage_op: "N", Some("BFLinkOP"), "OP linkage bite force, F |cos angle(8,5,3)| sin angle(5,3,2) (force item 5)";
+    bite_force_linkage_op: "N", Some("BFLinkOP"), "OP linkage bite force, F |cos beta_OP| sin angle(5,3,2) (force item 5)";
     bite_force_linkage: "N", Some("BFLink"), "Linkage bite force of all four muscles (force item 5)";
     bite_force_total: "N", Some("BFTotal"), "Lever plus linkage bite force";
     bite_force_static_lp: "N", None, "Companion, not the paper's: LP's bite force at 7 toward the CB5 line by virtual work";
@@ -108,17 +115,26 @@ pub struct StepContext {
     pub forces: MuscleForces,
     /// Kinematics at rest (the reference of every change).
     pub rest: Kinematics,
+    /// The insertion-angle bookkeeping.
+    pub book: AngleBook,
 }
 
 fn ratio(a: f64, b: f64) -> f64 {
     if b.abs() > 1e-12 { a / b } else { f64::NAN }
 }
 
-/// All values of step `now`.
-pub fn step(rest: &Configuration, now: &Configuration, ctx: &StepContext) -> StepDetail {
+/// All values of step `now` (`at_rest`: it is step 0).
+pub fn step(
+    rest: &Configuration,
+    now: &Configuration,
+    ctx: &StepContext,
+    at_rest: bool,
+) -> StepDetail {
     let k = kinematics(rest, now, ctx.sense);
     let k0 = &ctx.rest;
-    let f = paper_forces(&now.landmarks, now.le_insertion, &ctx.ma, &ctx.forces);
+    let geometric = InsertionSet::geometric(&now.landmarks, now.le_insertion);
+    let (angles, drift) = ctx.book.apply(&geometric, at_rest);
+    let f = paper_forces(&now.landmarks, &angles, &ctx.ma, &ctx.forces);
     let s = now.static_forces.0;
     let values = StepValues {
         lp_shortening_percent: 100.0 * now.lp_fraction,
@@ -148,6 +164,12 @@ pub fn step(rest: &Configuration, now: &Configuration, ctx: &StepContext) -> Ste
         le_eb4_angle_deg: deg(k.le_eb4_angle),
         op_eb4_angle_deg: deg(k.op_eb4_angle),
         od_pb3_angle_deg: deg(k.od_pb3_angle),
+        op_outlever_angle_geometric_deg: deg(geometric.op_outlever.radians()),
+        lp_insertion_angle_deg: deg(angles.lp.radians()),
+        le_insertion_angle_deg: deg(angles.le.radians()),
+        op_insertion_angle_deg: deg(angles.op.radians()),
+        op_outlever_angle_deg: deg(angles.op_outlever.radians()),
+        insertion_angle_drift_deg: deg(drift.radians()),
         lp_ema: f.ema.lp,
         le_ema: f.ema.le,
         op_ema: f.ema.op,

@@ -68,13 +68,13 @@ summary_keys! {
     bite_force_lever: "N", Some("BFLev"), "Lever bite force of the four muscles at the end";
     bite_force_linkage: "N", Some("BFLink"), "Linkage bite force of the four muscles at the end";
     bite_force_total: "N", Some("BFTotal"), "Lever plus linkage bite force at the end";
-    torque_lp_initial: "N", Some("Tq LP1"), "LP torque F |sin angle(1,4,5)| at rest";
+    torque_lp_initial: "N", Some("Tq LP1"), "LP torque F |sin alpha_LP| at rest (the LP insertion angle of lp_insertion_angle_initial_deg)";
     torque_lp_end: "N", Some("Tq LP2"), "LP torque at the end";
-    torque_le_initial: "N", Some("Tq LE1"), "LE torque F |sin angle(12,M,5)| at rest";
+    torque_le_initial: "N", Some("Tq LE1"), "LE torque F |sin alpha_LE| at rest";
     torque_le_end: "N", Some("Tq LE2"), "LE torque at the end";
     torque_od_initial: "N", Some("Tq OD1"), "OD torque F |sin angle(2,6,5)| at rest";
     torque_od_end: "N", Some("Tq OD2"), "OD torque at the end";
-    torque_op_initial: "N", Some("Tq OP1"), "OP torque F |sin angle(8,5,4)| at rest";
+    torque_op_initial: "N", Some("Tq OP1"), "OP torque F |sin alpha_OP| at rest";
     torque_op_end: "N", Some("Tq OP2"), "OP torque at the end";
     bite_force_lever_lp_initial: "N", Some("BFLevLP1"), "LP lever bite force at rest";
     bite_force_lever_lp_end: "N", Some("BFLevLP2"), "LP lever bite force at the end";
@@ -102,7 +102,25 @@ summary_keys! {
     bite_force_static_op: "N", None, "Companion: OP bite force at 7 by virtual work, at the end (zero: a fixed-length strut)";
     bite_force_static_total: "N", None, "Companion: total bite force at 7 by virtual work, at the end";
     bite_force_static_total_initial: "N", None, "Companion: total bite force at 7 by virtual work, at rest";
+    lp_insertion_angle_initial_deg: "deg", None, "LP insertion angle the forces use at rest (pharyngomodel: law of cosines in 1-4-3 with the final LP length; geometric: angle(1,4,5))";
+    lp_insertion_angle_end_deg: "deg", None, "LP insertion angle the forces use at the end (angle(1,4,5) in both modes)";
+    le_insertion_angle_initial_deg: "deg", None, "LE insertion angle the forces use at rest (angle(12,M,5))";
+    le_insertion_angle_end_deg: "deg", None, "LE insertion angle the forces use at the end (pharyngomodel: rest value plus the drift)";
+    op_insertion_angle_initial_deg: "deg", None, "OP insertion angle the forces use at rest (angle(8,5,4))";
+    op_insertion_angle_end_deg: "deg", None, "OP insertion angle the forces use at the end (pharyngomodel: rest value plus the drift)";
+    op_outlever_angle_initial_deg: "deg", None, "OP-outlever angle beta_OP the forces use at rest (angle(8,5,3))";
+    op_outlever_angle_end_deg: "deg", None, "OP-outlever angle beta_OP the forces use at the end (pharyngomodel: rest value minus the drift)";
+    insertion_angle_drift_deg: "deg", None, "Drift D of the bookkeeping at the end: LP insertion angle at the end minus its initial (program) value; 0 when geometric";
+    lp_insertion_angle_geometric_initial_deg: "deg", None, "LP insertion angle angle(1,4,5) measured at rest";
+    lp_insertion_angle_geometric_end_deg: "deg", None, "LP insertion angle angle(1,4,5) measured at the end";
+    le_insertion_angle_geometric_initial_deg: "deg", None, "LE insertion angle angle(12,M,5) measured at rest";
+    le_insertion_angle_geometric_end_deg: "deg", None, "LE insertion angle angle(12,M,5) measured at the end";
+    op_insertion_angle_geometric_initial_deg: "deg", None, "OP insertion angle angle(8,5,4) measured at rest";
+    op_insertion_angle_geometric_end_deg: "deg", None, "OP insertion angle angle(8,5,4) measured at the end";
+    op_outlever_angle_geometric_initial_deg: "deg", None, "OP-outlever angle beta_OP = angle(8,5,3) measured at rest";
+    op_outlever_angle_geometric_end_deg: "deg", None, "OP-outlever angle beta_OP = angle(8,5,3) measured at the end";
     @labels
+    insertion_angles: "The insertion-angle bookkeeping of the paper-compatible forces: pharyngomodel or geometric (the parameter)";
     occlusion: "Present when the tooth 7 crosses the CB5 line 8-10 during the bite: the step where it does";
 }
 
@@ -181,5 +199,22 @@ pub fn summarize(
         bite_force_static_op: e.bite_force_static_op,
         bite_force_static_total: e.bite_force_static_total,
         bite_force_static_total_initial: s.bite_force_static_total,
+        lp_insertion_angle_initial_deg: s.lp_insertion_angle_deg,
+        lp_insertion_angle_end_deg: e.lp_insertion_angle_deg,
+        le_insertion_angle_initial_deg: s.le_insertion_angle_deg,
+        le_insertion_angle_end_deg: e.le_insertion_angle_deg,
+        op_insertion_angle_initial_deg: s.op_insertion_angle_deg,
+        op_insertion_angle_end_deg: e.op_insertion_angle_deg,
+        op_outlever_angle_initial_deg: s.op_outlever_angle_deg,
+        op_outlever_angle_end_deg: e.op_outlever_angle_deg,
+        insertion_angle_drift_deg: e.insertion_angle_drift_deg,
+        lp_insertion_angle_geometric_initial_deg: s.lp_eb4_angle_deg,
+        lp_insertion_angle_geometric_end_deg: e.lp_eb4_angle_deg,
+        le_insertion_angle_geometric_initial_deg: s.le_eb4_angle_deg,
+        le_insertion_angle_geometric_end_deg: e.le_eb4_angle_deg,
+        op_insertion_angle_geometric_initial_deg: s.op_eb4_angle_deg,
+        op_insertion_angle_geometric_end_deg: e.op_eb4_angle_deg,
+        op_outlever_angle_geometric_initial_deg: s.op_outlever_angle_geometric_deg,
+        op_outlever_angle_geometric_end_deg: e.op_outlever_angle_geometric_deg,
     }
 }

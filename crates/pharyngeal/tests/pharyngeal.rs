@@ -41,8 +41,9 @@ enum Reason {
     /// Fish 1's published column does not come from its Table 3 coordinates (its LP
     /// contraction 0.28 implies |1-4| = 2.8 where Table 3 gives 2.51).
     Fish1,
-    /// The open insertion-angle drift: the published LP, LE and OP insertion angles move by a
-    /// common amount unlike the geometry (docs/pharyngeal-model.md).
+    /// Only with `insertion_angles = "geometric"`: the cell depends on PharyngoModel 2.0's
+    /// insertion-angle bookkeeping (rule R1: the initial LP angle read with the final LP
+    /// length, LE and OP angles moved by the change of the LP angle; docs/pharyngeal-model.md).
     Drift,
     /// Within the worst-case effect of Table 3's rounding to 0.01 (checked below: the model
     /// value moves by at least the gap when each coordinate moves by up to ±0.005).
@@ -50,131 +51,163 @@ enum Reason {
 }
 use Reason::*;
 
-/// Every published cell of fish 1-4 that the model does not reproduce within half the
-/// printed last digit: `(fish, key, reason)`, with the published and model values.
+/// Every published cell of fish 1-4 that the model (default `insertion_angles =
+/// "pharyngomodel"`) does not reproduce within half the printed last digit: `(fish, key,
+/// reason)`, with the published and model values.
 const KNOWN_DEVIATIONS: &[(u32, &str, Reason)] = &[
-    (1, "lp_contraction", Fish1),                   // 0.28 vs 0.2511
-    (1, "od_contraction", Fish1),                   // 0.31 vs 0.3548
-    (2, "od_contraction", Rounding),                // 0.42 vs 0.4291
-    (1, "od_percent", Fish1),                       // 0.15 vs 0.1983
-    (2, "od_percent", Rounding),                    // 0.2 vs 0.2063
-    (1, "le_contraction", Fish1),                   // 0.3 vs 0.3947
-    (3, "le_contraction", Rounding),                // 0.2 vs 0.1949
-    (1, "le_percent", Fish1),                       // 0.08 vs 0.1045
-    (1, "lp_ema_initial", Fish1),                   // 0.29 vs 0.3782
-    (2, "lp_ema_initial", Drift),                   // 0.41 vs 0.3392
-    (3, "lp_ema_initial", Drift),                   // 0.31 vs 0.2445
-    (4, "lp_ema_initial", Drift),                   // 0.46 vs 0.3981
-    (1, "lp_ema_end", Fish1),                       // 0.39 vs 0.5318
-    (1, "le_ema_initial", Fish1),                   // 0.06 vs 0.1405
-    (1, "le_ema_end", Fish1),                       // 0.11 vs 0.2233
-    (2, "le_ema_end", Drift),                       // 0.2 vs 0.2294
-    (3, "le_ema_end", Drift),                       // 0.08 vs 0.1180
-    (4, "le_ema_end", Drift),                       // 0.18 vs 0.2109
-    (1, "op_ema_initial", Fish1),                   // 0.52 vs 0.5502
-    (4, "op_ema_initial", Rounding),                // 0.59 vs 0.5989
-    (1, "op_ema_end", Fish1),                       // 0.58 vs 0.5537
-    (2, "op_ema_end", Drift),                       // 0.64 vs 0.5657
-    (3, "op_ema_end", Drift),                       // 0.64 vs 0.6048
-    (4, "op_ema_end", Drift),                       // 0.68 vs 0.6191
-    (1, "od_ema_initial", Fish1),                   // -0.06 vs -0.1720
-    (1, "od_ema_end", Fish1),                       // -0.18 vs -0.2881
-    (1, "gape_initial", Fish1),                     // 0.37 vs 0.1519
-    (4, "gape_initial", Rounding),                  // 0.45 vs 0.4445
-    (1, "gape_closed", Fish1),                      // 0.13 vs 0.0839
-    (2, "gape_closed", Rounding),                   // 0.43 vs 0.4206
-    (1, "bite_vector_distance", Fish1),             // 0.3 vs 0.3240
-    (2, "bite_vector_distance", Rounding),          // 0.46 vs 0.4680
-    (3, "bite_vector_distance", Rounding),          // 0.21 vs 0.2040
-    (1, "bite_vector_angle_deg", Fish1),            // 14.6 vs 22.1947
-    (2, "bite_vector_angle_deg", Rounding),         // 18.7 vs 18.9086
-    (3, "bite_vector_angle_deg", Rounding),         // 14 vs 13.7310
-    (4, "bite_vector_angle_deg", Rounding),         // 20.2 vs 20.6795
-    (1, "eb4_rotation_deg", Fish1),                 // 17.4 vs 20.4499
-    (2, "eb4_rotation_deg", Rounding),              // 22.6 vs 22.9647
-    (3, "eb4_rotation_deg", Rounding),              // 15.7 vs 15.6145
-    (1, "pb3_rotation_deg", Fish1),                 // 8 vs 8.6897
-    (2, "pb3_rotation_deg", Rounding),              // 12.3 vs 12.6016
-    (3, "pb3_rotation_deg", Rounding),              // 7 vs 6.9347
-    (1, "kt", Fish1),                               // 0.46 vs 0.4249
-    (2, "kt", Rounding),                            // 0.54 vs 0.5487
-    (3, "kt", Rounding),                            // 0.45 vs 0.4441
-    (1, "bite_force_lever", Fish1),                 // 0.13 vs -0.3671
-    (2, "bite_force_lever", Rounding),              // -0.08 vs -0.0935
-    (3, "bite_force_lever", Rounding),              // 0.05 vs 0.0597
-    (1, "bite_force_linkage", Fish1),               // 2.49 vs 2.1586
-    (2, "bite_force_linkage", Drift),               // 2.32 vs 2.1000
-    (3, "bite_force_linkage", Drift),               // 2.47 vs 2.4239
-    (4, "bite_force_linkage", Drift),               // 2.28 vs 2.2103
-    (1, "bite_force_total", Fish1),                 // 2.62 vs 1.7915
-    (2, "bite_force_total", Drift),                 // 2.25 vs 2.0065
-    (3, "bite_force_total", Drift),                 // 2.52 vs 2.4836
-    (4, "bite_force_total", Drift),                 // 2.08 vs 2.0069
-    (1, "torque_lp_initial", Fish1),                // 0.46 vs 0.5973
-    (2, "torque_lp_initial", Drift),                // 0.61 vs 0.4968
-    (3, "torque_lp_initial", Drift),                // 0.42 vs 0.3240
-    (4, "torque_lp_initial", Drift),                // 0.61 vs 0.5212
-    (1, "torque_lp_end", Fish1),                    // 0.62 vs 0.8398
-    (1, "torque_le_initial", Fish1),                // 0.18 vs 0.4437
-    (4, "torque_le_initial", Rounding),             // 0.27 vs 0.2841
-    (1, "torque_le_end", Fish1),                    // 0.36 vs 0.7052
-    (2, "torque_le_end", Drift),                    // 0.58 vs 0.6718
-    (3, "torque_le_end", Drift),                    // 0.21 vs 0.3127
-    (4, "torque_le_end", Drift),                    // 0.47 vs 0.5522
-    (1, "torque_od_initial", Fish1),                // 0.11 vs 0.3179
-    (3, "torque_od_initial", Rounding),             // 0.15 vs 0.1589
-    (4, "torque_od_initial", Rounding),             // 0.21 vs 0.2155
-    (1, "torque_od_end", Fish1),                    // 0.34 vs 0.5323
-    (2, "torque_od_end", Rounding),                 // 0.38 vs 0.3874
-    (3, "torque_od_end", Rounding),                 // 0.37 vs 0.3767
-    (1, "torque_op_initial", Fish1),                // 0.83 vs 0.8690
-    (2, "torque_op_initial", Rounding),             // 0.83 vs 0.8229
-    (3, "torque_op_initial", Rounding),             // 0.74 vs 0.7463
-    (1, "torque_op_end", Fish1),                    // 0.92 vs 0.8745
-    (2, "torque_op_end", Drift),                    // 0.95 vs 0.8285
-    (3, "torque_op_end", Drift),                    // 0.85 vs 0.8014
-    (4, "torque_op_end", Drift),                    // 0.89 vs 0.8106
-    (1, "bite_force_lever_lp_initial", Fish1),      // 0.19 vs 0.1222
-    (2, "bite_force_lever_lp_initial", Drift),      // 0.23 vs 0.1840
-    (3, "bite_force_lever_lp_initial", Drift),      // 0.18 vs 0.1392
-    (4, "bite_force_lever_lp_initial", Drift),      // 0.16 vs 0.1390
-    (1, "bite_force_lever_lp_end", Fish1),          // 0.11 vs -0.0321
-    (2, "bite_force_lever_lp_end", Rounding),       // 0.04 vs 0.0323
-    (1, "bite_force_lever_le_initial", Fish1),      // 0.04 vs 0.0454
-    (2, "bite_force_lever_le_initial", Rounding),   // 0.07 vs 0.0643
-    (1, "bite_force_lever_le_end", Fish1),          // 0.03 vs -0.0135
-    (3, "bite_force_lever_le_end", Rounding),       // 0.02 vs 0.0287
-    (1, "bite_force_lever_od_initial", Fish1),      // -0.06 vs -0.1720
-    (1, "bite_force_lever_od_end", Fish1),          // -0.18 vs -0.2881
-    (1, "bite_force_lever_op_initial", Fish1),      // 0.34 vs 0.1778
-    (2, "bite_force_lever_op_initial", Rounding),   // 0.31 vs 0.3047
-    (1, "bite_force_lever_op_end", Fish1),          // 0.17 vs -0.0335
-    (2, "bite_force_lever_op_end", Rounding),       // 0.04 vs 0.0336
-    (1, "bite_force_linkage_lp_initial", Fish1),    // 0.47 vs 0.5150
-    (2, "bite_force_linkage_lp_initial", Drift),    // 0.5 vs 0.5393
-    (3, "bite_force_linkage_lp_initial", Drift),    // 0.44 vs 0.4534
-    (4, "bite_force_linkage_lp_initial", Drift),    // 0.44 vs 0.4797
-    (1, "bite_force_linkage_lp_end", Fish1),        // 0.49 vs 0.3667
-    (2, "bite_force_linkage_lp_end", Drift),        // 0.43 vs 0.4477
-    (3, "bite_force_linkage_lp_end", Drift),        // 0.45 vs 0.4637
-    (4, "bite_force_linkage_lp_end", Drift),        // 0.36 vs 0.3867
-    (1, "bite_force_linkage_le_initial", Fish1),    // 0.52 vs 0.5755
-    (1, "bite_force_linkage_le_end", Fish1),        // 0.58 vs 0.4789
-    (2, "bite_force_linkage_le_end", Drift),        // 0.58 vs 0.5479
-    (4, "bite_force_linkage_le_end", Drift),        // 0.48 vs 0.4973
-    (1, "bite_force_linkage_od_initial", Fish1),    // 0.67 vs 0.7427
-    (1, "bite_force_linkage_od_end", Fish1),        // 0.74 vs 0.6808
-    (1, "bite_force_linkage_op_initial", Fish1),    // 0.43 vs 0.5912
-    (4, "bite_force_linkage_op_initial", Rounding), // 0.61 vs 0.6036
-    (1, "bite_force_linkage_op_end", Fish1),        // 0.67 vs 0.6322
-    (2, "bite_force_linkage_op_end", Drift),        // 0.66 vs 0.4465
-    (3, "bite_force_linkage_op_end", Drift),        // 0.73 vs 0.6690
-    (4, "bite_force_linkage_op_end", Drift),        // 0.79 vs 0.6771
+    (1, "lp_contraction", Fish1),                   // 0.28 vs 0.251
+    (1, "od_contraction", Fish1),                   // 0.31 vs 0.355
+    (2, "od_contraction", Rounding),                // 0.42 vs 0.429
+    (1, "od_percent", Fish1),                       // 0.15 vs 0.198
+    (2, "od_percent", Rounding),                    // 0.2 vs 0.206
+    (1, "le_contraction", Fish1),                   // 0.3 vs 0.395
+    (3, "le_contraction", Rounding),                // 0.2 vs 0.195
+    (1, "le_percent", Fish1),                       // 0.08 vs 0.104
+    (1, "lp_ema_initial", Fish1),                   // 0.29 vs 0.439
+    (4, "lp_ema_initial", Rounding),                // 0.46 vs 0.468
+    (1, "lp_ema_end", Fish1),                       // 0.39 vs 0.532
+    (1, "le_ema_initial", Fish1),                   // 0.06 vs 0.140
+    (1, "le_ema_end", Fish1),                       // 0.11 vs 0.202
+    (1, "op_ema_initial", Fish1),                   // 0.52 vs 0.550
+    (4, "op_ema_initial", Rounding),                // 0.59 vs 0.599
+    (1, "op_ema_end", Fish1),                       // 0.58 vs 0.607
+    (2, "op_ema_end", Rounding),                    // 0.64 vs 0.645
+    (1, "od_ema_initial", Fish1),                   // -0.06 vs -0.172
+    (1, "od_ema_end", Fish1),                       // -0.18 vs -0.288
+    (1, "gape_initial", Fish1),                     // 0.37 vs 0.152
+    (4, "gape_initial", Rounding),                  // 0.45 vs 0.444
+    (1, "gape_closed", Fish1),                      // 0.13 vs -0.084
+    (2, "gape_closed", Rounding),                   // 0.43 vs 0.421
+    (1, "bite_vector_distance", Fish1),             // 0.3 vs 0.324
+    (2, "bite_vector_distance", Rounding),          // 0.46 vs 0.468
+    (3, "bite_vector_distance", Rounding),          // 0.21 vs 0.204
+    (1, "bite_vector_angle_deg", Fish1),            // 14.6 vs 22.19
+    (2, "bite_vector_angle_deg", Rounding),         // 18.7 vs 18.91
+    (3, "bite_vector_angle_deg", Rounding),         // 14 vs 13.73
+    (4, "bite_vector_angle_deg", Rounding),         // 20.2 vs 20.68
+    (1, "eb4_rotation_deg", Fish1),                 // 17.4 vs 20.45
+    (2, "eb4_rotation_deg", Rounding),              // 22.6 vs 22.96
+    (3, "eb4_rotation_deg", Rounding),              // 15.7 vs 15.61
+    (1, "pb3_rotation_deg", Fish1),                 // 8 vs 8.69
+    (2, "pb3_rotation_deg", Rounding),              // 12.3 vs 12.60
+    (3, "pb3_rotation_deg", Rounding),              // 7 vs 6.93
+    (1, "kt", Fish1),                               // 0.46 vs 0.425
+    (2, "kt", Rounding),                            // 0.54 vs 0.549
+    (3, "kt", Rounding),                            // 0.45 vs 0.444
+    (1, "bite_force_lever", Fish1),                 // 0.13 vs -0.369
+    (2, "bite_force_lever", Rounding),              // -0.08 vs -0.091
+    (3, "bite_force_lever", Rounding),              // 0.05 vs 0.059
+    (1, "bite_force_linkage", Fish1),               // 2.49 vs 2.242
+    (1, "bite_force_total", Fish1),                 // 2.62 vs 1.873
+    (2, "bite_force_total", Rounding),              // 2.25 vs 2.229
+    (3, "bite_force_total", Rounding),              // 2.52 vs 2.525
+    (1, "torque_lp_initial", Fish1),                // 0.46 vs 0.693
+    (1, "torque_lp_end", Fish1),                    // 0.62 vs 0.840
+    (1, "torque_le_initial", Fish1),                // 0.18 vs 0.444
+    (4, "torque_le_initial", Rounding),             // 0.27 vs 0.284
+    (1, "torque_le_end", Fish1),                    // 0.36 vs 0.638
+    (2, "torque_le_end", Rounding),                 // 0.58 vs 0.585
+    (1, "torque_od_initial", Fish1),                // 0.11 vs 0.318
+    (3, "torque_od_initial", Rounding),             // 0.15 vs 0.159
+    (4, "torque_od_initial", Rounding),             // 0.21 vs 0.215
+    (1, "torque_od_end", Fish1),                    // 0.34 vs 0.532
+    (2, "torque_od_end", Rounding),                 // 0.38 vs 0.387
+    (3, "torque_od_end", Rounding),                 // 0.37 vs 0.377
+    (1, "torque_op_initial", Fish1),                // 0.83 vs 0.869
+    (2, "torque_op_initial", Rounding),             // 0.83 vs 0.823
+    (3, "torque_op_initial", Rounding),             // 0.74 vs 0.746
+    (1, "torque_op_end", Fish1),                    // 0.92 vs 0.959
+    (2, "torque_op_end", Rounding),                 // 0.95 vs 0.945
+    (1, "bite_force_lever_lp_initial", Fish1),      // 0.19 vs 0.142
+    (2, "bite_force_lever_lp_initial", Rounding),   // 0.23 vs 0.224
+    (1, "bite_force_lever_lp_end", Fish1),          // 0.11 vs -0.032
+    (2, "bite_force_lever_lp_end", Rounding),       // 0.04 vs 0.032
+    (1, "bite_force_lever_le_initial", Fish1),      // 0.04 vs 0.045
+    (2, "bite_force_lever_le_initial", Rounding),   // 0.07 vs 0.064
+    (1, "bite_force_lever_le_end", Fish1),          // 0.03 vs -0.012
+    (1, "bite_force_lever_od_initial", Fish1),      // -0.06 vs -0.172
+    (1, "bite_force_lever_od_end", Fish1),          // -0.18 vs -0.288
+    (1, "bite_force_lever_op_initial", Fish1),      // 0.34 vs 0.178
+    (2, "bite_force_lever_op_initial", Rounding),   // 0.31 vs 0.305
+    (1, "bite_force_lever_op_end", Fish1),          // 0.17 vs -0.037
+    (3, "bite_force_lever_op_end", Rounding),       // 0.15 vs 0.156
+    (1, "bite_force_linkage_lp_initial", Fish1),    // 0.47 vs 0.463
+    (2, "bite_force_linkage_lp_initial", Rounding), // 0.5 vs 0.495
+    (1, "bite_force_linkage_lp_end", Fish1),        // 0.49 vs 0.320
+    (1, "bite_force_linkage_le_initial", Fish1),    // 0.52 vs 0.575
+    (1, "bite_force_linkage_le_end", Fish1),        // 0.58 vs 0.455
+    (2, "bite_force_linkage_le_end", Rounding),     // 0.58 vs 0.573
+    (4, "bite_force_linkage_le_end", Rounding),     // 0.48 vs 0.486
+    (1, "bite_force_linkage_od_initial", Fish1),    // 0.67 vs 0.743
+    (1, "bite_force_linkage_od_end", Fish1),        // 0.74 vs 0.681
+    (1, "bite_force_linkage_op_initial", Fish1),    // 0.43 vs 0.591
+    (4, "bite_force_linkage_op_initial", Rounding), // 0.61 vs 0.604
+    (1, "bite_force_linkage_op_end", Fish1),        // 0.67 vs 0.786
 ];
 
+/// Cells that only PharyngoModel 2.0's insertion-angle bookkeeping (rule R1, the default
+/// `insertion_angles = "pharyngomodel"`) reproduces: with `"geometric"` they deviate (Drift).
+const BOOKKEEPING_CELLS: &[(u32, &str)] = &[
+    (2, "lp_ema_initial"),                // 0.41
+    (3, "lp_ema_initial"),                // 0.31
+    (2, "le_ema_end"),                    // 0.2
+    (3, "le_ema_end"),                    // 0.08
+    (4, "le_ema_end"),                    // 0.18
+    (3, "op_ema_end"),                    // 0.64
+    (4, "op_ema_end"),                    // 0.68
+    (2, "bite_force_linkage"),            // 2.32
+    (3, "bite_force_linkage"),            // 2.47
+    (4, "bite_force_linkage"),            // 2.28
+    (4, "bite_force_total"),              // 2.08
+    (2, "torque_lp_initial"),             // 0.61
+    (3, "torque_lp_initial"),             // 0.42
+    (4, "torque_lp_initial"),             // 0.61
+    (3, "torque_le_end"),                 // 0.21
+    (4, "torque_le_end"),                 // 0.47
+    (3, "torque_op_end"),                 // 0.85
+    (4, "torque_op_end"),                 // 0.89
+    (3, "bite_force_lever_lp_initial"),   // 0.18
+    (4, "bite_force_lever_lp_initial"),   // 0.16
+    (3, "bite_force_lever_le_end"),       // 0.02
+    (2, "bite_force_lever_op_end"),       // 0.04
+    (3, "bite_force_linkage_lp_initial"), // 0.44
+    (4, "bite_force_linkage_lp_initial"), // 0.44
+    (2, "bite_force_linkage_lp_end"),     // 0.43
+    (3, "bite_force_linkage_lp_end"),     // 0.45
+    (4, "bite_force_linkage_lp_end"),     // 0.36
+    (2, "bite_force_linkage_op_end"),     // 0.66
+    (3, "bite_force_linkage_op_end"),     // 0.73
+    (4, "bite_force_linkage_op_end"),     // 0.79
+];
+
+/// Drift-dependent cells that R1 misses within Table 3 rounding (reason Rounding above) and
+/// the geometric angles miss by the drift (reason Drift there).
+const BOOKKEEPING_ROUNDED_CELLS: &[(u32, &str)] = &[
+    (4, "lp_ema_initial"),
+    (2, "op_ema_end"),
+    (2, "bite_force_total"),
+    (3, "bite_force_total"),
+    (2, "torque_le_end"),
+    (2, "torque_op_end"),
+    (2, "bite_force_lever_lp_initial"),
+    (2, "bite_force_linkage_lp_initial"),
+    (2, "bite_force_linkage_le_end"),
+    (4, "bite_force_linkage_le_end"),
+];
+
+/// Cells that the geometric angles reproduce and R1 misses (by rounding: 0.1565 vs 0.15).
+const GEOMETRIC_ONLY_CELLS: &[(u32, &str)] = &[(3, "bite_force_lever_op_end")];
+
+fn simulate_in(f: &Table3Fish, mode: &str) -> Report {
+    let mut s = specimen(f);
+    s.parameters
+        .insert("insertion_angles".into(), ParamValue::Text(mode.into()));
+    PharyngealJaw.simulate(&s).expect("simulates")
+}
+
 /// First-order worst-case change of `key` when every Table 3 coordinate moves by ±0.005.
-fn rounding_band(f: &Table3Fish, key: &str) -> f64 {
-    let base = simulate(f).summary_value(key).expect("key");
+fn rounding_band(f: &Table3Fish, key: &str, mode: &str) -> f64 {
+    let base = simulate_in(f, mode).summary_value(key).expect("key");
     let mut total = 0.0;
     for i in 0..12 {
         for axis in 0..2 {
@@ -186,7 +219,7 @@ fn rounding_band(f: &Table3Fish, key: &str) -> f64 {
                 } else {
                     g.landmarks[i].1 += h;
                 }
-                let v = simulate(&g).summary_value(key).expect("key");
+                let v = simulate_in(&g, mode).summary_value(key).expect("key");
                 worst = worst.max((v - base).abs());
             }
             total += worst;
@@ -195,20 +228,13 @@ fn rounding_band(f: &Table3Fish, key: &str) -> f64 {
     total
 }
 
-#[test]
-fn reproduces_tables_4_and_5() {
+/// Compares every published cell with the model in `mode`; every deviation must be in
+/// `known` and every cell in `known` must deviate. Returns the reproduced count per fish.
+fn check_reproduction(mode: &str, known: &BTreeMap<(u32, &str), Reason>) -> BTreeMap<u32, usize> {
     let cells = published_results();
     assert_eq!(cells.len(), 220, "55 published cells for each of fish 1-4");
-    let reports: BTreeMap<u32, Report> = (1..=4).map(|n| (n, simulate(&fish(n)))).collect();
-    let known: BTreeMap<(u32, &str), Reason> = KNOWN_DEVIATIONS
-        .iter()
-        .map(|&(f, k, r)| ((f, k), r))
-        .collect();
-    assert_eq!(
-        known.len(),
-        KNOWN_DEVIATIONS.len(),
-        "duplicate known deviation"
-    );
+    let reports: BTreeMap<u32, Report> =
+        (1..=4).map(|n| (n, simulate_in(&fish(n), mode))).collect();
     let mut failing = BTreeSet::new();
     let mut reproduced = BTreeMap::<u32, usize>::new();
     for c in &cells {
@@ -221,7 +247,7 @@ fn reproduces_tables_4_and_5() {
         } else {
             failing.insert((c.fish, c.key));
             if known.get(&(c.fish, c.key)) == Some(&Rounding) {
-                let band = rounding_band(&fish(c.fish), c.key);
+                let band = rounding_band(&fish(c.fish), c.key, mode);
                 assert!(
                     gap <= c.tolerance() + band,
                     "fish {} {}: gap {gap} exceeds the rounding band {band}",
@@ -235,19 +261,58 @@ fn reproduces_tables_4_and_5() {
     let newly_matching: Vec<_> = listed.difference(&failing).collect();
     let newly_broken: Vec<_> = failing.difference(&listed).collect();
     assert!(
-        newly_matching.is_empty(),
-        "now reproduced, remove from KNOWN_DEVIATIONS: {newly_matching:?}"
-    );
-    assert!(
-        newly_broken.is_empty(),
-        "newly broken cells: {newly_broken:?}"
+        newly_matching.is_empty() && newly_broken.is_empty(),
+        "{mode}: now reproduced, remove from the known deviations: {newly_matching:?}; \
+         newly broken cells: {newly_broken:?}"
     );
     let total: usize = reproduced.values().sum();
     println!(
-        "reproduced {total} of {} published cells of fish 1-4 (per fish: {reproduced:?})",
+        "{mode}: reproduced {total} of {} published cells of fish 1-4 (per fish: {reproduced:?})",
         cells.len()
     );
-    assert_eq!(total, cells.len() - KNOWN_DEVIATIONS.len());
+    assert_eq!(total, cells.len() - known.len());
+    reproduced
+}
+
+#[test]
+fn reproduces_tables_4_and_5() {
+    let known: BTreeMap<(u32, &str), Reason> = KNOWN_DEVIATIONS
+        .iter()
+        .map(|&(f, k, r)| ((f, k), r))
+        .collect();
+    assert_eq!(
+        known.len(),
+        KNOWN_DEVIATIONS.len(),
+        "duplicate known deviation"
+    );
+    let per_fish = check_reproduction("pharyngomodel", &known);
+    assert_eq!(per_fish.values().sum::<usize>(), 132);
+    // The default is the PharyngoModel bookkeeping.
+    assert_eq!(
+        simulate(&fish(2)).summary,
+        simulate_in(&fish(2), "pharyngomodel").summary
+    );
+}
+
+/// The geometric angles: the bookkeeping cells deviate (Drift), the geometric-only cells
+/// are reproduced, everything else as in the default mode.
+#[test]
+fn reproduces_tables_4_and_5_with_geometric_angles() {
+    let mut known: BTreeMap<(u32, &str), Reason> = KNOWN_DEVIATIONS
+        .iter()
+        .map(|&(f, k, r)| ((f, k), r))
+        .collect();
+    for cell in GEOMETRIC_ONLY_CELLS {
+        assert!(known.remove(cell).is_some(), "{cell:?}");
+    }
+    for &cell in BOOKKEEPING_CELLS {
+        assert!(known.insert(cell, Drift).is_none(), "{cell:?}");
+    }
+    for &cell in BOOKKEEPING_ROUNDED_CELLS {
+        assert_eq!(known.insert(cell, Drift), Some(Rounding), "{cell:?}");
+    }
+    let per_fish = check_reproduction("geometric", &known);
+    assert_eq!(per_fish.values().sum::<usize>(), 103);
 }
 
 #[test]
@@ -625,4 +690,97 @@ fn occlusion_is_reported_with_a_signed_gape() {
     for n in 2..=6 {
         assert_eq!(simulate(&fish(n)).label("occlusion"), None, "fish {n}");
     }
+}
+
+/// The PharyngoModel bookkeeping (rule R1) as a rule on the rows: the initial LP angle is
+/// the law-of-cosines angle with the final LP length, later LP angles are measured, LE and
+/// OP move by the drift and β_OP against it (α_OP + β_OP stays the rigid ∠(4,5,3)); the
+/// geometric mode has no drift; without shortening both modes agree.
+#[test]
+fn insertion_angle_bookkeeping() {
+    for n in 1..=6 {
+        let f = fish(n);
+        let r = simulate(&f);
+        let g = simulate_in(&f, "geometric");
+        let col = |r: &Report, k: &str| -> Vec<f64> {
+            r.step_column(k)
+                .unwrap()
+                .into_iter()
+                .map(|v| v.unwrap())
+                .collect()
+        };
+        let (lp, le, op, bop, drift) = (
+            col(&r, "lp_insertion_angle_deg"),
+            col(&r, "le_insertion_angle_deg"),
+            col(&r, "op_insertion_angle_deg"),
+            col(&r, "op_outlever_angle_deg"),
+            col(&r, "insertion_angle_drift_deg"),
+        );
+        let lp_geo = col(&r, "lp_eb4_angle_deg");
+        assert!(
+            lp[0] > lp_geo[0] + 3.0,
+            "fish {n}: the initial LP angle is the stale one"
+        );
+        for k in 1..lp.len() {
+            assert!((lp[k] - lp_geo[k]).abs() < 1e-9, "fish {n} step {k}");
+            assert!((drift[k] - (lp[k] - lp[0])).abs() < 1e-9);
+            assert!((le[k] - le[0] - drift[k]).abs() < 1e-9);
+            assert!((op[k] - op[0] - drift[k]).abs() < 1e-9);
+            assert!((bop[k] - bop[0] + drift[k]).abs() < 1e-9);
+        }
+        let s = |r: &Report, k: &str| r.summary_value(k).unwrap();
+        assert_eq!(s(&r, "insertion_angle_drift_deg"), drift[drift.len() - 1]);
+        assert_eq!(s(&r, "lp_insertion_angle_initial_deg"), lp[0]);
+        assert_eq!(s(&g, "insertion_angle_drift_deg"), 0.0);
+        assert_eq!(r.label("insertion_angles"), Some("pharyngomodel"));
+        assert_eq!(g.label("insertion_angles"), Some("geometric"));
+        for stem in [
+            "lp_insertion_angle",
+            "le_insertion_angle",
+            "op_insertion_angle",
+            "op_outlever_angle",
+        ] {
+            for end in ["initial", "end"] {
+                let geo = format!("{stem}_geometric_{end}_deg");
+                let used = format!("{stem}_{end}_deg");
+                // Geometric keys do not depend on the mode; the geometric mode uses them.
+                assert_eq!(s(&r, &geo), s(&g, &geo), "fish {n} {geo}");
+                assert!((s(&g, &used) - s(&g, &geo)).abs() < 1e-9, "fish {n} {used}");
+            }
+        }
+        // Kinematics and the OD rows do not depend on the mode.
+        for key in [
+            "kt",
+            "eb4_rotation_deg",
+            "torque_od_end",
+            "bite_force_linkage_od_end",
+            "bite_force_static_total",
+        ] {
+            assert_eq!(s(&r, key), s(&g, key), "fish {n} {key}");
+        }
+        // Without shortening the final LP length is the rest length: no stale angle.
+        let mut z = specimen(&f);
+        z.parameters
+            .insert("lp_shortening".into(), ParamValue::Number(0.0));
+        let a = PharyngealJaw.simulate(&z).unwrap();
+        z.parameters.insert(
+            "insertion_angles".into(),
+            ParamValue::Text("geometric".into()),
+        );
+        let b = PharyngealJaw.simulate(&z).unwrap();
+        for ((k, x), (_, y)) in a.summary.iter().zip(&b.summary) {
+            assert!((x - y).abs() < 1e-9, "fish {n} {k}: {x} vs {y}");
+        }
+    }
+    let err = PharyngealJaw
+        .simulate(&{
+            let mut s = specimen(&fish(2));
+            s.parameters.insert(
+                "insertion_angles".into(),
+                ParamValue::Text("measured".into()),
+            );
+            s
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("insertion_angles"), "{err}");
 }
