@@ -784,3 +784,16 @@ fn insertion_angle_bookkeeping() {
         .unwrap_err();
     assert!(err.to_string().contains("insertion_angles"), "{err}");
 }
+
+#[test]
+fn passes_the_mechanism_conformance_check() {
+    for n in 1..=6 {
+        for mode in ["pharyngomodel", "geometric"] {
+            let mut s = specimen(&fish(n));
+            s.parameters
+                .insert("insertion_angles".into(), ParamValue::Text(mode.into()));
+            let problems = linkage_core::mechanism::conformance_problems(&PharyngealJaw, &s);
+            assert!(problems.is_empty(), "fish {n} {mode}: {problems:?}");
+        }
+    }
+}
