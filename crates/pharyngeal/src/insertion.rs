@@ -89,7 +89,12 @@ impl Turn {
     /// The unsigned angle ∠(a,v,c) at `v`, in [0, π].
     #[inline]
     pub fn at(a: Point, v: Point, c: Point) -> Self {
-        Self::between(a - v, c - v).unsigned()
+        let (u, w) = (a - v, c - v);
+        let inv = 1.0 / (u.norm_squared() * w.norm_squared()).sqrt();
+        Self {
+            cos: u.dot(&w) * inv,
+            sin: cross(u, w).abs() * inv,
+        }
     }
 
     /// The same angle folded into [0, π] (its absolute value).
@@ -153,6 +158,19 @@ impl InsertionSet {
     }
 }
 
+/// The same four angles in radians (for the report).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InsertionRadians {
+    /// LP insertion angle.
+    pub lp: f64,
+    /// LE insertion angle.
+    pub le: f64,
+    /// OP insertion angle.
+    pub op: f64,
+    /// OP–outlever angle β_OP.
+    pub op_outlever: f64,
+}
+
 /// The bookkeeping of one bite: built once from the rest position, then applied per step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AngleBook {
@@ -161,6 +179,8 @@ pub struct AngleBook {
     /// The angles at rest as the bookkeeping reports them (pharyngomodel: the LP angle of
     /// R1, the others geometric).
     pub initial: InsertionSet,
+    /// [`AngleBook::initial`] in radians.
+    pub initial_radians: InsertionRadians,
 }
 
 /// R1's initial LP insertion angle: the angle at 4 of the triangle 1-4-3 with the LP side
@@ -192,22 +212,63 @@ pub fn program_initial_lp_angle(rest: &Landmarks, lp_length: f64) -> Turn {
 }
 
 impl AngleBook {
-    /// The bookkeeping for a bite whose rest geometric angles are `rest_geometric`, rest
-    /// landmarks `rest` and final LP length `lp_end_length`.
+    /// The bookkeeping for a bite whose rest geometric angles are `rest_geometric`
+    /// (`rest_radians` in radians), rest landmarks `rest` and final LP length
+    /// `lp_end_length`.
     pub fn new(
         mode: InsertionAngles,
         rest: &Landmarks,
         rest_geometric: &InsertionSet,
+        rest_radians: &InsertionRadians,
         lp_end_length: f64,
     ) -> Self {
-        let initial = match mode {
-            InsertionAngles::Geometric => *rest_geometric,
-            InsertionAngles::PharyngoModel => InsertionSet {
-                lp: program_initial_lp_angle(rest, lp_end_length),
-                ..*rest_geometric
+        match mode {
+            InsertionAngles::Geometric => Self {
+                mode,
+                initial: *rest_geometric,
+                initial_radians: *rest_radians,
             },
-        };
-        Self { mode, initial }
+            InsertionAngles::PharyngoModel => {
+                let lp = program_initial_lp_angle(rest, lp_end_length);
+                Self {
+                    mode,
+                    initial: InsertionSet {
+                        lp,
+                        ..*rest_geometric
+                    },
+                    initial_radians: InsertionRadians {
+                        lp: lp.radians(),
+                        ..*rest_radians
+                    },
+                }
+            }
+        }
+    }
+
+    /// [`AngleBook::apply`] in radians: the bookkept angles and the drift.
+    #[inline]
+    pub fn apply_radians(
+        &self,
+        geometric: &InsertionRadians,
+        at_rest: bool,
+    ) -> (InsertionRadians, f64) {
+        match self.mode {
+            InsertionAngles::Geometric => (*geometric, 0.0),
+            InsertionAngles::PharyngoModel if at_rest => (self.initial_radians, 0.0),
+            InsertionAngles::PharyngoModel => {
+                let i = &self.initial_radians;
+                let drift = geometric.lp - i.lp;
+                (
+                    InsertionRadians {
+                        lp: geometric.lp,
+                        le: i.le + drift,
+                        op: i.op + drift,
+                        op_outlever: i.op_outlever - drift,
+                    },
+                    drift,
+                )
+            }
+        }
     }
 
     /// The bookkept angles at a step with geometric angles `geometric`, and the drift D

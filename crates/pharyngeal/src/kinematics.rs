@@ -1,8 +1,10 @@
 //! The bite kinematics of the Methods (items 1-11), from two configurations: the rest
 //! position and the current step.
 
+use std::f64::consts::PI;
+
 use linkage_core::geometry::{
-    Point, Vector, angle_at, cross, distance_to_line, perp, signed_angle,
+    Point, Vector, angle_at, cross, distance_to_line, perp, signed_angle, turn_angle,
 };
 
 use crate::landmarks::*;
@@ -61,6 +63,8 @@ pub struct Kinematics {
     pub op_eb4_angle: f64,
     /// ∠(2,6,5), OD insertion angle on PB3 (radians).
     pub od_pb3_angle: f64,
+    /// ∠(8,5,3), the OP–outlever angle β_OP (radians).
+    pub op_outlever_angle: f64,
 }
 
 /// Distance from 7 to the line 8-10, positive on the tooth's side at rest.
@@ -136,5 +140,238 @@ pub fn kinematics(rest: &Configuration, now: &Configuration, sense: f64) -> Kine
             c.at(OD_INSERTION),
             c.at(EB4_FULCRUM),
         ),
+        op_outlever_angle: angle_at(c.at(OP_ORIGIN), c.at(EB4_FULCRUM), c.at(EB4_PB3_JOINT)),
+    }
+}
+
+/// An angle followed through the bite by its small per-step changes: the change between
+/// two steps is a small turn (the Taylor series of atan in [`turn_angle`], no `atan2`),
+/// added to the value of the previous step. The tracked quantity is given as an
+/// unnormalized complex number `z` (a vector whose direction is the angle).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tracked {
+    value: f64,
+    prev: Vector,
+}
+
+impl Tracked {
+    /// Starts at the direction of `z` (one `atan2`).
+    fn start(z: Vector) -> Self {
+        Self {
+            value: z.y.atan2(z.x),
+            prev: z,
+        }
+    }
+
+    /// Starts at zero with direction `z` (a rotation since rest).
+    fn zero(z: Vector) -> Self {
+        Self {
+            value: 0.0,
+            prev: z,
+        }
+    }
+
+    /// Moves to the direction of `z`; the value stays in (−π, π].
+    #[inline]
+    fn to(&mut self, z: Vector) -> f64 {
+        let mut v = self.value + turn_angle(self.prev, z);
+        if v > PI {
+            v -= 2.0 * PI;
+        } else if v <= -PI {
+            v += 2.0 * PI;
+        }
+        self.value = v;
+        self.prev = z;
+        v
+    }
+}
+
+/// The angle at `v` from the ray to `a` to the ray to `c` as a complex number (dot, cross).
+#[inline]
+fn corner(a: Point, v: Point, c: Point) -> Vector {
+    let (u, w) = (a - v, c - v);
+    Vector::new(u.dot(&w), cross(u, w))
+}
+
+/// [`kinematics`] for a sequence of steps, without `atan2` after the rest position: every
+/// angle follows its per-step change (equal to the direct computation to rounding). Steps
+/// must be given in order, the first being the rest position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinematicsTracker {
+    rest: Landmarks,
+    rest_le_insertion: Point,
+    sense: f64,
+    down: Vector,
+    mediad: f64,
+    rest_gape_side: f64,
+    lp_rotation: Tracked,
+    eb4_absolute_rotation: Tracked,
+    pb3_rotation: Tracked,
+    bite_vector: Option<Tracked>,
+    lp_eb4: Tracked,
+    lp_eb4_rest: f64,
+    eb4_pb3: Tracked,
+    le_eb4: Tracked,
+    op_eb4: Tracked,
+    od_pb3: Tracked,
+    op_outlever: Tracked,
+}
+
+fn gape_side(lm: &Landmarks) -> f64 {
+    cross(
+        lm.at(CB5_ANTERIOR_TIP) - lm.at(OP_ORIGIN),
+        lm.at(PB3_CANINE_TIP) - lm.at(OP_ORIGIN),
+    )
+}
+
+impl KinematicsTracker {
+    /// A tracker at the rest position `rest`, rotations in the sense `sense`.
+    pub fn new(rest: &Configuration, sense: f64) -> Self {
+        let r = &rest.landmarks;
+        let line = |a, b| r.at(b) - r.at(a);
+        let skull = r.at(LE_ORIGIN) - r.at(LP_ORIGIN);
+        let mut down = perp(skull).normalize();
+        if down.dot(&(r.at(PB3_CANINE_TIP) - r.at(LP_ORIGIN))) < 0.0 {
+            down = -down;
+        }
+        let mediad = cross(down, r.at(PB3_ANTERIOR_TIP) - r.at(PB3_CANINE_TIP)).signum();
+        let lp_eb4 = Tracked::start(corner(
+            r.at(LP_ORIGIN),
+            r.at(LP_INSERTION),
+            r.at(EB4_FULCRUM),
+        ));
+        Self {
+            rest: *r,
+            rest_le_insertion: rest.le_insertion,
+            sense,
+            down,
+            mediad,
+            rest_gape_side: gape_side(r),
+            lp_rotation: Tracked::zero(line(LP_ORIGIN, LP_INSERTION)),
+            eb4_absolute_rotation: Tracked::zero(line(EB4_FULCRUM, EB4_PB3_JOINT)),
+            pb3_rotation: Tracked::zero(line(PB3_ANTERIOR_TIP, EB4_PB3_JOINT)),
+            bite_vector: None,
+            lp_eb4_rest: lp_eb4.value.abs(),
+            lp_eb4,
+            eb4_pb3: Tracked::start(corner(
+                r.at(EB4_FULCRUM),
+                r.at(EB4_PB3_JOINT),
+                r.at(PB3_ANTERIOR_TIP),
+            )),
+            le_eb4: Tracked::start(corner(
+                r.at(LE_ORIGIN),
+                rest.le_insertion,
+                r.at(EB4_FULCRUM),
+            )),
+            op_eb4: Tracked::start(corner(
+                r.at(OP_ORIGIN),
+                r.at(EB4_FULCRUM),
+                r.at(LP_INSERTION),
+            )),
+            od_pb3: Tracked::start(corner(
+                r.at(PB3_ANTERIOR_TIP),
+                r.at(OD_INSERTION),
+                r.at(EB4_FULCRUM),
+            )),
+            op_outlever: Tracked::start(corner(
+                r.at(OP_ORIGIN),
+                r.at(EB4_FULCRUM),
+                r.at(EB4_PB3_JOINT),
+            )),
+        }
+    }
+
+    /// The kinematics of the next step `now`.
+    pub fn step(&mut self, now: &Configuration) -> Kinematics {
+        let (r, c) = (&self.rest, &now.landmarks);
+        let d = |a: Point, b: Point| (a - b).norm();
+        let line = |a, b| c.at(b) - c.at(a);
+        let chord = c.at(PB3_CANINE_TIP) - r.at(PB3_CANINE_TIP);
+        let bite_vector_angle = if chord.norm_squared() > 0.0 {
+            let z = Vector::new(self.down.dot(&chord), cross(self.down, chord));
+            let t = match &mut self.bite_vector {
+                Some(t) => t.to(z),
+                None => {
+                    let t = Tracked::start(z);
+                    self.bite_vector = Some(t);
+                    t.value
+                }
+            };
+            self.mediad * t
+        } else {
+            self.bite_vector = None;
+            f64::NAN
+        };
+        let lp_eb4 = self
+            .lp_eb4
+            .to(corner(
+                c.at(LP_ORIGIN),
+                c.at(LP_INSERTION),
+                c.at(EB4_FULCRUM),
+            ))
+            .abs();
+        let gape_abs = distance_to_line(
+            c.at(PB3_CANINE_TIP),
+            c.at(OP_ORIGIN),
+            c.at(CB5_ANTERIOR_TIP),
+        );
+        Kinematics {
+            lp_length: d(c.at(LP_ORIGIN), c.at(LP_INSERTION)),
+            lp_rotation: self.sense * self.lp_rotation.to(line(LP_ORIGIN, LP_INSERTION)),
+            eb4_rotation: lp_eb4 - self.lp_eb4_rest,
+            eb4_absolute_rotation: self.sense
+                * self
+                    .eb4_absolute_rotation
+                    .to(line(EB4_FULCRUM, EB4_PB3_JOINT)),
+            pb3_rotation: self.sense * self.pb3_rotation.to(line(PB3_ANTERIOR_TIP, EB4_PB3_JOINT)),
+            gape: if gape_side(c) * self.rest_gape_side < 0.0 {
+                -gape_abs
+            } else {
+                gape_abs
+            },
+            bite_vector_distance: chord.norm(),
+            bite_vector_angle,
+            le_length: d(c.at(LE_ORIGIN), now.le_insertion),
+            le_insertion_travel: d(now.le_insertion, self.rest_le_insertion),
+            od_length: d(c.at(OD_INSERTION), c.at(EB4_FULCRUM)),
+            op_length: d(c.at(OP_ORIGIN), c.at(EB4_FULCRUM)),
+            lp_eb4_angle: lp_eb4,
+            eb4_pb3_angle: self
+                .eb4_pb3
+                .to(corner(
+                    c.at(EB4_FULCRUM),
+                    c.at(EB4_PB3_JOINT),
+                    c.at(PB3_ANTERIOR_TIP),
+                ))
+                .abs(),
+            le_eb4_angle: self
+                .le_eb4
+                .to(corner(c.at(LE_ORIGIN), now.le_insertion, c.at(EB4_FULCRUM)))
+                .abs(),
+            op_eb4_angle: self
+                .op_eb4
+                .to(corner(
+                    c.at(OP_ORIGIN),
+                    c.at(EB4_FULCRUM),
+                    c.at(LP_INSERTION),
+                ))
+                .abs(),
+            od_pb3_angle: self
+                .od_pb3
+                .to(corner(
+                    c.at(PB3_ANTERIOR_TIP),
+                    c.at(OD_INSERTION),
+                    c.at(EB4_FULCRUM),
+                ))
+                .abs(),
+            op_outlever_angle: self
+                .op_outlever
+                .to(corner(
+                    c.at(OP_ORIGIN),
+                    c.at(EB4_FULCRUM),
+                    c.at(EB4_PB3_JOINT),
+                ))
+                .abs(),
+        }
     }
 }

@@ -75,12 +75,14 @@ pub fn simulate_bite(lm: &Landmarks, params: &BiteParameters) -> Result<Bite, Ph
     let rest = &motion.steps[0];
     let ma = forces::MechanicalAdvantages::of(&rest.landmarks, rest.le_insertion);
     let sense = kinematics::closing_sense(&rest.landmarks);
-    let rest_kinematics = kinematics::kinematics(rest, rest, sense);
+    let mut tracker = kinematics::KinematicsTracker::new(rest, sense);
+    let rest_kinematics = tracker.step(rest);
     let n = motion.steps.len() - 1;
     let book = insertion::AngleBook::new(
         params.insertion_angles,
         &rest.landmarks,
         &insertion::InsertionSet::geometric(&rest.landmarks, rest.le_insertion),
+        &steps::insertion_radians(&rest_kinematics),
         rest_kinematics.lp_length * (1.0 - params.lp_fraction(n)),
     );
     let ctx = steps::StepContext {
@@ -94,7 +96,7 @@ pub fn simulate_bite(lm: &Landmarks, params: &BiteParameters) -> Result<Bite, Ph
         .steps
         .iter()
         .enumerate()
-        .map(|(k, c)| steps::step(rest, c, &ctx, k == 0).values)
+        .map(|(k, c)| steps::step(c, &ctx, &mut tracker, k == 0).values)
         .collect();
     let (first, last) = (&rows[0], &rows[rows.len() - 1]);
     let summary = summary::summarize(first, last, &ma, &params.forces, first.lp_length);

@@ -4,8 +4,8 @@ use linkage_core::geometry::deg;
 use linkage_core::mechanism::Quantity;
 
 use crate::forces::{MechanicalAdvantages, PaperForces, paper_forces};
-use crate::insertion::{AngleBook, InsertionSet};
-use crate::kinematics::{Kinematics, kinematics};
+use crate::insertion::{AngleBook, InsertionRadians, InsertionSet};
+use crate::kinematics::{Kinematics, KinematicsTracker};
 use crate::motion::Configuration;
 use crate::parameters::MuscleForces;
 
@@ -123,17 +123,29 @@ fn ratio(a: f64, b: f64) -> f64 {
     if b.abs() > 1e-12 { a / b } else { f64::NAN }
 }
 
-/// All values of step `now` (`at_rest`: it is step 0).
+/// The geometric insertion angles of kinematics `k` in radians.
+pub fn insertion_radians(k: &Kinematics) -> InsertionRadians {
+    InsertionRadians {
+        lp: k.lp_eb4_angle,
+        le: k.le_eb4_angle,
+        op: k.op_eb4_angle,
+        op_outlever: k.op_outlever_angle,
+    }
+}
+
+/// All values of step `now` (`at_rest`: it is step 0), the steps given in order to
+/// `tracker`.
 pub fn step(
-    rest: &Configuration,
     now: &Configuration,
     ctx: &StepContext,
+    tracker: &mut KinematicsTracker,
     at_rest: bool,
 ) -> StepDetail {
-    let k = kinematics(rest, now, ctx.sense);
+    let k = tracker.step(now);
     let k0 = &ctx.rest;
     let geometric = InsertionSet::geometric(&now.landmarks, now.le_insertion);
-    let (angles, drift) = ctx.book.apply(&geometric, at_rest);
+    let (angles, _) = ctx.book.apply(&geometric, at_rest);
+    let (radians, drift) = ctx.book.apply_radians(&insertion_radians(&k), at_rest);
     let f = paper_forces(&now.landmarks, &angles, &ctx.ma, &ctx.forces);
     let s = now.static_forces.0;
     let values = StepValues {
@@ -164,12 +176,12 @@ pub fn step(
         le_eb4_angle_deg: deg(k.le_eb4_angle),
         op_eb4_angle_deg: deg(k.op_eb4_angle),
         od_pb3_angle_deg: deg(k.od_pb3_angle),
-        op_outlever_angle_geometric_deg: deg(geometric.op_outlever.radians()),
-        lp_insertion_angle_deg: deg(angles.lp.radians()),
-        le_insertion_angle_deg: deg(angles.le.radians()),
-        op_insertion_angle_deg: deg(angles.op.radians()),
-        op_outlever_angle_deg: deg(angles.op_outlever.radians()),
-        insertion_angle_drift_deg: deg(drift.radians()),
+        op_outlever_angle_geometric_deg: deg(k.op_outlever_angle),
+        lp_insertion_angle_deg: deg(radians.lp),
+        le_insertion_angle_deg: deg(radians.le),
+        op_insertion_angle_deg: deg(radians.op),
+        op_outlever_angle_deg: deg(radians.op_outlever),
+        insertion_angle_drift_deg: deg(drift),
         lp_ema: f.ema.lp,
         le_ema: f.ema.le,
         op_ema: f.ema.op,

@@ -797,3 +797,45 @@ fn passes_the_mechanism_conformance_check() {
         }
     }
 }
+
+/// The per-step angle tracking (small turns instead of `atan2`) gives the direct
+/// kinematics to rounding.
+#[test]
+fn tracked_kinematics_equal_the_direct_ones() {
+    use pharyngeal::kinematics::{KinematicsTracker, closing_sense, kinematics};
+    for n in 1..=6 {
+        let lm = pharyngeal::Landmarks::from_specimen(&specimen(&fish(n))).unwrap();
+        let motion =
+            pharyngeal::motion::solve(&lm, &pharyngeal::BiteParameters::default()).unwrap();
+        let rest = &motion.steps[0];
+        let sense = closing_sense(&rest.landmarks);
+        let mut tracker = KinematicsTracker::new(rest, sense);
+        for (k, c) in motion.steps.iter().enumerate() {
+            let (a, b) = (tracker.step(c), kinematics(rest, c, sense));
+            let pairs = [
+                (a.lp_rotation, b.lp_rotation),
+                (a.eb4_rotation, b.eb4_rotation),
+                (a.eb4_absolute_rotation, b.eb4_absolute_rotation),
+                (a.pb3_rotation, b.pb3_rotation),
+                (a.gape, b.gape),
+                (a.lp_eb4_angle, b.lp_eb4_angle),
+                (a.eb4_pb3_angle, b.eb4_pb3_angle),
+                (a.le_eb4_angle, b.le_eb4_angle),
+                (a.op_eb4_angle, b.op_eb4_angle),
+                (a.od_pb3_angle, b.od_pb3_angle),
+                (a.op_outlever_angle, b.op_outlever_angle),
+            ];
+            for (i, (x, y)) in pairs.into_iter().enumerate() {
+                assert!(
+                    (x - y).abs() < 1e-13,
+                    "fish {n} step {k} quantity {i}: {x} vs {y}"
+                );
+            }
+            if k == 0 {
+                assert!(a.bite_vector_angle.is_nan() && b.bite_vector_angle.is_nan());
+            } else {
+                assert!((a.bite_vector_angle - b.bite_vector_angle).abs() < 1e-13);
+            }
+        }
+    }
+}
