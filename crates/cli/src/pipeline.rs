@@ -39,50 +39,75 @@ pub fn progress() -> ProgressBar {
     bar
 }
 
+/// A chunk of raw specimens with the 1-based position of its first one.
+type Chunk = (usize, Vec<Result<RawSpecimen, Failure>>);
+
 /// Simulates every specimen of `set`, calling `sink` with each chunk's outcomes in order.
+///
+/// A reader thread reads (and checks for duplicate ids) the next chunk while this one is
+/// simulated.
 pub fn process<E>(
     set: &PreparedSet,
-    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>>,
+    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send,
     bar: &ProgressBar,
     mut sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
+    std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
+        scope.spawn(move || read_chunks(set, specimens, |c| tx.send(c).is_ok()));
+        for (first, chunk) in rx {
+            let outcomes: Vec<Outcome> = chunk
+                .into_par_iter()
+                .enumerate()
+                .map(|(i, r)| run_one(set, r, first + i))
+                .collect();
+            bar.inc(outcomes.len() as u64);
+            sink(&outcomes)?;
+            // Free the reports on the worker threads (cheaper than one thread freeing all).
+            outcomes.into_par_iter().for_each(drop);
+        }
+        Ok(())
+    })
+}
+
+/// Reads chunks of [`CHUNK`] specimens, turning repeated ids into failures, until `send`
+/// refuses one or the input ends.
+fn read_chunks(
+    set: &PreparedSet,
+    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>>,
+    mut send: impl FnMut(Chunk) -> bool,
+) {
     let mut seen: HashSet<String> = HashSet::new();
     let mut specimens = specimens.peekable();
-    let mut ordinal = 0usize;
+    let mut next = 1usize;
     while specimens.peek().is_some() {
-        let chunk: Vec<Result<RawSpecimen, Failure>> = specimens
+        let chunk: Vec<_> = specimens
             .by_ref()
             .take(CHUNK)
             .map(|r| {
-                ordinal += 1;
                 let raw = r?;
-                if !seen.insert(raw.id.clone()) {
-                    let mut f = Failure::new(
-                        &set.header.source,
-                        raw.loc.clone(),
-                        format!("duplicate specimen id `{}`", raw.id),
-                    )
-                    .for_specimen(&raw.id);
-                    if set.header.source.text.is_none() {
-                        f = f.with_help("a specimen's CSV rows must be consecutive");
-                    }
-                    return Err(f);
+                if seen.insert(raw.id.clone()) {
+                    return Ok(raw);
                 }
-                Ok(raw)
+                let f = Failure::new(
+                    &set.header.source,
+                    raw.loc.clone(),
+                    format!("duplicate specimen id `{}`", raw.id),
+                )
+                .for_specimen(&raw.id);
+                Err(if set.header.source.text.is_none() {
+                    f.with_help("a specimen's CSV rows must be consecutive")
+                } else {
+                    f
+                })
             })
             .collect();
-        let first = ordinal - chunk.len();
-        let outcomes: Vec<Outcome> = chunk
-            .into_par_iter()
-            .enumerate()
-            .map(|(i, r)| run_one(set, r, first + i + 1))
-            .collect();
-        bar.inc(outcomes.len() as u64);
-        sink(&outcomes)?;
-        // Free the reports on the threads that made them (cheaper than one thread freeing all).
-        outcomes.into_par_iter().for_each(drop);
+        let len = chunk.len();
+        if !send((next, chunk)) {
+            return;
+        }
+        next += len;
     }
-    Ok(())
 }
 
 fn run_one(set: &PreparedSet, raw: Result<RawSpecimen, Failure>, ordinal: usize) -> Outcome {

@@ -5,7 +5,7 @@ use std::io::{self, Write};
 use linkage_core::report::Report;
 use rayon::prelude::*;
 
-use super::{Sink, csv_field, number};
+use super::{OrderedLookup, Sink, csv_field, number};
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
 
@@ -99,11 +99,13 @@ fn rows(
     match kind {
         CsvKind::Summary => {
             out.extend_from_slice(&prefix);
+            let mut values = OrderedLookup::new(&report.summary);
+            let mut labels = OrderedLookup::new(&report.labels);
             for c in columns {
                 out.push(b',');
-                if let Some(v) = report.summary_value(c) {
-                    number(&mut out, v);
-                } else if let Some(l) = report.label(c) {
+                if let Some(v) = values.get(c) {
+                    number(&mut out, *v);
+                } else if let Some(l) = labels.get(c) {
                     csv_field(&mut out, l);
                 }
             }

@@ -7,7 +7,7 @@ pub mod csv;
 pub mod json;
 pub mod table;
 
-use std::io::{self, Write};
+use std::io;
 
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
@@ -51,9 +51,39 @@ pub fn union_keys<'a>(lists: impl IntoIterator<Item = Vec<&'a str>>) -> Vec<Stri
     out
 }
 
-/// A number for CSV and tables: shortest round-trip form.
+/// A number for CSV: shortest round-trip form (ryu), nothing for a non-finite value.
 pub fn number(out: &mut Vec<u8>, v: f64) {
-    let _ = write!(out, "{v:?}");
+    if v.is_finite() {
+        out.extend_from_slice(ryu::Buffer::new().format_finite(v).as_bytes());
+    }
+}
+
+/// Looks up keys of `pairs` in the order of a column list: a cursor makes the usual case
+/// (report keys in the mechanism's declared order) linear instead of quadratic.
+#[derive(Debug)]
+pub struct OrderedLookup<'a, V> {
+    pairs: &'a [(linkage_core::mechanism::Key, V)],
+    next: usize,
+}
+
+impl<'a, V> OrderedLookup<'a, V> {
+    /// A lookup over `pairs`.
+    pub fn new(pairs: &'a [(linkage_core::mechanism::Key, V)]) -> Self {
+        Self { pairs, next: 0 }
+    }
+
+    /// The value of `key`, if present.
+    pub fn get(&mut self, key: &str) -> Option<&'a V> {
+        if let Some((k, v)) = self.pairs.get(self.next) {
+            if k == key {
+                self.next += 1;
+                return Some(v);
+            }
+        }
+        let i = self.pairs.iter().position(|(k, _)| k == key)?;
+        self.next = i + 1;
+        Some(&self.pairs[i].1)
+    }
 }
 
 /// A CSV field, quoted when needed.
