@@ -27,62 +27,33 @@ const SPECIMEN_KEYS: &[&str] = &["id", "landmarks", "parameters", "image", "tps_
 /// A parsed set: the header and each specimen (or why it could not be read).
 pub type ParsedSet = (SetHeader, Vec<Result<RawSpecimen, Failure>>);
 
+/// Specimens per piece of the split parse.
+const PIECE: usize = 512;
+
 /// Parses a specimen-set TOML text. `Err` is a file-level failure (syntax, structure).
+///
+/// Large sets are split before `[[specimens]]` lines and the pieces parsed in parallel; the
+/// whole text is parsed instead whenever a piece is not a plain run of specimens (or does not
+/// parse), so results and error spans are those of parsing the whole text.
 pub fn parse(source: &Arc<SourceFile>) -> Result<ParsedSet, Failure> {
     let text = source.text.as_deref().unwrap_or("");
-    let doc = DeTable::parse(text).map_err(|e| {
-        let loc = e.span().map_or(Loc::Unknown, Loc::Span);
-        Failure::fatal(source, loc, format!("invalid TOML: {}", e.message().trim()))
-    })?;
-    let doc = doc.get_ref();
-    let fatal = |loc: Loc, msg: String| Failure::fatal(source, loc, msg);
-
-    for (key, _) in doc.iter() {
-        if !SET_KEYS.contains(&key.get_ref().as_ref()) {
-            return Err(fatal(span(key), format!("unknown key `{}`", key.get_ref()))
-                .with_help(suggest(key.get_ref(), "set key", SET_KEYS)));
+    let cuts = piece_starts(text);
+    if cuts.len() > 1 {
+        if let Some(parsed) = parse_pieces(source, text, &cuts) {
+            return parsed;
         }
     }
-    let mechanism = match doc.get("mechanism") {
-        Some(v) => match v.get_ref() {
-            DeValue::String(s) => At::new(s.to_string(), span(v)),
-            other => {
-                return Err(fatal(
-                    span(v),
-                    format!("`mechanism` must be a string, found {}", other.type_str()),
-                ));
-            }
-        },
-        None => {
-            return Err(fatal(Loc::Unknown, "missing `mechanism = \"...\"`".into())
-                .with_help("list the registered ids with `jawlink mechanisms`"));
-        }
-    };
-    let mut header = SetHeader::new(Arc::clone(source), mechanism);
-    header.species = text_field(source, doc, "species")?;
-    header.units = text_field(source, doc, "units")?;
-    header.citation = text_field(source, doc, "source")?;
-    if let Some(v) = doc.get("parameters") {
-        header.parameters = params(source, v).map_err(fatalize)?;
-    }
-    if let Some(v) = doc.get("linkage") {
-        let table = table_of(source, v, "linkage").map_err(fatalize)?;
-        let mut decl = BTreeMap::new();
-        for (k, v) in table.iter() {
-            decl.insert(
-                k.get_ref().to_string(),
-                param_value(source, v).map_err(fatalize)?,
-            );
-        }
-        header.linkage = Some(At::new(decl, span(v)));
-    }
-    let specimens = match doc.get("specimens") {
+    let doc = DeTable::parse(text).map_err(|e| syntax(source, &e))?;
+    let cx = Cx { source, offset: 0 };
+    let header = header(&cx, doc.get_ref())?;
+    let specimens = match doc.get_ref().get("specimens") {
         None => Vec::new(),
         Some(v) => match v.get_ref() {
-            DeValue::Array(items) => specimens(source, items),
+            DeValue::Array(items) => specimens(&cx, items, 0),
             other => {
-                return Err(fatal(
-                    span(v),
+                return Err(Failure::fatal(
+                    source,
+                    cx.span(v),
                     format!(
                         "`specimens` must be an array of tables (`[[specimens]]`), found {}",
                         other.type_str()
@@ -94,27 +65,155 @@ pub fn parse(source: &Arc<SourceFile>) -> Result<ParsedSet, Failure> {
     Ok((header, specimens))
 }
 
+fn syntax(source: &Arc<SourceFile>, e: &toml::de::Error) -> Failure {
+    let loc = e.span().map_or(Loc::Unknown, Loc::Span);
+    Failure::fatal(source, loc, format!("invalid TOML: {}", e.message().trim()))
+}
+
+/// Byte offsets where pieces start: 0 (the header), then every [`PIECE`]-th line that is a
+/// `[[specimens]]` header.
+fn piece_starts(text: &str) -> Vec<usize> {
+    let mut cuts = vec![0];
+    let mut seen = 0usize;
+    let mut at = 0usize;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        if t.starts_with("[[specimens]]") {
+            if seen % PIECE == 0 {
+                cuts.push(at);
+            }
+            seen += 1;
+        }
+        at += line.len();
+    }
+    cuts
+}
+
+/// The split parse, or `None` when the whole text must be parsed instead.
+fn parse_pieces(
+    source: &Arc<SourceFile>,
+    text: &str,
+    cuts: &[usize],
+) -> Option<Result<ParsedSet, Failure>> {
+    use rayon::prelude::*;
+    let ranges: Vec<(usize, usize)> = cuts
+        .iter()
+        .zip(cuts.iter().skip(1).chain(std::iter::once(&text.len())))
+        .map(|(&a, &b)| (a, b))
+        .collect();
+    let docs: Vec<Option<Spanned<DeTable<'_>>>> = ranges
+        .par_iter()
+        .map(|&(a, b)| DeTable::parse(text.get(a..b)?).ok())
+        .collect();
+    let docs: Vec<Spanned<DeTable<'_>>> = docs.into_iter().collect::<Option<_>>()?;
+    let (head, pieces) = docs.split_first()?;
+    if head.get_ref().contains_key("specimens") {
+        return None;
+    }
+    let mut items: Vec<(usize, &DeArray<'_>)> = Vec::with_capacity(pieces.len());
+    for (doc, &(offset, _)) in pieces.iter().zip(&ranges[1..]) {
+        let doc = doc.get_ref();
+        match (doc.len(), doc.get("specimens").map(|v| v.get_ref())) {
+            (1, Some(DeValue::Array(a))) => items.push((offset, a)),
+            _ => return None,
+        }
+    }
+    let header = match header(&Cx { source, offset: 0 }, head.get_ref()) {
+        Ok(h) => h,
+        Err(e) => return Some(Err(e)),
+    };
+    let mut bases = Vec::with_capacity(items.len());
+    let mut n = 0;
+    for (_, a) in &items {
+        bases.push(n);
+        n += a.len();
+    }
+    let specimens: Vec<Vec<Result<RawSpecimen, Failure>>> = items
+        .par_iter()
+        .zip(bases)
+        .map(|(&(offset, a), base)| specimens(&Cx { source, offset }, a, base))
+        .collect();
+    Some(Ok((header, specimens.into_iter().flatten().collect())))
+}
+
+/// The set's header from the top-level table.
+fn header(cx: &Cx<'_>, doc: &DeTable<'_>) -> Result<SetHeader, Failure> {
+    let source = cx.source;
+    let fatal = |loc: Loc, msg: String| Failure::fatal(source, loc, msg);
+    for (key, _) in doc.iter() {
+        if !SET_KEYS.contains(&key.get_ref().as_ref()) {
+            return Err(
+                fatal(cx.span(key), format!("unknown key `{}`", key.get_ref())).with_help(suggest(
+                    key.get_ref(),
+                    "set key",
+                    SET_KEYS,
+                )),
+            );
+        }
+    }
+    let mechanism = match doc.get("mechanism") {
+        Some(v) => match v.get_ref() {
+            DeValue::String(s) => At::new(s.to_string(), cx.span(v)),
+            other => {
+                return Err(fatal(
+                    cx.span(v),
+                    format!("`mechanism` must be a string, found {}", other.type_str()),
+                ));
+            }
+        },
+        None => {
+            return Err(fatal(Loc::Unknown, "missing `mechanism = \"...\"`".into())
+                .with_help("list the registered ids with `jawlink mechanisms`"));
+        }
+    };
+    let mut header = SetHeader::new(Arc::clone(source), mechanism);
+    header.species = text_field(cx, doc, "species")?;
+    header.units = text_field(cx, doc, "units")?;
+    header.citation = text_field(cx, doc, "source")?;
+    if let Some(v) = doc.get("parameters") {
+        header.parameters = params(cx, v).map_err(fatalize)?;
+    }
+    if let Some(v) = doc.get("linkage") {
+        let table = table_of(cx, v, "linkage").map_err(fatalize)?;
+        let mut decl = BTreeMap::new();
+        for (k, v) in table.iter() {
+            decl.insert(
+                k.get_ref().to_string(),
+                param_value(cx, v).map_err(fatalize)?,
+            );
+        }
+        header.linkage = Some(At::new(decl, cx.span(v)));
+    }
+    Ok(header)
+}
+
+/// Where a parsed piece sits in the file: its source and the byte offset of the piece.
+struct Cx<'a> {
+    source: &'a Arc<SourceFile>,
+    offset: usize,
+}
+
+impl Cx<'_> {
+    /// The file location of a spanned value of the piece.
+    fn span<T>(&self, s: &Spanned<T>) -> Loc {
+        let r = s.span();
+        Loc::Span(r.start + self.offset..r.end + self.offset)
+    }
+}
+
 fn fatalize(mut f: Failure) -> Failure {
     f.severity = crate::diagnostics::Severity::Fatal;
     f
 }
 
-fn span<T>(s: &Spanned<T>) -> Loc {
-    Loc::Span(s.span())
-}
-
-fn text_field(
-    source: &Arc<SourceFile>,
-    doc: &DeTable<'_>,
-    key: &str,
-) -> Result<Option<String>, Failure> {
+fn text_field(cx: &Cx<'_>, doc: &DeTable<'_>, key: &str) -> Result<Option<String>, Failure> {
     match doc.get(key) {
         None => Ok(None),
         Some(v) => match v.get_ref() {
             DeValue::String(s) => Ok(Some(s.to_string())),
             other => Err(Failure::fatal(
-                source,
-                span(v),
+                cx.source,
+                cx.span(v),
                 format!("`{key}` must be a string, found {}", other.type_str()),
             )),
         },
@@ -122,45 +221,45 @@ fn text_field(
 }
 
 fn table_of<'a, 'i>(
-    source: &Arc<SourceFile>,
+    cx: &Cx<'_>,
     v: &'a Spanned<DeValue<'i>>,
     what: &str,
 ) -> Result<&'a DeTable<'i>, Failure> {
     match v.get_ref() {
         DeValue::Table(t) => Ok(t),
         other => Err(Failure::new(
-            source,
-            span(v),
+            cx.source,
+            cx.span(v),
             format!("`{what}` must be a table, found {}", other.type_str()),
         )),
     }
 }
 
-fn specimens(source: &Arc<SourceFile>, items: &DeArray<'_>) -> Vec<Result<RawSpecimen, Failure>> {
+fn specimens(cx: &Cx<'_>, items: &DeArray<'_>, base: usize) -> Vec<Result<RawSpecimen, Failure>> {
     items
         .iter()
         .enumerate()
-        .map(|(i, item)| specimen(source, i, item))
+        .map(|(i, item)| specimen(cx, base + i, item))
         .collect()
 }
 
 fn specimen(
-    source: &Arc<SourceFile>,
+    cx: &Cx<'_>,
     index: usize,
     item: &Spanned<DeValue<'_>>,
 ) -> Result<RawSpecimen, Failure> {
     let ordinal = format!("#{}", index + 1);
-    let table = table_of(source, item, "specimens").map_err(|f| f.for_specimen(&ordinal))?;
+    let table = table_of(cx, item, "specimens").map_err(|f| f.for_specimen(&ordinal))?;
     let id_value = table.get("id").ok_or_else(|| {
-        Failure::new(source, span(item), "specimen has no `id`").for_specimen(&ordinal)
+        Failure::new(cx.source, cx.span(item), "specimen has no `id`").for_specimen(&ordinal)
     })?;
     let id = match id_value.get_ref() {
         DeValue::String(s) if !s.trim().is_empty() => s.to_string(),
         DeValue::Integer(i) => i.to_string(),
         other => {
             return Err(Failure::new(
-                source,
-                span(id_value),
+                cx.source,
+                cx.span(id_value),
                 format!(
                     "`id` must be a non-empty string or an integer, found {}",
                     other.type_str()
@@ -171,7 +270,7 @@ fn specimen(
     };
     let mut raw = RawSpecimen {
         id: id.clone(),
-        loc: span(id_value),
+        loc: cx.span(id_value),
         ..RawSpecimen::default()
     };
     let err = |f: Failure| f.for_specimen(&id);
@@ -179,23 +278,23 @@ fn specimen(
         let k: &str = key.get_ref();
         match k {
             "id" => {}
-            "landmarks" => raw.landmarks = landmarks(source, value).map_err(err)?,
-            "parameters" => raw.parameters = params(source, value).map_err(err)?,
+            "landmarks" => raw.landmarks = landmarks(cx, value).map_err(err)?,
+            "parameters" => raw.parameters = params(cx, value).map_err(err)?,
             "image" => match value.get_ref() {
                 DeValue::String(s) => raw.image = Some(s.to_string()),
                 other => {
                     return Err(err(Failure::new(
-                        source,
-                        span(value),
+                        cx.source,
+                        cx.span(value),
                         format!("`image` must be a string, found {}", other.type_str()),
                     )));
                 }
             },
-            "tps_scale" => raw.scale = Some(number(source, value, "tps_scale").map_err(err)?),
+            "tps_scale" => raw.scale = Some(number(cx, value, "tps_scale").map_err(err)?),
             _ => {
                 return Err(err(Failure::new(
-                    source,
-                    span(key),
+                    cx.source,
+                    cx.span(key),
                     format!("unknown specimen key `{k}`"),
                 )
                 .with_help(suggest(k, "specimen key", SPECIMEN_KEYS))));
@@ -205,17 +304,14 @@ fn specimen(
     Ok(raw)
 }
 
-fn landmarks(
-    source: &Arc<SourceFile>,
-    v: &Spanned<DeValue<'_>>,
-) -> Result<Vec<RawLandmark>, Failure> {
-    let table = table_of(source, v, "landmarks")?;
+fn landmarks(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<Vec<RawLandmark>, Failure> {
+    let table = table_of(cx, v, "landmarks")?;
     let mut out = Vec::with_capacity(table.len());
     for (key, value) in table.iter() {
         let bad = || {
             Failure::new(
-                source,
-                span(value),
+                cx.source,
+                cx.span(value),
                 format!(
                     "landmark `{}` must be a pair of finite numbers `[x, y]`",
                     key.get_ref()
@@ -231,21 +327,21 @@ fn landmarks(
             _ => return Err(bad()),
         };
         out.push(RawLandmark {
-            key: At::new(key.get_ref().to_string(), span(key)),
+            key: At::new(key.get_ref().to_string(), cx.span(key)),
             at: Some(at),
         });
     }
     Ok(out)
 }
 
-fn params(source: &Arc<SourceFile>, v: &Spanned<DeValue<'_>>) -> Result<Vec<RawParam>, Failure> {
-    let table = table_of(source, v, "parameters")?;
+fn params(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<Vec<RawParam>, Failure> {
+    let table = table_of(cx, v, "parameters")?;
     table
         .iter()
         .map(|(key, value)| {
             Ok(RawParam {
-                key: At::new(key.get_ref().to_string(), span(key)),
-                value: param_value(source, value)?,
+                key: At::new(key.get_ref().to_string(), cx.span(key)),
+                value: param_value(cx, value)?,
             })
         })
         .collect()
@@ -261,32 +357,32 @@ fn as_number(v: &DeValue<'_>) -> Option<f64> {
     }
 }
 
-fn number(source: &Arc<SourceFile>, v: &Spanned<DeValue<'_>>, key: &str) -> Result<f64, Failure> {
+fn number(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>, key: &str) -> Result<f64, Failure> {
     as_number(v.get_ref()).ok_or_else(|| {
         Failure::new(
-            source,
-            span(v),
+            cx.source,
+            cx.span(v),
             format!("`{key}` must be a number, found {}", v.get_ref().type_str()),
         )
     })
 }
 
 /// A TOML value as a mechanism parameter.
-fn param_value(source: &Arc<SourceFile>, v: &Spanned<DeValue<'_>>) -> Result<ParamValue, Failure> {
+fn param_value(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<ParamValue, Failure> {
     Ok(match v.get_ref() {
         DeValue::String(s) => ParamValue::Text(s.to_string()),
         DeValue::Boolean(b) => ParamValue::Flag(*b),
-        DeValue::Integer(_) | DeValue::Float(_) => ParamValue::Number(number(source, v, "value")?),
+        DeValue::Integer(_) | DeValue::Float(_) => ParamValue::Number(number(cx, v, "value")?),
         DeValue::Array(items) => ParamValue::List(
             items
                 .iter()
-                .map(|i| param_value(source, i))
+                .map(|i| param_value(cx, i))
                 .collect::<Result<_, _>>()?,
         ),
         other => {
             return Err(Failure::new(
-                source,
-                span(v),
+                cx.source,
+                cx.span(v),
                 format!(
                     "a parameter must be a number, string, boolean or array, found {}",
                     other.type_str()
@@ -334,5 +430,57 @@ mod tests {
         .unwrap();
         assert!(s[0].is_err());
         assert!(s[1].is_ok());
+    }
+
+    fn big_set(n: usize, tail: &str) -> String {
+        let mut t = String::from("mechanism = \"m\"\n");
+        for i in 0..n {
+            t.push_str(&format!(
+                "[[specimens]]\nid = \"{i}\"\nlandmarks = {{ a = [{i}, 1] }}\n"
+            ));
+        }
+        t + tail
+    }
+
+    #[test]
+    fn split_parse_matches_whole_parse_with_spans() {
+        let text = big_set(
+            1500,
+            "[[specimens]]\nid = \"bad\"\nlandmarks = { a = [1] }\n",
+        );
+        let src = SourceFile::with_text("t.toml", text.as_str());
+        assert!(piece_starts(&text).len() > 2);
+        let (_, split) = parse(&src).unwrap();
+        assert_eq!(split.len(), 1501);
+        assert_eq!(
+            split[1499].as_ref().unwrap().landmarks[0].at,
+            Some([1499.0, 1.0])
+        );
+        let err = split[1500].as_ref().unwrap_err();
+        assert_eq!(err.line_col(), Some((1 + 3 * 1500 + 3, Some(19))));
+        let whole = DeTable::parse(&text).unwrap();
+        let DeValue::Array(items) = whole.get_ref().get("specimens").unwrap().get_ref() else {
+            panic!()
+        };
+        let expected = specimens(
+            &Cx {
+                source: &src,
+                offset: 0,
+            },
+            items,
+            0,
+        );
+        assert_eq!(format!("{split:?}"), format!("{expected:?}"));
+    }
+
+    #[test]
+    fn split_parse_falls_back_for_tables_after_specimens() {
+        let (h, s) = parse_text(&big_set(600, "[parameters]\nsteps = 3\n")).unwrap();
+        assert_eq!(h.parameters.len(), 1);
+        assert_eq!(s.len(), 600);
+        let f = parse_text(&big_set(600, "[[specimens]]\nid = \n"))
+            .err()
+            .unwrap();
+        assert_eq!(f.line_col().map(|l| l.0), Some(1 + 3 * 600 + 2));
     }
 }
