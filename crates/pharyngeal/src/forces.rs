@@ -4,8 +4,7 @@
 //! Angles: "∠(a,b,c)" is the unsigned angle at b between b→a and b→c; numbers are Table 2
 //! landmarks and M is the modelled LE insertion (midpoint of 4 and 5).
 
-use linkage_core::force::PointForce;
-use linkage_core::fourbar::{PointId, Pose};
+use linkage_core::fourbar::Pose;
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::insertion::InsertionSet;
@@ -149,6 +148,18 @@ pub fn closing_direction(lm: &Landmarks) -> Vector {
     if n.dot(&(a - t)) >= 0.0 { n } else { -n }
 }
 
+/// A muscle of tension `tension` pulling from `at` toward `toward`.
+#[inline]
+fn pull(at: Point, toward: Point, tension: f64) -> Vector {
+    let d = toward - at;
+    let n = d.norm();
+    if n > 0.0 { d * (tension / n) } else { d }
+}
+
+/// What `FourBar::output_force` gives for each muscle, with one velocity solution per pose
+/// (the point velocities per unit OP angular velocity from the joints: a coupler point p
+/// moves at perp(5 − 8) + ω_c·perp(p − 5), a PB3 point at ω_o·perp(p − 2)). NaN at a
+/// toggle or where the tooth cannot move along `dir`.
 pub(crate) fn static_bite_forces(
     linkage: &Linkage,
     pose: &Pose,
@@ -157,26 +168,108 @@ pub(crate) fn static_bite_forces(
     f: &MuscleForces,
     dir: Vector,
 ) -> StaticBiteForces {
-    let p5 = lm.at(EB4_FULCRUM);
-    let bite = |loads: &[PointForce]| {
-        linkage
-            .fb
-            .output_force(pose, loads, &[], linkage.canine_tip, dir)
-            .unwrap_or(f64::NAN)
+    const NAN: StaticBiteForces = StaticBiteForces(PerMuscle {
+        lp: f64::NAN,
+        le: f64::NAN,
+        od: f64::NAN,
+        op: f64::NAN,
+    });
+    let Ok(w) = linkage.fb.angular_velocities(pose) else {
+        return NAN;
     };
-    let five = PointId::INPUT_COUPLER;
+    let [p8, p5, _, p2] = pose.joints;
+    let v5 = perp(p5 - p8);
+    let on_coupler = |p: Point| v5 + w.coupler * perp(p - p5);
+    let on_output = |p: Point| w.output * perp(p - p2);
+    let transmission = dir.dot(&on_output(lm.at(PB3_CANINE_TIP)));
+    let scale = linkage
+        .fb
+        .lengths()
+        .as_array()
+        .iter()
+        .fold(0.0f64, |m, l| m.max(*l));
+    if transmission.abs() <= 1e-12 * scale {
+        return NAN;
+    }
+    let inv = 1.0 / transmission;
+    let (p4, p6) = (lm.at(LP_INSERTION), lm.at(OD_INSERTION));
     StaticBiteForces(PerMuscle {
-        lp: bite(&[PointForce::pull(
-            linkage.lp_insertion,
-            lm.at(LP_INSERTION),
-            lm.at(LP_ORIGIN),
-            f.lp,
-        )]),
-        le: bite(&[PointForce::pull(linkage.le_mid, m, lm.at(LE_ORIGIN), f.le)]),
-        od: bite(&[
-            PointForce::pull(linkage.od_insertion, lm.at(OD_INSERTION), p5, f.od),
-            PointForce::pull(five, p5, lm.at(OD_INSERTION), f.od),
-        ]),
-        op: bite(&[PointForce::pull(five, p5, lm.at(OP_ORIGIN), f.op)]),
+        lp: pull(p4, lm.at(LP_ORIGIN), f.lp).dot(&on_coupler(p4)) * inv,
+        le: pull(m, lm.at(LE_ORIGIN), f.le).dot(&on_coupler(m)) * inv,
+        od: pull(p6, p5, f.od).dot(&(on_output(p6) - v5)) * inv,
+        op: pull(p5, lm.at(OP_ORIGIN), f.op).dot(&v5) * inv,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use linkage_core::force::PointForce;
+    use linkage_core::fourbar::{FourBar, Link, PointId};
+
+    /// The one-velocity-solution forces equal `FourBar::output_force` with the pulls as loads.
+    #[test]
+    fn static_forces_match_output_force() {
+        let p = |x: f64, y: f64| Point::new(x, y);
+        // Fish 2 of Table 3, in the specimen's axes (the four-bar works in any frame).
+        let xy = [
+            (4.33, 5.13),
+            (5.68, 2.56),
+            (3.52, 2.49),
+            (1.94, 3.45),
+            (2.80, 3.53),
+            (4.74, 2.78),
+            (3.64, 1.94),
+            (1.93, 1.98),
+            (2.59, 0.63),
+            (4.45, 0.73),
+            (2.45, 3.50),
+            (6.06, 5.26),
+        ];
+        let mut lm = Landmarks([Point::origin(); 12]);
+        for (n, (x, y)) in xy.into_iter().enumerate() {
+            lm.set(n + 1, p(x, y));
+        }
+        let mut fb =
+            FourBar::from_joints(lm.at(8), lm.at(5), lm.at(3), lm.at(2)).expect("four-bar");
+        let m = p(
+            0.5 * (lm.at(4).x + lm.at(5).x),
+            0.5 * (lm.at(4).y + lm.at(5).y),
+        );
+        let ids = [
+            fb.attach("4", Link::Coupler, lm.at(4)),
+            fb.attach("m", Link::Coupler, m),
+            fb.attach("6", Link::Output, lm.at(6)),
+            fb.attach("7", Link::Output, lm.at(7)),
+        ];
+        let linkage = Linkage::for_test(fb.clone(), ids[0]);
+        let forces = MuscleForces {
+            lp: 1.0,
+            le: 0.7,
+            od: 1.3,
+            op: 0.9,
+        };
+        let dir = closing_direction(&lm);
+        let pose = fb.start_pose();
+        let got = static_bite_forces(&linkage, &pose, &lm, m, &forces, dir).0;
+        let five = PointId::INPUT_COUPLER;
+        let bite = |loads: &[PointForce]| fb.output_force(&pose, loads, &[], ids[3], dir).unwrap();
+        let want = PerMuscle {
+            lp: bite(&[PointForce::pull(ids[0], lm.at(4), lm.at(1), 1.0)]),
+            le: bite(&[PointForce::pull(ids[1], m, lm.at(12), 0.7)]),
+            od: bite(&[
+                PointForce::pull(ids[2], lm.at(6), lm.at(5), 1.3),
+                PointForce::pull(five, lm.at(5), lm.at(6), 1.3),
+            ]),
+            op: bite(&[PointForce::pull(five, lm.at(5), lm.at(8), 0.9)]),
+        };
+        for (a, b) in [
+            (got.lp, want.lp),
+            (got.le, want.le),
+            (got.od, want.od),
+            (got.op, want.op),
+        ] {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+    }
 }

@@ -112,6 +112,10 @@ impl Bite {
     /// The bite as a [`Report`] (summary, step rows, drawing of the first and last frame).
     pub fn to_report(&self) -> Report {
         let mut report = Report::with_step_keys(STEP_QUANTITIES.iter().map(|q| q.key.clone()));
+        // One allocation each: the summary, the labels and the rows are sized up front.
+        report.summary.reserve_exact(SUMMARY_QUANTITIES.len());
+        report.labels.reserve_exact(2);
+        report.steps.reserve_exact(self.steps.len());
         self.summary.push_into(&mut report);
         report.push_label("insertion_angles", self.insertion_angles.name());
         if let Some((k, row)) = self.steps.iter().enumerate().find(|(_, r)| r.gape < 0.0) {

@@ -8,7 +8,7 @@
 
 use linkage_core::driver::LengthDriver;
 use linkage_core::error::LinkageError;
-use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose};
+use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose, close_loop};
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::error::PharyngealError;
@@ -90,32 +90,43 @@ struct Bodies {
 pub(crate) struct Linkage {
     pub fb: FourBar,
     pub lp_insertion: PointId,
-    pub le_mid: PointId,
-    pub od_insertion: PointId,
-    pub canine_tip: PointId,
     bodies: Bodies,
 }
 
 impl Linkage {
     fn attach(mut fb: FourBar, b: &Bodies) -> Self {
-        let [_, p5, p3, p2] = fb.start_pose().joints;
-        let on_eb4 = |v| body_point(v, p5, p3);
-        let on_pb3 = |v| body_point(v, p2, p3);
-        let lp_insertion = fb.attach("lp_insertion", Link::Coupler, on_eb4(b.lp_insertion));
-        let le_mid = fb.attach("le_insertion_midpoint", Link::Coupler, on_eb4(b.le_mid));
-        let od_insertion = fb.attach("od_insertion", Link::Output, on_pb3(b.od_insertion));
-        let canine_tip = fb.attach("pb3_canine_tip", Link::Output, on_pb3(b.canine_tip));
+        let [_, p5, p3, _] = fb.start_pose().joints;
+        // Only the LP insertion is attached (the driver of the bracketing fallback); the
+        // other body points come from their body coordinates.
+        let lp_insertion = fb.attach(
+            "lp_insertion",
+            Link::Coupler,
+            body_point(b.lp_insertion, p5, p3),
+        );
         Self {
             fb,
             lp_insertion,
-            le_mid,
-            od_insertion,
-            canine_tip,
             bodies: *b,
         }
     }
 
-    /// All twelve landmarks (local frame) in `pose`; grounded ones from `ground`.
+    /// A linkage with the LP insertion already attached (for tests).
+    #[cfg(test)]
+    pub(crate) fn for_test(fb: FourBar, lp_insertion: PointId) -> Self {
+        let zero = Vector::zeros();
+        Self {
+            fb,
+            lp_insertion,
+            bodies: Bodies {
+                lp_insertion: zero,
+                le_insertion: zero,
+                le_mid: zero,
+                od_insertion: zero,
+                canine_tip: zero,
+            },
+        }
+    }
+
     /// All twelve landmarks (local frame) in `pose`, grounded ones from `ground`, and the LE
     /// insertion M. Body points come from the joints and body coordinates (the same points
     /// `FourBar::position` gives, without its trigonometry).
@@ -123,13 +134,16 @@ impl Linkage {
         let mut lm = *ground;
         let [_, p5, p3, p2] = pose.joints;
         let b = &self.bodies;
+        let (eb4, pb3) = ((p3 - p5).normalize(), (p3 - p2).normalize());
+        let place =
+            |local: Vector, origin: Point, u: Vector| origin + local.x * u + local.y * perp(u);
         lm.set(EB4_FULCRUM, p5);
         lm.set(EB4_PB3_JOINT, p3);
-        lm.set(LP_INSERTION, body_point(b.lp_insertion, p5, p3));
-        lm.set(LE_INSERTION, body_point(b.le_insertion, p5, p3));
-        lm.set(OD_INSERTION, body_point(b.od_insertion, p2, p3));
-        lm.set(PB3_CANINE_TIP, body_point(b.canine_tip, p2, p3));
-        (lm, body_point(b.le_mid, p5, p3))
+        lm.set(LP_INSERTION, place(b.lp_insertion, p5, eb4));
+        lm.set(LE_INSERTION, place(b.le_insertion, p5, eb4));
+        lm.set(OD_INSERTION, place(b.od_insertion, p2, pb3));
+        lm.set(PB3_CANINE_TIP, place(b.canine_tip, p2, pb3));
+        (lm, place(b.le_mid, p5, eb4))
     }
 }
 
@@ -214,6 +228,7 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
         }
     };
     steps.push(configuration(&linkage, &pose, 0));
+    let mut previous_angle = pose.input_angle;
     for k in 1..=n {
         let step_err = |source: LinkageError| PharyngealError::Step {
             step: k,
@@ -237,7 +252,11 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
             ..driver
         };
         let target = lp_rest * (1.0 - params.lp_fraction(k));
-        pose = solve_lp(&linkage, &driver, target, &near).map_err(step_err)?;
+        // Linear extrapolation of the OP angle from the last two steps (the first step
+        // starts at rest).
+        let guess = 2.0 * pose.input_angle - previous_angle;
+        previous_angle = pose.input_angle;
+        pose = solve_lp(&linkage, &driver, target, &near, guess).map_err(step_err)?;
         steps.push(configuration(&linkage, &pose, k));
     }
     Ok(BiteMotion { frame, steps })
@@ -264,19 +283,43 @@ impl Linkage {
 /// steps on the input angle with the analytic length rate (3-4 evaluations for a 0.5% step),
 /// falling back to the bracketing [`FourBar::solve_length`] when a step is large, leaves
 /// the assembly range or does not converge.
+///
+/// The Newton steps start at `guess` (an input angle extrapolated from the previous steps)
+/// and turn the OP direction by complex multiplication (a short Taylor series for the small
+/// turns), so no `sin_cos` is needed.
 fn solve_lp(
     linkage: &Linkage,
     driver: &LengthDriver,
     target: f64,
     near: &Pose,
+    guess: f64,
 ) -> Result<Pose, LinkageError> {
     let fb = &linkage.fb;
     // Beyond this total turn of the OP from `near` the fast path hands over (continuity).
     const MAX_TURN: f64 = 0.2;
     let tol = 1e-13 * target.max(1.0);
+    let (lengths, mode, pivots) = (fb.lengths(), fb.mode(), fb.pivots());
+    let [p0, a, _, _] = near.joints;
     let mut theta = near.input_angle;
+    let mut dir = (a - p0) / lengths.input;
+    let mut turn = guess - theta;
+    let mut converged = false;
+    let mut last_gap: Option<f64> = None;
+    if !turn.is_finite() || turn.abs() > MAX_TURN {
+        turn = 0.0;
+    }
     for _ in 0..12 {
-        let Ok(pose) = fb.assemble(theta) else { break };
+        theta += turn;
+        dir = rotate(dir, turn);
+        if (theta - near.input_angle).abs() > MAX_TURN {
+            break;
+        }
+        let Some(pose) = close_loop(pivots, &lengths, mode, dir, theta) else {
+            break;
+        };
+        if converged {
+            return Ok(pose);
+        }
         let (len, rate) = linkage.lp_length_and_rate(driver.origin, &pose);
         let gap = len - target;
         if gap.abs() <= tol {
@@ -285,12 +328,37 @@ fn solve_lp(
         let Some(step) = rate.map(|r| -gap / r).filter(|s| s.is_finite()) else {
             break;
         };
-        theta += step;
-        if (theta - near.input_angle).abs() > MAX_TURN {
-            break;
+        turn = step;
+        // Newton converges quadratically, gap' ≈ c·gap²: with c measured from the last two
+        // gaps, a predicted next gap below tol/10 is accepted without evaluating it.
+        if let Some(g0) = last_gap {
+            let c: f64 = gap.abs() / (g0 * g0);
+            converged = c.is_finite() && 10.0 * c * gap * gap <= tol;
         }
+        last_gap = Some(gap);
     }
     fb.solve_length(driver, target, near)
+}
+
+/// `v` turned by `angle`; a Taylor series within ±0.05 rad (exact to rounding: the first
+/// omitted terms are below 1e-22), `sin_cos` beyond.
+#[inline]
+fn rotate(v: Vector, angle: f64) -> Vector {
+    let (s, c) = if angle.abs() <= 0.05 {
+        let a2 = angle * angle;
+        let s = angle
+            * (1.0
+                + a2 * (-1.0 / 6.0
+                    + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
+        let c = 1.0
+            + a2 * (-0.5
+                + a2 * (1.0 / 24.0
+                    + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 + a2 * (-1.0 / 3_628_800.0)))));
+        (s, c)
+    } else {
+        angle.sin_cos()
+    };
+    Vector::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 #[cfg(test)]
