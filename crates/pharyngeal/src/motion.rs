@@ -62,16 +62,19 @@ impl LocalFrame {
     }
 }
 
-/// Coordinates of `p` in the frame at `origin` with x toward `toward`.
+/// Coordinates of `p` in the frame at `origin` with x toward `toward`, in units of the
+/// vector `toward − origin` (a rigid link: placing the point needs no normalization).
 fn body_coords(p: Point, origin: Point, toward: Point) -> Vector {
-    let u = (toward - origin).normalize();
+    let u = toward - origin;
     let v = p - origin;
-    Vector::new(u.dot(&v), cross(u, v))
+    Vector::new(u.dot(&v), cross(u, v)) / u.norm_squared()
 }
 
-/// The point with body coordinates `local` in the frame at `origin` with x toward `toward`.
+/// The point with body coordinates `local` (from [`body_coords`]) in the frame at `origin`
+/// with x toward `toward`.
+#[inline]
 fn body_point(local: Vector, origin: Point, toward: Point) -> Point {
-    let u = (toward - origin).normalize();
+    let u = toward - origin;
     origin + local.x * u + local.y * perp(u)
 }
 
@@ -134,7 +137,7 @@ impl Linkage {
         let mut lm = *ground;
         let [_, p5, p3, p2] = pose.joints;
         let b = &self.bodies;
-        let (eb4, pb3) = ((p3 - p5).normalize(), (p3 - p2).normalize());
+        let (eb4, pb3) = (p3 - p5, p3 - p2);
         let place =
             |local: Vector, origin: Point, u: Vector| origin + local.x * u + local.y * perp(u);
         lm.set(EB4_FULCRUM, p5);
@@ -263,24 +266,23 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
 }
 
 impl Linkage {
-    /// What [`LengthDriver::length_and_rate`] gives for the LP, from the joints and the body
-    /// coordinates of 4 (no trigonometry): the length |1-4| and its derivative with respect
-    /// to the OP angle, `None` at a toggle.
-    fn lp_length_and_rate(&self, origin: Point, pose: &Pose) -> (f64, Option<f64>) {
+    /// What [`LengthDriver::length_and_rate`] gives for the LP, squared, from the joints
+    /// and the body coordinates of 4 (no trigonometry, no square root): |1-4|² and its
+    /// derivative with respect to the OP angle, `None` at a toggle.
+    fn lp_square_and_rate(&self, origin: Point, pose: &Pose) -> (f64, Option<f64>) {
         let [p8, p5, p3, _] = pose.joints;
         let p4 = body_point(self.bodies.lp_insertion, p5, p3);
         let d = p4 - origin;
-        let len = d.norm();
         let rate = self.fb.angular_velocities(pose).ok().map(|w| {
             let v4 = perp(p5 - p8) + w.coupler * perp(p4 - p5);
-            d.dot(&v4) / len
+            2.0 * d.dot(&v4)
         });
-        (len, rate)
+        (d.norm_squared(), rate)
     }
 }
 
 /// The pose at which the LP has length `target`, by continuity from `near`: plain Newton
-/// steps on the input angle with the analytic length rate (3-4 evaluations for a 0.5% step),
+/// steps on the input angle with the analytic length rate (2 evaluations for a 0.5% step),
 /// falling back to the bracketing [`FourBar::solve_length`] when a step is large, leaves
 /// the assembly range or does not converge.
 ///
@@ -320,9 +322,11 @@ fn solve_lp(
         if converged {
             return Ok(pose);
         }
-        let (len, rate) = linkage.lp_length_and_rate(driver.origin, &pose);
-        let gap = len - target;
-        if gap.abs() <= tol {
+        // Newton on the squared length (same root, no square root); |len − target| ≤ tol
+        // is |len² − target²| ≤ tol·(len + target) ≈ 2·target·tol.
+        let (square, rate) = linkage.lp_square_and_rate(driver.origin, &pose);
+        let gap = square - target * target;
+        if gap.abs() <= 2.0 * target * tol {
             return Ok(pose);
         }
         let Some(step) = rate.map(|r| -gap / r).filter(|s| s.is_finite()) else {
@@ -333,7 +337,7 @@ fn solve_lp(
         // gaps, a predicted next gap below tol/10 is accepted without evaluating it.
         if let Some(g0) = last_gap {
             let c: f64 = gap.abs() / (g0 * g0);
-            converged = c.is_finite() && 10.0 * c * gap * gap <= tol;
+            converged = c.is_finite() && 10.0 * c * gap * gap <= 2.0 * target * tol;
         }
         last_gap = Some(gap);
     }
@@ -396,8 +400,9 @@ mod tests {
         for turn in [0.0, -0.05, -0.2, 0.1] {
             let pose = linkage.fb.rotate_input(turn).unwrap();
             let (l1, r1) = driver.length_and_rate(&linkage.fb, &pose);
-            let (l2, r2) = linkage.lp_length_and_rate(driver.origin, &pose);
-            assert!((l1 - l2).abs() < 1e-12 && (r1.unwrap() - r2.unwrap()).abs() < 1e-12);
+            let (l2, r2) = linkage.lp_square_and_rate(driver.origin, &pose);
+            assert!((l1 * l1 - l2).abs() < 1e-12);
+            assert!((2.0 * l1 * r1.unwrap() - r2.unwrap()).abs() < 1e-12);
         }
     }
 
