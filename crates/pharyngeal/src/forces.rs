@@ -80,8 +80,8 @@ pub struct PaperForces {
 #[inline]
 fn sin_cos_at(a: Point, v: Point, c: Point) -> (f64, f64) {
     let (u, w) = (a - v, c - v);
-    let n = u.norm() * w.norm();
-    (cross(u, w).abs() / n, u.dot(&w) / n)
+    let inv = 1.0 / (u.norm_squared() * w.norm_squared()).sqrt();
+    (cross(u, w).abs() * inv, u.dot(&w) * inv)
 }
 
 /// The paper's decomposition at one position (`lm` current landmarks) with the LP, LE and
