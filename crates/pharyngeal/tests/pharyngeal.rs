@@ -622,6 +622,7 @@ fn predictions_for_fish_5_and_6() {
             r5.summary_value(key).unwrap(),
             r6.summary_value(key).unwrap(),
         );
+        let (a, b) = (round6(a), round6(b));
         println!("| {table} | {label} | `{key}` | {a:.digits$} | {b:.digits$} |");
         predictions.insert(format!("{key}.fish_5"), round6(a));
         predictions.insert(format!("{key}.fish_6"), round6(b));
@@ -668,6 +669,15 @@ fn comparison_table() {
             .map(|k| format!("{:.2}", r.summary_value(k).unwrap()))
             .collect();
         println!("EXTRA|{n}|{}", vals.join("|"));
+        let v = |k: &str| r.summary_value(k).unwrap();
+        println!(
+            "DRIFT|{n}|{:.2}|{:.2}|{:.3}|{:.2}|{:.2}",
+            v("insertion_angle_drift_deg"),
+            v("eb4_rotation_deg"),
+            v("insertion_angle_drift_deg") / v("eb4_rotation_deg"),
+            v("lp_insertion_angle_initial_deg"),
+            v("lp_insertion_angle_geometric_initial_deg"),
+        );
     }
 }
 
