@@ -173,17 +173,17 @@ pub fn table(survey: &Survey) -> String {
     if !dec.is_empty() {
         let _ = writeln!(
             s,
-            "\nfunctional decoupling: oral and pharyngeal kt (mean) by species"
+            "\nfunctional decoupling: mean oral and pharyngeal kt by species (difference: oral minus pharyngeal)"
         );
         let _ = writeln!(
             s,
-            "{:<sw$}  {:>8}  {:>10}  {:>14}  {:>10}  {:>16}",
-            "species", "n_oral", "oral_kt", "n_pharyngeal", "pharyngeal_kt", "oral_minus_phar"
+            "{:<sw$}  {:>6}  {:>10}  {:>12}  {:>13}  {:>13}",
+            "species", "n_oral", "oral_kt", "n_pharyngeal", "pharyngeal_kt", "kt_difference"
         );
         for d in &dec {
             let _ = writeln!(
                 s,
-                "{:<sw$}  {:>8}  {:>10}  {:>14}  {:>10}  {:>16}",
+                "{:<sw$}  {:>6}  {:>10}  {:>12}  {:>13}  {:>13}",
                 d.species,
                 d.oral.values.len(),
                 opt(d.oral.mean()),

@@ -39,7 +39,7 @@ impl CsvSpecimens {
     /// Reads the header. `Err` is a file-level failure (unreadable, wrong columns).
     pub fn new(source: &Arc<SourceFile>, input: Box<dyn Read + Send>) -> Result<Self, Failure> {
         let mut reader = ReaderBuilder::new()
-            .trim(Trim::All)
+            .trim(Trim::Headers)
             .flexible(true)
             .comment(Some(b'#'))
             .from_reader(input);
@@ -94,8 +94,11 @@ impl CsvSpecimens {
             Ok(true) => {
                 let line = self.record.position().map_or(0, |p| p.line() as usize);
                 let loc = Loc::Line(line);
-                let field =
-                    |i: usize| std::str::from_utf8(self.record.get(self.columns[i]).unwrap_or(b""));
+                // Fields are trimmed here: cheaper than the reader's record-rebuilding trim.
+                let field = |i: usize| {
+                    std::str::from_utf8(self.record.get(self.columns[i]).unwrap_or(b""))
+                        .map(str::trim)
+                };
                 let (Ok(id), Ok(key), Ok(x), Ok(y)) = (field(0), field(1), field(2), field(3))
                 else {
                     return Some(Err(Failure::fatal(&self.source, loc, "CSV is not UTF-8")));
