@@ -27,7 +27,7 @@ pub struct Report {
     /// Column keys of [`Report::steps`]; the first is the driver (the x axis of profiles).
     pub step_keys: Vec<Key>,
     /// One row per step, aligned with `step_keys`; `None` where a value cannot be computed.
-    pub steps: Vec<Vec<Option<f64>>>,
+    pub steps: StepTable,
     /// The linkage at the start and the end of the motion, for drawings.
     pub drawing: Option<Drawing>,
 }
@@ -35,8 +35,10 @@ pub struct Report {
 impl Report {
     /// An empty report whose steps have these columns.
     pub fn with_step_keys<K: Into<Key>>(keys: impl IntoIterator<Item = K>) -> Self {
+        let step_keys: Vec<Key> = keys.into_iter().map(Into::into).collect();
         Self {
-            step_keys: keys.into_iter().map(Into::into).collect(),
+            steps: StepTable::with_width(step_keys.len()),
+            step_keys,
             ..Self::default()
         }
     }
@@ -57,12 +59,8 @@ impl Report {
     ///
     /// A row of the wrong length is padded with `None` or cut, so that rows always align.
     pub fn push_step(&mut self, row: impl IntoIterator<Item = f64>) {
-        let mut cells: Vec<Option<f64>> = row
-            .into_iter()
-            .map(|v| v.is_finite().then_some(v))
-            .collect();
-        cells.resize(self.step_keys.len(), None);
-        self.steps.push(cells);
+        self.steps.width = self.step_keys.len();
+        self.steps.push_row(row);
     }
 
     /// A summary value by key.
@@ -88,6 +86,96 @@ impl Report {
     pub fn step_column(&self, key: &str) -> Option<Vec<Option<f64>>> {
         let col = self.step_keys.iter().position(|k| k == key)?;
         Some(self.steps.iter().map(|row| row[col]).collect())
+    }
+}
+
+/// Per-step rows stored in one flat buffer (one allocation per report, not per step), read
+/// as rows of `width` cells.
+///
+/// ```
+/// use linkage_core::report::StepTable;
+/// let mut t = StepTable::with_width(2);
+/// t.push_row([1.0, f64::NAN]);
+/// t.push_row([2.0]); // padded
+/// assert_eq!(t.len(), 2);
+/// assert_eq!(t[0], [Some(1.0), None]);
+/// assert_eq!(t.iter().last(), Some(&[Some(2.0), None][..]));
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StepTable {
+    width: usize,
+    cells: Vec<Option<f64>>,
+    rows: usize,
+}
+
+impl StepTable {
+    /// An empty table of rows with `width` cells.
+    pub fn with_width(width: usize) -> Self {
+        Self {
+            width,
+            ..Self::default()
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// Room for `additional` more rows.
+    pub fn reserve(&mut self, additional: usize) {
+        self.cells.reserve(additional * self.width);
+    }
+
+    /// Room for exactly `additional` more rows.
+    pub fn reserve_exact(&mut self, additional: usize) {
+        self.cells.reserve_exact(additional * self.width);
+    }
+
+    /// Appends a row; non-finite cells become `None`, a short row is padded with `None`
+    /// and a long one cut.
+    pub fn push_row(&mut self, row: impl IntoIterator<Item = f64>) {
+        let start = self.cells.len();
+        self.cells.extend(
+            row.into_iter()
+                .take(self.width)
+                .map(|v| v.is_finite().then_some(v)),
+        );
+        self.cells.resize(start + self.width, None);
+        self.rows += 1;
+    }
+
+    /// Row `i`, if there is one.
+    pub fn get(&self, i: usize) -> Option<&[Option<f64>]> {
+        (i < self.rows).then(|| &self.cells[i * self.width..(i + 1) * self.width])
+    }
+
+    /// The rows in order.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = &[Option<f64>]> + ExactSizeIterator {
+        (0..self.rows).map(move |i| &self.cells[i * self.width..(i + 1) * self.width])
+    }
+}
+
+impl std::ops::Index<usize> for StepTable {
+    type Output = [Option<f64>];
+
+    fn index(&self, i: usize) -> &[Option<f64>] {
+        assert!(i < self.rows, "step {i} out of range ({} steps)", self.rows);
+        &self.cells[i * self.width..(i + 1) * self.width]
+    }
+}
+
+impl<'a> IntoIterator for &'a StepTable {
+    type Item = &'a [Option<f64>];
+    type IntoIter = Box<dyn Iterator<Item = &'a [Option<f64>]> + 'a>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        Box::new(self.iter())
     }
 }
 
