@@ -2,7 +2,7 @@
 
 use crate::error::LinkageError;
 use crate::fourbar::{AngularVelocities, FourBar, Link, Pose, close_loop};
-use crate::geometry::Vector;
+use crate::geometry::{Vector, turn_angle};
 
 /// A sequence of poses from the starting configuration, with the cumulative rotation of
 /// every moving link (unwrapped step by step, so rotations beyond ±180° are kept).
@@ -166,11 +166,13 @@ impl FourBar {
             .ok_or(LinkageError::CannotClose {
                 input_angle_deg: angle.to_degrees(),
             })?;
-            let turn = self.rotations_between(&previous, &pose);
+            // The input turn is known exactly; only coupler and output need measuring.
+            let [_, a0, b0, q] = previous.joints;
+            let [_, a1, b1, _] = pose.joints;
             rotations = AngularVelocities {
                 input,
-                coupler: rotations.coupler + turn.coupler,
-                output: rotations.output + turn.output,
+                coupler: rotations.coupler + turn_angle(b0 - a0, b1 - a1),
+                output: rotations.output + turn_angle(b0 - q, b1 - q),
             };
             visit(&pose, rotations);
             previous = pose;
