@@ -211,25 +211,7 @@ mod tests {
     #[test]
     fn static_forces_match_output_force() {
         let p = |x: f64, y: f64| Point::new(x, y);
-        // Fish 2 of Table 3, in the specimen's axes (the four-bar works in any frame).
-        let xy = [
-            (4.33, 5.13),
-            (5.68, 2.56),
-            (3.52, 2.49),
-            (1.94, 3.45),
-            (2.80, 3.53),
-            (4.74, 2.78),
-            (3.64, 1.94),
-            (1.93, 1.98),
-            (2.59, 0.63),
-            (4.45, 0.73),
-            (2.45, 3.50),
-            (6.06, 5.26),
-        ];
-        let mut lm = Landmarks([Point::origin(); 12]);
-        for (n, (x, y)) in xy.into_iter().enumerate() {
-            lm.set(n + 1, p(x, y));
-        }
+        let lm = crate::landmarks::table3_fish2();
         let mut fb =
             FourBar::from_joints(lm.at(8), lm.at(5), lm.at(3), lm.at(2)).expect("four-bar");
         let m = p(

@@ -314,25 +314,7 @@ mod tests {
 
     #[test]
     fn program_angle_at_the_rest_length_is_geometric() {
-        // Fish 2 of Table 3.
-        let xy = [
-            (4.33, 5.13),
-            (5.68, 2.56),
-            (3.52, 2.49),
-            (1.94, 3.45),
-            (2.80, 3.53),
-            (4.74, 2.78),
-            (3.64, 1.94),
-            (1.93, 1.98),
-            (2.59, 0.63),
-            (4.45, 0.73),
-            (2.45, 3.50),
-            (6.06, 5.26),
-        ];
-        let mut lm = Landmarks([Point::origin(); 12]);
-        for (n, (x, y)) in xy.into_iter().enumerate() {
-            lm.set(n + 1, Point::new(x, y));
-        }
+        let lm = crate::landmarks::table3_fish2();
         let l0 = (lm.at(LP_ORIGIN) - lm.at(LP_INSERTION)).norm();
         let g = Turn::at(lm.at(LP_ORIGIN), lm.at(LP_INSERTION), lm.at(EB4_FULCRUM));
         let p = program_initial_lp_angle(&lm, l0);

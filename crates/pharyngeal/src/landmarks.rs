@@ -127,6 +127,26 @@ impl Landmarks {
     }
 }
 
+/// Fish 2 of Table 3 (Grubich & Westneat 2006), for the crate's unit tests.
+#[cfg(test)]
+pub(crate) fn table3_fish2() -> Landmarks {
+    let xy = [
+        (4.33, 5.13),
+        (5.68, 2.56),
+        (3.52, 2.49),
+        (1.94, 3.45),
+        (2.80, 3.53),
+        (4.74, 2.78),
+        (3.64, 1.94),
+        (1.93, 1.98),
+        (2.59, 0.63),
+        (4.45, 0.73),
+        (2.45, 3.50),
+        (6.06, 5.26),
+    ];
+    Landmarks(xy.map(|(x, y)| Point::new(x, y)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

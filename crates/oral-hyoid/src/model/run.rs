@@ -67,7 +67,24 @@ impl FourBarModel {
             let at = specimen.landmark(&p.name)?;
             tracked.push(fb.attach(p.name.clone().into_owned(), p.link, at));
         }
-        let Some(driver) = &self.shortening else {
+        // A zero shortening of the output link itself is a plain rotation (a muscle
+        // driver still tracks its length, so it keeps its own path).
+        let shortening = match &self.shortening {
+            Some(driver) => {
+                let fraction = specimen.number_or(&driver.parameter, driver.default)?;
+                if fraction.is_nan() || fraction >= 1.0 {
+                    return Err(bad_parameter(
+                        &driver.parameter,
+                        format!("a shortening fraction must be below 1, found {fraction}"),
+                    )
+                    .into());
+                }
+                (fraction != 0.0 || driver.kind != Shortening::OutputLink)
+                    .then_some((driver, fraction))
+            }
+            None => None,
+        };
+        let Some((driver, fraction)) = shortening else {
             let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
                 OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
             })?;
@@ -81,28 +98,6 @@ impl FourBarModel {
                 requested_deg: Some(rotation_deg),
             });
         };
-        let fraction = specimen.number_or(&driver.parameter, driver.default)?;
-        if fraction.is_nan() || fraction >= 1.0 {
-            return Err(bad_parameter(
-                &driver.parameter,
-                format!("a shortening fraction must be below 1, found {fraction}"),
-            )
-            .into());
-        }
-        if fraction == 0.0 && driver.kind == Shortening::OutputLink {
-            let motion = fb.sweep(sense * rotation, steps).map_err(|e| {
-                OralHyoidError::linkage(format!("{rotation_deg}° input rotation"), e)
-            })?;
-            return Ok(Run {
-                fb,
-                motion,
-                sense,
-                shortening: None,
-                muscle: None,
-                tracked,
-                requested_deg: Some(rotation_deg),
-            });
-        }
         match &driver.kind {
             Shortening::Muscle {
                 origin,
