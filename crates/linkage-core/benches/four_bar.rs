@@ -5,8 +5,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use linkage_core::driver::LengthDriver;
-use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths};
-use linkage_core::geometry::Point;
+use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, close_loop};
+use linkage_core::geometry::{Point, Vector};
 
 fn crank_rocker() -> FourBar {
     let l = LinkLengths {
@@ -33,6 +33,34 @@ fn assembly(c: &mut Criterion) {
                 if let Ok(p) = fb.assemble(black_box(t)) {
                     acc += p.joints[2].x;
                 }
+            }
+            acc
+        })
+    });
+    // The closed form alone, the input given as a unit direction (as sweeps do).
+    let directions: Vec<Vector> = angles
+        .iter()
+        .map(|t| Vector::new(t.cos(), t.sin()))
+        .collect();
+    let (pivots, lengths, mode) = (fb.pivots(), fb.lengths(), fb.mode());
+    g.bench_function("closed_form_from_direction_1024", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (d, &t) in directions.iter().zip(&angles) {
+                if let Some(p) = close_loop(pivots, &lengths, mode, black_box(*d), t) {
+                    acc += p.joints[2].x;
+                }
+            }
+            acc
+        })
+    });
+    // The floor under any assembly from an angle: its sine and cosine.
+    g.bench_function("sin_cos_only_1024", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &t in &angles {
+                let (s, c) = black_box(t).sin_cos();
+                acc += s + c;
             }
             acc
         })
