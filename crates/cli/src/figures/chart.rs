@@ -1,5 +1,9 @@
 //! Small helpers shared by the plotters charts (profiles and survey).
 
+use plotters::backend::SVGBackend;
+use plotters::chart::{ChartContext, SeriesLabelPosition};
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::{Cartesian2d, Color, WHITE};
 use plotters::style::RGBColor;
 
 use super::style::{SERIES_RGB, pick};
@@ -7,6 +11,22 @@ use super::style::{SERIES_RGB, pick};
 /// Plotters errors carry the backend type; the figures only need the message.
 pub(crate) fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
+}
+
+/// A chart of two f64 axes on the SVG backend (what both kinds of chart draw on).
+pub(crate) type Chart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws the series legend in the figures' common style (upper right, light box).
+pub(crate) fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .draw()
+        .map_err(err)
 }
 
 /// The `i`-th series colour.

@@ -263,14 +263,7 @@ fn render(panel: &Panel) -> Result<String, String> {
                     .map(|s| Circle::new((s.x, s.mean), 2, ink.filled())),
             )
             .map_err(err)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(err)?;
+        super::chart::draw_legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)

@@ -202,14 +202,7 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
             root.draw(&Text::new(plain(name), (px, py + 8), name_style.clone()))
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(err)?;
+        super::chart::draw_legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
