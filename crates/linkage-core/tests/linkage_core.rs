@@ -409,16 +409,19 @@ proptest! {
 
     #[test]
     fn finite_kt_tends_to_instantaneous(fb in arb_fourbar()) {
+        // Finite KT over δ differs from the instantaneous one by aδ + bδ² + …: linear in δ
+        // as δ shrinks (not monotone at large δ, where the two terms may cancel).
         let kt0 = fb.instantaneous_kt(&fb.start_pose(), Link::Output).unwrap();
-        let mut previous_error = f64::INFINITY;
-        for rot in [1e-2, 1e-3, 1e-4] {
+        let mut errors = Vec::new();
+        for rot in [1e-3, 1e-4, 1e-5, 1e-6] {
             let Ok(m) = fb.sweep(rot, 4) else { return Ok(()) };
-            let kt = m.finite_kt(Link::Output, Link::Input).unwrap();
-            let err = (kt - kt0).abs();
-            prop_assert!(err <= previous_error + 1e-7 * (1.0 + kt0.abs()), "error grew: {err} after {previous_error}");
-            previous_error = err;
+            errors.push((m.finite_kt(Link::Output, Link::Input).unwrap() - kt0).abs());
         }
-        prop_assert!(previous_error < 1e-2 * (1.0 + kt0.abs()));
+        let largest = errors[..3].iter().fold(0.0f64, |a, b| a.max(*b));
+        prop_assert!(
+            errors[3] <= 0.02 * largest + 1e-8 * (1.0 + kt0.abs()),
+            "errors {errors:?} for kt {kt0}"
+        );
     }
 
     #[test]
@@ -507,4 +510,24 @@ proptest! {
             }
         }
     }
+}
+
+/// The case proptest found where the finite-KT error is not monotone at δ = 1e-2 and 1e-3
+/// (a rocker-crank with a 0.55 output crank): it must still converge linearly.
+#[test]
+fn finite_kt_converges_on_a_rocker_crank() {
+    let fb = FourBar::from_joints(
+        Point::new(1.412140904594059, -9.499037664939804),
+        Point::new(8.774863464217148, -7.715655987790334),
+        Point::new(8.180153544522282, 6.299725719791576),
+        Point::new(7.6301738268247465, 6.294339920787692),
+    )
+    .unwrap();
+    let kt0 = fb.instantaneous_kt(&fb.start_pose(), Link::Output).unwrap();
+    let err = |rot: f64| {
+        let m = fb.sweep(rot, 4).unwrap();
+        (m.finite_kt(Link::Output, Link::Input).unwrap() - kt0).abs()
+    };
+    let (e4, e5, e6) = (err(1e-4), err(1e-5), err(1e-6));
+    assert!(e5 < 0.2 * e4 && e6 < 0.2 * e5, "{e4} {e5} {e6}");
 }
