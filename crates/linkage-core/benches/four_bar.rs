@@ -9,13 +9,14 @@ use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, close_loop
 use linkage_core::geometry::{Point, Vector};
 
 fn crank_rocker() -> FourBar {
+    let ([ground, input, coupler, output], angle) = jawlink_fixtures::four_bars::CRANK_ROCKER;
     let l = LinkLengths {
-        ground: 4.0,
-        input: 1.0,
-        coupler: 3.5,
-        output: 3.0,
+        ground,
+        input,
+        coupler,
+        output,
     };
-    FourBar::from_lengths(l, 1.0, AssemblyMode::Left).expect("a valid crank-rocker")
+    FourBar::from_lengths(l, angle, AssemblyMode::Left).expect("a valid crank-rocker")
 }
 
 fn assembly(c: &mut Criterion) {

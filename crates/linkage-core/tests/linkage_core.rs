@@ -14,34 +14,27 @@ use linkage_core::lever::{effective_mechanical_advantage, mechanical_advantage, 
 use linkage_core::statics::Balance;
 use proptest::prelude::*;
 
-fn crank_rocker() -> FourBar {
-    let l = LinkLengths {
-        ground: 4.0,
-        input: 1.0,
-        coupler: 3.5,
-        output: 3.0,
+fn canonical((l, input_angle): ([f64; 4], f64)) -> FourBar {
+    let [ground, input, coupler, output] = l;
+    let lengths = LinkLengths {
+        ground,
+        input,
+        coupler,
+        output,
     };
-    FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap()
+    FourBar::from_lengths(lengths, input_angle, AssemblyMode::Left).unwrap()
+}
+
+fn crank_rocker() -> FourBar {
+    canonical(jawlink_fixtures::four_bars::CRANK_ROCKER)
 }
 
 fn double_rocker() -> FourBar {
-    let l = LinkLengths {
-        ground: 4.0,
-        input: 3.0,
-        coupler: 1.0,
-        output: 3.5,
-    };
-    FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap()
+    canonical(jawlink_fixtures::four_bars::DOUBLE_ROCKER)
 }
 
 fn near_toggle() -> FourBar {
-    let l = LinkLengths {
-        ground: 4.0,
-        input: 2.0,
-        coupler: 2.2,
-        output: 3.0,
-    };
-    FourBar::from_lengths(l, 1.95, AssemblyMode::Left).unwrap()
+    canonical(jawlink_fixtures::four_bars::NEAR_TOGGLE)
 }
 
 fn mode_side(pose: &Pose) -> f64 {
