@@ -433,7 +433,7 @@ pub fn conformance_problems(mechanism: &dyn Mechanism, specimen: &Specimen) -> V
             problems.push(format!("label `{key}` has no Quantity"));
         }
     }
-    for key in &report.step_keys {
+    for key in report.step_keys.iter() {
         if !step_keys.contains(key.as_ref()) {
             problems.push(format!("step key `{key}` has no Quantity"));
         }

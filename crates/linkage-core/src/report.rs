@@ -6,6 +6,10 @@
 use crate::geometry::Point;
 use crate::mechanism::Key;
 
+/// The column keys of a report's steps: borrowed from a mechanism's constant table, or owned
+/// when built at run time.
+pub type StepKeys = std::borrow::Cow<'static, [Key]>;
+
 /// The result of simulating one specimen.
 ///
 /// ```
@@ -25,7 +29,8 @@ pub struct Report {
     /// Categorical results (such as `grashof_type`), never numbers in disguise.
     pub labels: Vec<(Key, String)>,
     /// Column keys of [`Report::steps`]; the first is the driver (the x axis of profiles).
-    pub step_keys: Vec<Key>,
+    /// Borrowed when a mechanism's columns are a constant table (no copy per report).
+    pub step_keys: StepKeys,
     /// One row per step, aligned with `step_keys`; `None` where a value cannot be computed.
     pub steps: StepTable,
     /// The linkage at the start and the end of the motion, for drawings.
@@ -35,7 +40,7 @@ pub struct Report {
 impl Report {
     /// An empty report whose steps have these columns.
     pub fn with_step_keys<K: Into<Key>>(keys: impl IntoIterator<Item = K>) -> Self {
-        let step_keys: Vec<Key> = keys.into_iter().map(Into::into).collect();
+        let step_keys: StepKeys = keys.into_iter().map(Into::into).collect();
         Self {
             steps: StepTable::with_width(step_keys.len()),
             step_keys,
@@ -70,11 +75,27 @@ impl Report {
     /// use linkage_core::report::Report;
     /// let mut r = Report::with_step_keys(["a", "b"]);
     /// r.push_step_slice(&[1.0, f64::INFINITY]);
-    /// assert_eq!(r.steps[0], [Some(1.0), None]);
+    /// assert_eq!(r.steps.row(0), [Some(1.0), None]);
     /// ```
     pub fn push_step_slice(&mut self, row: &[f64]) {
         self.steps.width = self.step_keys.len();
         self.steps.push_slice(row);
+    }
+
+    /// [`Report::push_step_slice`] for a fixed-size row (see [`StepTable::push_array`]).
+    ///
+    /// ```
+    /// use linkage_core::report::Report;
+    /// let mut r = Report::with_step_keys(["a", "b"]);
+    /// r.push_step_array([1.0, f64::NAN]);
+    /// r.push_step_array([2.0]); // padded
+    /// assert_eq!(r.steps.row(0), [Some(1.0), None]);
+    /// assert_eq!(r.steps.row(1), [Some(2.0), None]);
+    /// ```
+    #[inline]
+    pub fn push_step_array<const N: usize>(&mut self, row: [f64; N]) {
+        self.steps.width = self.step_keys.len();
+        self.steps.push_array(row);
     }
 
     /// A summary value by key.
@@ -93,18 +114,20 @@ impl Report {
     /// The value of column `key` at step `step`.
     pub fn step_value(&self, step: usize, key: &str) -> Option<f64> {
         let col = self.step_keys.iter().position(|k| k == key)?;
-        self.steps.get(step)?.get(col).copied().flatten()
+        self.steps.get(step)?.get(col)
     }
 
     /// The column `key` over all steps.
     pub fn step_column(&self, key: &str) -> Option<Vec<Option<f64>>> {
         let col = self.step_keys.iter().position(|k| k == key)?;
-        Some(self.steps.iter().map(|row| row[col]).collect())
+        Some(self.steps.iter().map(|row| row.get(col)).collect())
     }
 }
 
-/// Per-step rows stored in one flat buffer (one allocation per report, not per step), read
-/// as rows of `width` cells.
+/// Per-step rows stored in one flat buffer of `f64` (one allocation per report, not per
+/// step), read as rows of `width` cells. An absent cell is stored as NaN and read back as
+/// `None`: the buffer holds finite numbers and NaN only, and no NaN ever leaves it (every
+/// read goes through [`StepRow`]).
 ///
 /// ```
 /// use linkage_core::report::StepTable;
@@ -112,14 +135,26 @@ impl Report {
 /// t.push_row([1.0, f64::NAN]);
 /// t.push_row([2.0]); // padded
 /// assert_eq!(t.len(), 2);
-/// assert_eq!(t[0], [Some(1.0), None]);
-/// assert_eq!(t.iter().last(), Some(&[Some(2.0), None][..]));
+/// assert_eq!(t.row(0), [Some(1.0), None]);
+/// assert_eq!(t.iter().last().unwrap().get(0), Some(2.0));
 /// ```
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct StepTable {
     width: usize,
-    cells: Vec<Option<f64>>,
+    /// Finite values and NaN (absent).
+    cells: Vec<f64>,
     rows: usize,
+}
+
+/// The cell as stored: itself when finite, NaN (absent) otherwise.
+#[inline]
+fn stored(v: f64) -> f64 {
+    // v − v is +0 when v is finite and NaN otherwise (∞ − ∞, NaN − NaN), and v − (+0) is
+    // v, −0 included: two subtractions, no branch, so a row converts in a few vector
+    // instructions.
+    #[allow(clippy::eq_op)]
+    let zero_or_nan = v - v;
+    v - zero_or_nan
 }
 
 impl StepTable {
@@ -129,6 +164,11 @@ impl StepTable {
             width,
             ..Self::default()
         }
+    }
+
+    /// Number of cells in a row.
+    pub fn width(&self) -> usize {
+        self.width
     }
 
     /// Number of rows.
@@ -151,61 +191,152 @@ impl StepTable {
         self.cells.reserve_exact(additional * self.width);
     }
 
-    /// Appends a row; non-finite cells become `None`, a short row is padded with `None`
-    /// and a long one cut.
+    /// Appends a row; non-finite cells become absent, a short row is padded with absent
+    /// cells and a long one cut.
     pub fn push_row(&mut self, row: impl IntoIterator<Item = f64>) {
         let start = self.cells.len();
-        self.cells.extend(
-            row.into_iter()
-                .take(self.width)
-                .map(|v| v.is_finite().then_some(v)),
-        );
-        self.cells.resize(start + self.width, None);
+        self.cells
+            .extend(row.into_iter().take(self.width).map(stored));
+        self.cells.resize(start + self.width, f64::NAN);
         self.rows += 1;
     }
 
-    /// [`StepTable::push_row`] for a slice: the cells are converted in one loop over a
-    /// slice of known length (no per-cell iterator bookkeeping), then padded or cut alike.
+    /// [`StepTable::push_row`] for a slice: one block copy and one branch-free pass over
+    /// the row (no per-cell iterator bookkeeping), padded or cut alike.
     pub fn push_slice(&mut self, row: &[f64]) {
+        let start = self.cells.len();
         let cut = &row[..row.len().min(self.width)];
-        // `v - v == 0` is `is_finite` (∞ − ∞ and NaN − NaN are NaN) in two vector
-        // instructions where `is_finite` takes four.
-        #[allow(clippy::eq_op)]
-        self.cells
-            .extend(cut.iter().map(|&v| (v - v == 0.0).then_some(v)));
-        let missing = self.width - cut.len();
-        if missing > 0 {
-            self.cells.resize(self.cells.len() + missing, None);
+        self.cells.extend_from_slice(cut);
+        for v in &mut self.cells[start..] {
+            *v = stored(*v);
         }
+        self.cells.resize(start + self.width, f64::NAN);
         self.rows += 1;
+    }
+
+    /// [`StepTable::push_slice`] for a row of a length known at compile time (a
+    /// mechanism's fixed row type): converted and copied without a loop or a call.
+    #[inline]
+    pub fn push_array<const N: usize>(&mut self, row: [f64; N]) {
+        if N == self.width {
+            self.cells.extend_from_slice(&row.map(stored));
+            self.rows += 1;
+        } else {
+            self.push_slice(&row);
+        }
     }
 
     /// Row `i`, if there is one.
-    pub fn get(&self, i: usize) -> Option<&[Option<f64>]> {
-        (i < self.rows).then(|| &self.cells[i * self.width..(i + 1) * self.width])
+    pub fn get(&self, i: usize) -> Option<StepRow<'_>> {
+        (i < self.rows).then(|| self.row(i))
+    }
+
+    /// Row `i`.
+    ///
+    /// # Panics
+    /// When `i` is not below [`StepTable::len`].
+    pub fn row(&self, i: usize) -> StepRow<'_> {
+        assert!(i < self.rows, "step {i} out of range ({} steps)", self.rows);
+        StepRow(&self.cells[i * self.width..(i + 1) * self.width])
     }
 
     /// The rows in order.
-    pub fn iter(&self) -> impl DoubleEndedIterator<Item = &[Option<f64>]> + ExactSizeIterator {
-        (0..self.rows).map(move |i| &self.cells[i * self.width..(i + 1) * self.width])
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = StepRow<'_>> + ExactSizeIterator {
+        (0..self.rows).map(move |i| StepRow(&self.cells[i * self.width..(i + 1) * self.width]))
     }
 }
 
-impl std::ops::Index<usize> for StepTable {
-    type Output = [Option<f64>];
-
-    fn index(&self, i: usize) -> &[Option<f64>] {
-        assert!(i < self.rows, "step {i} out of range ({} steps)", self.rows);
-        &self.cells[i * self.width..(i + 1) * self.width]
+/// Tables are equal when their rows are: same width and count, and every cell equal or
+/// absent in both.
+impl PartialEq for StepTable {
+    fn eq(&self, other: &Self) -> bool {
+        self.width == other.width
+            && self.rows == other.rows
+            && self
+                .cells
+                .iter()
+                .zip(&other.cells)
+                .all(|(a, b)| a == b || (a.is_nan() && b.is_nan()))
     }
 }
 
 impl<'a> IntoIterator for &'a StepTable {
-    type Item = &'a [Option<f64>];
-    type IntoIter = Box<dyn Iterator<Item = &'a [Option<f64>]> + 'a>;
+    type Item = StepRow<'a>;
+    type IntoIter = Box<dyn Iterator<Item = StepRow<'a>> + 'a>;
 
     fn into_iter(self) -> Self::IntoIter {
         Box::new(self.iter())
+    }
+}
+
+/// One row of a [`StepTable`]: its cells as `Option<f64>`, `None` where a value is absent.
+///
+/// ```
+/// use linkage_core::report::StepTable;
+/// let mut t = StepTable::with_width(2);
+/// t.push_row([0.5, f64::NAN]);
+/// let row = t.row(0);
+/// assert_eq!(row.len(), 2);
+/// assert_eq!(row.get(0), Some(0.5));
+/// assert_eq!(row.get(1), None);
+/// assert_eq!(row.get(7), None);
+/// assert_eq!(row.iter().flatten().sum::<f64>(), 0.5);
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct StepRow<'a>(&'a [f64]);
+
+impl<'a> StepRow<'a> {
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether the row has no cells.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// Cell `col`; `None` when it is absent or there is no such column.
+    #[inline]
+    pub fn get(&self, col: usize) -> Option<f64> {
+        self.0.get(col).copied().filter(|v| !v.is_nan())
+    }
+
+    /// The cells in order.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = Option<f64>> + ExactSizeIterator + 'a {
+        self.0.iter().map(|&v| (!v.is_nan()).then_some(v))
+    }
+
+    /// The cells as a vector.
+    pub fn to_vec(&self) -> Vec<Option<f64>> {
+        self.iter().collect()
+    }
+}
+
+impl<'a> IntoIterator for StepRow<'a> {
+    type Item = Option<f64>;
+    type IntoIter = Box<dyn Iterator<Item = Option<f64>> + 'a>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        Box::new(self.iter())
+    }
+}
+
+impl PartialEq for StepRow<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.len() == other.len() && self.iter().eq(other.iter())
+    }
+}
+
+impl PartialEq<[Option<f64>]> for StepRow<'_> {
+    fn eq(&self, other: &[Option<f64>]) -> bool {
+        self.len() == other.len() && self.iter().eq(other.iter().copied())
+    }
+}
+
+impl<const N: usize> PartialEq<[Option<f64>; N]> for StepRow<'_> {
+    fn eq(&self, other: &[Option<f64>; N]) -> bool {
+        *self == other[..]
     }
 }
 
@@ -262,4 +393,54 @@ pub struct Drawing {
     pub initial: Frame,
     /// End of the motion.
     pub last: Frame,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every way in stores the same cells: finite values kept bit for bit (−0 included),
+    /// ±∞ and NaN absent; short rows padded, long ones cut.
+    #[test]
+    fn every_push_stores_the_same_cells() {
+        let rows: [[f64; 4]; 3] = [
+            [1.5, -0.0, f64::INFINITY, f64::NAN],
+            [f64::NEG_INFINITY, f64::MAX, -f64::MIN_POSITIVE, 0.0],
+            [1e-310, -2.0, 3.0, -4.0],
+        ];
+        let mut by_row = StepTable::with_width(4);
+        let mut by_slice = StepTable::with_width(4);
+        let mut by_array = StepTable::with_width(4);
+        for row in rows {
+            by_row.push_row(row);
+            by_slice.push_slice(&row);
+            by_array.push_array(row);
+        }
+        assert_eq!(by_row, by_slice);
+        assert_eq!(by_row, by_array);
+        let first = by_array.row(0);
+        assert_eq!(first, [Some(1.5), Some(-0.0), None, None]);
+        assert!(first.get(1).unwrap().is_sign_negative());
+        assert_eq!(by_array.row(1).get(0), None);
+        assert_eq!(by_array.row(2).get(0), Some(1e-310));
+
+        let mut narrow = StepTable::with_width(2);
+        narrow.push_array([1.0, 2.0, 3.0]);
+        narrow.push_slice(&[4.0]);
+        assert_eq!(narrow.row(0), [Some(1.0), Some(2.0)]);
+        assert_eq!(narrow.row(1), [Some(4.0), None]);
+        assert_eq!(narrow.get(2), None);
+    }
+
+    /// Absent cells compare equal to each other (as `None == None`), unlike NaN.
+    #[test]
+    fn tables_with_absent_cells_compare_equal() {
+        let mut a = Report::with_step_keys(["x", "y"]);
+        a.push_step([1.0, f64::NAN]);
+        let b = a.clone();
+        assert_eq!(a, b);
+        let mut c = Report::with_step_keys(["x", "y"]);
+        c.push_step([1.0, 2.0]);
+        assert_ne!(a, c);
+    }
 }

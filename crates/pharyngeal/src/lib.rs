@@ -108,7 +108,7 @@ pub fn bite_report(lm: &Landmarks, params: &BiteParameters) -> Result<Report, Ph
     let frame = motion::solve_streaming(lm, params, |k, c| {
         let m = maker.get_or_insert_with(|| RowMaker::at_rest(c, params));
         let row = m.row(c, k == 0);
-        report.push_step_slice(&row.to_array());
+        report.push_step_array(row.to_array());
         if occlusion.is_none() && row.gape < 0.0 {
             occlusion = Some((k, row.lp_shortening_percent));
         }
@@ -177,9 +177,9 @@ impl RowMaker {
 /// A report with the step columns and room for `rows` rows, the summary and the labels
 /// (one allocation each).
 fn empty_report(rows: usize) -> Report {
-    // What `Report::with_step_keys` builds, the keys copied from a constant array.
+    // What `Report::with_step_keys` builds, the keys borrowed from a static array.
     let mut report = Report {
-        step_keys: Vec::from(steps::STEP_KEYS),
+        step_keys: std::borrow::Cow::Borrowed(&steps::STEP_KEYS[..]),
         steps: StepTable::with_width(steps::STEP_COLUMN_COUNT),
         ..Report::default()
     };
@@ -221,7 +221,7 @@ impl Bite {
     pub fn to_report(&self) -> Report {
         let mut report = empty_report(self.steps.len());
         for row in &self.steps {
-            report.push_step_slice(&row.to_array());
+            report.push_step_array(row.to_array());
         }
         let occlusion = self
             .steps

@@ -14,6 +14,8 @@ use crate::parameters::MuscleForces;
 macro_rules! step_columns {
     ($( $key:ident : $unit:literal, $label:expr, $meaning:literal; )*) => {
         /// One step of the bite: the columns of [`crate::PharyngealJaw`]'s step rows.
+        // In column order in memory, so that writing a row is one block copy.
+        #[repr(C)]
         #[derive(Debug, Clone, Copy, PartialEq, Default)]
         pub struct StepValues {
             $( #[doc = $meaning] pub $key: f64, )*
@@ -27,9 +29,9 @@ macro_rules! step_columns {
         /// Number of step columns (the length of [`STEP_QUANTITIES`]).
         pub const STEP_COLUMN_COUNT: usize = [$( stringify!($key), )*].len();
 
-        /// The keys of [`STEP_QUANTITIES`] as a constant array: a report's column keys are
-        /// then one copy, not one clone per key.
-        pub const STEP_KEYS: [Key; STEP_COLUMN_COUNT] = [$( Key::Borrowed(stringify!($key)), )*];
+        /// The keys of [`STEP_QUANTITIES`] as a static array: a report borrows its column
+        /// keys from here instead of copying them.
+        pub static STEP_KEYS: [Key; STEP_COLUMN_COUNT] = [$( Key::Borrowed(stringify!($key)), )*];
 
         impl StepValues {
             /// The row as an array, in the order of [`STEP_QUANTITIES`].

@@ -121,7 +121,7 @@ fn rows(
                 let _ = write!(out, ",{i}");
                 for c in &cols {
                     out.push(b',');
-                    if let Some(v) = c.and_then(|c| row.get(c).copied().flatten()) {
+                    if let Some(v) = c.and_then(|c| row.get(c)) {
                         number(&mut out, v);
                     }
                 }

@@ -3,7 +3,7 @@
 
 use std::io::{self, Write};
 
-use linkage_core::report::Report;
+use linkage_core::report::{Report, StepRow};
 use rayon::prelude::*;
 use serde::ser::{Serialize, SerializeMap, SerializeSeq, Serializer};
 
@@ -93,12 +93,12 @@ impl Serialize for Steps<'_> {
     }
 }
 
-struct Row<'a>(&'a [linkage_core::mechanism::Key], &'a [Option<f64>]);
+struct Row<'a>(&'a [linkage_core::mechanism::Key], StepRow<'a>);
 
 impl Serialize for Row<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut m = s.serialize_map(None)?;
-        for (k, v) in self.0.iter().zip(self.1) {
+        for (k, v) in self.0.iter().zip(self.1.iter()) {
             if let Some(v) = v.filter(|v| v.is_finite()) {
                 m.serialize_entry(k.as_ref(), &v)?;
             }
