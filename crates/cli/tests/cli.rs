@@ -321,11 +321,43 @@ fn check_and_survey_write_svgs() {
         .success();
     assert!(ok);
     let svg = std::fs::read_to_string(sdir.join("survey.svg")).unwrap();
-    roxmltree::Document::parse(&svg).unwrap();
+    // The y axis is labelled with the quantity's table label and unit.
+    assert!(svg_texts(&svg).iter().any(|t| t == "KT"), "no KT label");
     let csv = std::fs::read_to_string(sdir.join("survey.csv")).unwrap();
     assert!(csv.starts_with("species,mechanism,key,n,mean,sd\n"));
     let dec = std::fs::read_to_string(sdir.join("decoupling.csv")).unwrap();
     assert!(dec.contains("Sciaenops ocellatus"));
+}
+
+/// The texts of an SVG document (which must parse).
+fn svg_texts(svg: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_owned())
+        .collect()
+}
+
+#[test]
+fn survey_figure_axis_names_the_key_and_its_unit() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = jawlink()
+        .args([
+            "survey",
+            "fixtures/specimens/grubich-westneat-2006.toml",
+            "--key",
+            "eb4_rotation_deg",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap()
+        .status
+        .success();
+    assert!(ok);
+    let svg = std::fs::read_to_string(dir.path().join("survey.svg")).unwrap();
+    let texts = svg_texts(&svg);
+    assert!(texts.iter().any(|t| t == "EB4 rotation (deg)"), "{texts:?}");
 }
 
 #[test]

@@ -1,9 +1,15 @@
 //! One specimen's full bite simulation (rest + 20 steps of 0.5% LP shortening).
+//!
+//! With the allocator of the `jawlink` binary (mimalloc), so that the figures are those of
+//! a run; `examples/bite_loop.rs` times the same call with the system allocator.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use jawlink_fixtures::pharyngeal::table3;
 use linkage_core::prelude::*;
 use pharyngeal::PharyngealJaw;
+
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn fish_2() -> Specimen {
     let fish = table3()[1];

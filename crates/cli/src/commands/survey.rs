@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
+use linkage_core::mechanism::Quantity;
 use serde_json::json;
 
 use super::{Context, Status};
@@ -290,7 +291,24 @@ fn strip_nulls(v: &mut serde_json::Value) {
     }
 }
 
-fn write_out(dir: &std::path::Path, survey: &Survey) -> io::Result<()> {
+/// The y-axis label of summary `key`: its table label (or the key) and its unit, unless
+/// the unit is a ratio's `"1"`.
+///
+/// ```
+/// # use linkage_core::mechanism::Quantity;
+/// # use jawlink::commands::survey::axis_label;
+/// assert_eq!(axis_label(&Quantity::new("kt", "1", "KT", Some("KT"))), "KT");
+/// assert_eq!(axis_label(&Quantity::new("gape_deg", "deg", "Gape", None)), "gape_deg (deg)");
+/// ```
+pub fn axis_label(q: &Quantity) -> String {
+    let name = q.paper_label.as_deref().unwrap_or(&q.key);
+    match q.unit.as_ref() {
+        "1" | "" => name.to_owned(),
+        unit => format!("{name} ({unit})"),
+    }
+}
+
+fn write_out(dir: &std::path::Path, survey: &Survey, axis: Option<String>) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("survey.csv"), &groups_csv(survey))?;
     crate::atomic::write(dir.join("decoupling.csv"), &decoupling_csv(survey))?;
@@ -302,6 +320,7 @@ fn write_out(dir: &std::path::Path, survey: &Survey) -> io::Result<()> {
             species: g.species.clone(),
             mechanism: g.mechanism.clone(),
             key: g.key.clone(),
+            axis_label: axis.clone(),
             values: g.values.clone(),
         })
         .collect();
@@ -339,6 +358,21 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         return ctx.status;
     }
     let mut survey = Survey::of_keys(args.keys.clone());
+    // The plotted key's quantity: the first that has a table label, else the first.
+    let quantities: Vec<&Quantity> = loaded
+        .iter()
+        .filter_map(|(set, _)| {
+            set.mechanism()
+                .summary_quantities()
+                .iter()
+                .find(|q| q.key == survey.plotted_key())
+        })
+        .collect();
+    let axis = quantities
+        .iter()
+        .find(|q| q.paper_label.is_some())
+        .or(quantities.first())
+        .map(|q| axis_label(q));
     let bar = pipeline::progress(loaded.iter().map(|(_, s)| s.as_ref()));
     for (set, stream) in loaded {
         let species = set
@@ -378,7 +412,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         ctx.output_error("writing stdout", &e);
     }
     if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &survey) {
+        if let Err(e) = write_out(dir, &survey, axis) {
             ctx.output_error("writing the output directory", &e);
         }
     }

@@ -19,6 +19,9 @@ pub struct SurveyPoint {
     pub mechanism: String,
     /// Summary key the values are (`"kt"`).
     pub key: String,
+    /// The y-axis label for the key, in the field's words with its unit (`"KT"`,
+    /// `"EB4 rotation (deg)"`); `None` labels the axis with the key itself.
+    pub axis_label: Option<String>,
     /// One value per specimen; non-finite (and absurdly large) values are ignored.
     pub values: Vec<f64>,
 }
@@ -96,7 +99,10 @@ fn render(rows: &[&SurveyPoint]) -> Result<String, String> {
     }));
     let keys = first_seen(series.iter().map(|s| s.key.as_str()));
     let y_label = match keys.as_slice() {
-        [only] => plain(only),
+        [only] => rows
+            .iter()
+            .find_map(|r| r.axis_label.as_deref())
+            .map_or_else(|| plain(only), plain),
         _ => "value".to_owned(),
     };
 
@@ -241,6 +247,7 @@ mod tests {
             species: species.into(),
             mechanism: mechanism.into(),
             key: key.into(),
+            axis_label: None,
             values: values.to_vec(),
         }
     }
