@@ -144,60 +144,92 @@ pub fn kinematics(rest: &Configuration, now: &Configuration, sense: f64) -> Kine
     }
 }
 
+/// The atan series of [`step_turn`] (five terms) at z = y/x.
+#[inline(always)]
+fn small_atan(y: f64, x: f64) -> f64 {
+    let z = y / x;
+    let z2 = z * z;
+    z * (1.0 + z2 * (-1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (-1.0 / 7.0 + z2 * (1.0 / 9.0)))))
+}
+
+/// Whether the turn of dot `x` and cross `y` is within the range of [`small_atan`].
+#[inline(always)]
+fn is_small_turn(y: f64, x: f64) -> bool {
+    x > 0.0 && y.abs() <= 0.02 * x
+}
+
 /// [`turn_angle`] with the atan series cut to five terms within ±0.02 rad, the size of
 /// most per-step turns of a 0.5% step (the first omitted term, z¹¹/11, is below 1e-18·z
 /// there, under rounding); [`turn_angle`] beyond.
 #[inline]
 fn step_turn(from: Vector, to: Vector) -> f64 {
     let (y, x) = (cross(from, to), from.dot(&to));
-    if x > 0.0 && y.abs() <= 0.02 * x {
-        let z = y / x;
-        let z2 = z * z;
-        z * (1.0 + z2 * (-1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (-1.0 / 7.0 + z2 * (1.0 / 9.0)))))
+    if is_small_turn(y, x) {
+        small_atan(y, x)
     } else {
         turn_angle(from, to)
     }
 }
 
-/// An angle followed through the bite by its small per-step changes: the change between
-/// two steps is a small turn (the Taylor series of atan in [`turn_angle`], no `atan2`),
-/// added to the value of the previous step. The tracked quantity is given as an
-/// unnormalized complex number `z` (a vector whose direction is the angle).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Tracked {
-    value: f64,
-    prev: Vector,
+/// `v` wrapped from (−3π, 3π) into (−π, π] (a select, no branch).
+#[inline(always)]
+fn wrap(v: f64) -> f64 {
+    if v > PI {
+        v - 2.0 * PI
+    } else if v <= -PI {
+        v + 2.0 * PI
+    } else {
+        v
+    }
 }
 
-impl Tracked {
-    /// Starts at the direction of `z` (one `atan2`).
-    fn start(z: Vector) -> Self {
-        Self {
-            value: z.y.atan2(z.x),
-            prev: z,
-        }
-    }
+/// The angles the tracker follows by their small per-step turns, one lane each.
+const LANES: usize = 6;
+/// Lane of the LP line 1→4 (rotation since rest).
+const LP: usize = 0;
+/// Lane of the EB4 body, line 5→3 (rotation since rest).
+const EB4: usize = 1;
+/// Lane of the PB3 body, line 2→3 (rotation since rest).
+const PB3: usize = 2;
+/// Lane of the LE insertion corner (12, M, 5) (the signed angle).
+const LE_EB4: usize = 3;
+/// Lane of the OD insertion corner (2, 6, 5) (the signed angle).
+const OD_PB3: usize = 4;
+/// Lane of the tooth's chord from "down" (the signed angle; NaN at rest).
+const BITE_VECTOR: usize = 5;
 
-    /// Starts at zero with direction `z` (a rotation since rest).
-    fn zero(z: Vector) -> Self {
-        Self {
-            value: 0.0,
-            prev: z,
-        }
-    }
+/// Angles followed through the bite by their small per-step changes: the change between
+/// two steps is a small turn (the Taylor series of atan, no `atan2`), added to the value of
+/// the previous step. Each angle is given as an unnormalized complex number (a vector whose
+/// direction is the angle). The lanes are arrays so that the turns of all of them compile
+/// to a few vector instructions, with one range check for all and the per-lane
+/// [`step_turn`] as the rare fallback (the same values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tracks {
+    value: [f64; LANES],
+    prev_x: [f64; LANES],
+    prev_y: [f64; LANES],
+}
 
-    /// Moves to the direction of `z`; the value stays in (−π, π].
+impl Tracks {
+    /// Moves every lane to the direction (`x`, `y`); the values stay in (−π, π].
     #[inline]
-    fn to(&mut self, z: Vector) -> f64 {
-        let mut v = self.value + step_turn(self.prev, z);
-        if v > PI {
-            v -= 2.0 * PI;
-        } else if v <= -PI {
-            v += 2.0 * PI;
-        }
-        self.value = v;
-        self.prev = z;
-        v
+    fn to(&mut self, x: [f64; LANES], y: [f64; LANES]) -> [f64; LANES] {
+        let (px, py) = (&self.prev_x, &self.prev_y);
+        // Cross and dot of the previous and the new direction, lane by lane.
+        let cross: [f64; LANES] = std::array::from_fn(|i| px[i] * y[i] - py[i] * x[i]);
+        let dot: [f64; LANES] = std::array::from_fn(|i| px[i] * x[i] + py[i] * y[i]);
+        // `&` over the lanes, not `&&`: one branch for all.
+        let all_small = (0..LANES).fold(true, |ok, i| ok & is_small_turn(cross[i], dot[i]));
+        let turn: [f64; LANES] = if all_small {
+            std::array::from_fn(|i| small_atan(cross[i], dot[i]))
+        } else {
+            std::array::from_fn(|i| step_turn(Vector::new(px[i], py[i]), Vector::new(x[i], y[i])))
+        };
+        self.value = std::array::from_fn(|i| wrap(self.value[i] + turn[i]));
+        self.prev_x = x;
+        self.prev_y = y;
+        self.value
     }
 }
 
@@ -213,26 +245,27 @@ fn corner(a: Point, v: Point, c: Point) -> Vector {
 /// must be given in order, the first being the rest position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KinematicsTracker {
-    rest: Landmarks,
+    rest_canine_tip: Point,
     rest_le_insertion: Point,
+    /// The OP direction angle at rest: the OP rotation is the solved input angle minus it.
+    rest_input_angle: f64,
     sense: f64,
     down: Vector,
     mediad: f64,
     rest_gape_side: f64,
     /// |8-10|: the CB5 line is grounded, so its length is that of the rest position.
     cb5_length: f64,
-    lp_rotation: Tracked,
-    eb4_absolute_rotation: Tracked,
-    pb3_rotation: Tracked,
-    /// Rotation of the OP line 8→5 since rest (counterclockwise).
-    op_rotation: Tracked,
-    bite_vector: Option<Tracked>,
+    tracks: Tracks,
+    /// Whether the chord of the tooth is tracked (it has no direction at rest).
+    bite_vector_started: bool,
+    /// The kinematics of the rest position, the answer to the first step.
+    rest: Kinematics,
+    /// Whether the next step is the first (the rest position).
+    first: bool,
     lp_eb4: RigidCorner,
     lp_eb4_rest: f64,
     eb4_pb3: RigidCorner,
-    le_eb4: Tracked,
     op_eb4: RigidCorner,
-    od_pb3: Tracked,
     op_outlever: RigidCorner,
 }
 
@@ -248,8 +281,9 @@ struct RigidCorner {
 impl RigidCorner {
     /// The corner `corner(a, v, c)` (from v→a to v→c) at rest.
     fn at_rest(a: Point, v: Point, c: Point) -> Self {
+        let z = corner(a, v, c);
         Self {
-            rest: Tracked::start(corner(a, v, c)).value,
+            rest: z.y.atan2(z.x),
         }
     }
 
@@ -257,13 +291,7 @@ impl RigidCorner {
     /// `second` since rest (counterclockwise radians).
     #[inline]
     fn unsigned(&self, first: f64, second: f64) -> f64 {
-        let mut v = self.rest + (second - first);
-        if v > PI {
-            v -= 2.0 * PI;
-        } else if v <= -PI {
-            v += 2.0 * PI;
-        }
-        v.abs()
+        wrap(self.rest + (second - first)).abs()
     }
 }
 
@@ -286,80 +314,135 @@ impl KinematicsTracker {
         }
         let mediad = cross(down, r.at(PB3_ANTERIOR_TIP) - r.at(PB3_CANINE_TIP)).signum();
         let lp_eb4 = RigidCorner::at_rest(r.at(LP_ORIGIN), r.at(LP_INSERTION), r.at(EB4_FULCRUM));
+        let eb4_pb3 = RigidCorner::at_rest(
+            r.at(EB4_FULCRUM),
+            r.at(EB4_PB3_JOINT),
+            r.at(PB3_ANTERIOR_TIP),
+        );
+        let op_eb4 = RigidCorner::at_rest(r.at(OP_ORIGIN), r.at(EB4_FULCRUM), r.at(LP_INSERTION));
+        let op_outlever =
+            RigidCorner::at_rest(r.at(OP_ORIGIN), r.at(EB4_FULCRUM), r.at(EB4_PB3_JOINT));
+        let le_eb4 = corner(r.at(LE_ORIGIN), rest.le_insertion, r.at(EB4_FULCRUM));
+        let od_pb3 = corner(
+            r.at(PB3_ANTERIOR_TIP),
+            r.at(OD_INSERTION),
+            r.at(EB4_FULCRUM),
+        );
+        // The starting directions; the rotations start at zero, the corners at their angle
+        // and the chord (none at rest) at its first step.
+        let start = [
+            line(LP_ORIGIN, LP_INSERTION),
+            line(EB4_FULCRUM, EB4_PB3_JOINT),
+            line(PB3_ANTERIOR_TIP, EB4_PB3_JOINT),
+            le_eb4,
+            od_pb3,
+            Vector::x(),
+        ];
+        let mut value = [0.0; LANES];
+        value[LE_EB4] = le_eb4.y.atan2(le_eb4.x);
+        value[OD_PB3] = od_pb3.y.atan2(od_pb3.x);
+        let rest_gape_side = gape_side(r);
+        let cb5_length = (r.at(CB5_ANTERIOR_TIP) - r.at(OP_ORIGIN)).norm();
+        let lengths = &rest.muscle_lengths;
+        // What a step to the rest position itself gives: no turn, no travel.
+        let lp_eb4_angle = lp_eb4.unsigned(0.0, 0.0);
+        let rest_kinematics = Kinematics {
+            lp_length: lengths.lp,
+            lp_rotation: sense * 0.0,
+            eb4_rotation: lp_eb4_angle - lp_eb4.rest.abs(),
+            eb4_absolute_rotation: sense * 0.0,
+            pb3_rotation: sense * 0.0,
+            gape: (rest_gape_side / cb5_length).abs(),
+            bite_vector_distance: 0.0,
+            bite_vector_angle: f64::NAN,
+            le_length: lengths.le,
+            le_insertion_travel: 0.0,
+            od_length: lengths.od,
+            op_length: lengths.op,
+            lp_eb4_angle,
+            eb4_pb3_angle: eb4_pb3.unsigned(0.0, 0.0),
+            le_eb4_angle: wrap(value[LE_EB4]).abs(),
+            op_eb4_angle: op_eb4.unsigned(0.0, 0.0),
+            od_pb3_angle: wrap(value[OD_PB3]).abs(),
+            op_outlever_angle: op_outlever.unsigned(0.0, 0.0),
+        };
         Self {
-            rest: *r,
+            rest_canine_tip: r.at(PB3_CANINE_TIP),
             rest_le_insertion: rest.le_insertion,
+            rest_input_angle: rest.input_angle,
             sense,
             down,
             mediad,
-            rest_gape_side: gape_side(r),
-            cb5_length: (r.at(CB5_ANTERIOR_TIP) - r.at(OP_ORIGIN)).norm(),
-            lp_rotation: Tracked::zero(line(LP_ORIGIN, LP_INSERTION)),
-            eb4_absolute_rotation: Tracked::zero(line(EB4_FULCRUM, EB4_PB3_JOINT)),
-            pb3_rotation: Tracked::zero(line(PB3_ANTERIOR_TIP, EB4_PB3_JOINT)),
-            op_rotation: Tracked::zero(line(OP_ORIGIN, EB4_FULCRUM)),
-            bite_vector: None,
+            rest_gape_side,
+            cb5_length,
+            tracks: Tracks {
+                value,
+                prev_x: start.map(|v| v.x),
+                prev_y: start.map(|v| v.y),
+            },
+            bite_vector_started: false,
+            rest: rest_kinematics,
+            first: true,
             lp_eb4_rest: lp_eb4.rest.abs(),
             lp_eb4,
-            eb4_pb3: RigidCorner::at_rest(
-                r.at(EB4_FULCRUM),
-                r.at(EB4_PB3_JOINT),
-                r.at(PB3_ANTERIOR_TIP),
-            ),
-            le_eb4: Tracked::start(corner(
-                r.at(LE_ORIGIN),
-                rest.le_insertion,
-                r.at(EB4_FULCRUM),
-            )),
-            op_eb4: RigidCorner::at_rest(r.at(OP_ORIGIN), r.at(EB4_FULCRUM), r.at(LP_INSERTION)),
-            od_pb3: Tracked::start(corner(
-                r.at(PB3_ANTERIOR_TIP),
-                r.at(OD_INSERTION),
-                r.at(EB4_FULCRUM),
-            )),
-            op_outlever: RigidCorner::at_rest(
-                r.at(OP_ORIGIN),
-                r.at(EB4_FULCRUM),
-                r.at(EB4_PB3_JOINT),
-            ),
+            eb4_pb3,
+            op_eb4,
+            op_outlever,
         }
     }
 
-    /// The kinematics of the next step `now`.
+    /// The kinematics of the next step `now` (the first: the rest position).
     pub fn step(&mut self, now: &Configuration) -> Kinematics {
-        let (r, c) = (&self.rest, &now.landmarks);
-        let d = |a: Point, b: Point| (a - b).norm();
+        if self.first {
+            self.first = false;
+            return self.rest;
+        }
+        let c = &now.landmarks;
         let line = |a, b| c.at(b) - c.at(a);
-        let chord = c.at(PB3_CANINE_TIP) - r.at(PB3_CANINE_TIP);
-        let bite_vector_angle = if chord.norm_squared() > 0.0 {
-            let z = Vector::new(self.down.dot(&chord), cross(self.down, chord));
-            let t = match &mut self.bite_vector {
-                Some(t) => t.to(z),
-                None => {
-                    let t = Tracked::start(z);
-                    self.bite_vector = Some(t);
-                    t.value
-                }
-            };
-            self.mediad * t
-        } else {
-            self.bite_vector = None;
-            f64::NAN
-        };
-        // The three moving bodies' and the OP's rotations since rest; the linkage angles
-        // between them follow (their sides are rigid on EB4 (4→5, 3→5, M→5), PB3 (3→2,
-        // 6→2) or lie along the LP (4→1) and the OP (5→8)).
-        let lp = self.lp_rotation.to(line(LP_ORIGIN, LP_INSERTION));
-        let eb4 = self
-            .eb4_absolute_rotation
-            .to(line(EB4_FULCRUM, EB4_PB3_JOINT));
-        let pb3 = self.pb3_rotation.to(line(PB3_ANTERIOR_TIP, EB4_PB3_JOINT));
-        let op = self.op_rotation.to(line(OP_ORIGIN, EB4_FULCRUM));
+        let chord = c.at(PB3_CANINE_TIP) - self.rest_canine_tip;
+        let chord_moved = chord.norm_squared() > 0.0;
+        let mut bite_vector = Vector::new(self.down.dot(&chord), cross(self.down, chord));
+        if !chord_moved {
+            // No direction: the lane turns by zero and starts again at the next move.
+            self.bite_vector_started = false;
+            bite_vector = Vector::new(
+                self.tracks.prev_x[BITE_VECTOR],
+                self.tracks.prev_y[BITE_VECTOR],
+            );
+        } else if !self.bite_vector_started {
+            // The first move of the tooth: its direction once (one `atan2`), then turns.
+            self.bite_vector_started = true;
+            self.tracks.value[BITE_VECTOR] = bite_vector.y.atan2(bite_vector.x);
+            self.tracks.prev_x[BITE_VECTOR] = bite_vector.x;
+            self.tracks.prev_y[BITE_VECTOR] = bite_vector.y;
+        }
+        // The two moving bodies' and the LP's rotations since rest, the two corners with a
+        // muscle side and the chord; the OP's rotation is that of the solved input angle.
+        // The linkage angles between them follow (their sides are rigid on EB4 (4→5, 3→5,
+        // M→5), PB3 (3→2, 6→2) or lie along the LP (4→1) and the OP (5→8)).
+        let directions = [
+            line(LP_ORIGIN, LP_INSERTION),
+            line(EB4_FULCRUM, EB4_PB3_JOINT),
+            line(PB3_ANTERIOR_TIP, EB4_PB3_JOINT),
+            corner(c.at(LE_ORIGIN), now.le_insertion, c.at(EB4_FULCRUM)),
+            corner(
+                c.at(PB3_ANTERIOR_TIP),
+                c.at(OD_INSERTION),
+                c.at(EB4_FULCRUM),
+            ),
+            bite_vector,
+        ];
+        let angles = self
+            .tracks
+            .to(directions.map(|v| v.x), directions.map(|v| v.y));
+        let (lp, eb4, pb3) = (angles[LP], angles[EB4], angles[PB3]);
+        let op = now.input_angle - self.rest_input_angle;
         let lp_eb4 = self.lp_eb4.unsigned(lp, eb4);
         // The distance to the CB5 line and the side of it from one cross product (what
         // `distance_to_line` and `gape_side` compute, with the line's rest length).
         let side = gape_side(c);
         let gape_abs = (side / self.cb5_length).abs();
+        let d = |a: Point, b: Point| (a - b).norm();
         Kinematics {
             lp_length: now.muscle_lengths.lp,
             lp_rotation: self.sense * lp,
@@ -372,26 +455,20 @@ impl KinematicsTracker {
                 gape_abs
             },
             bite_vector_distance: chord.norm(),
-            bite_vector_angle,
+            bite_vector_angle: if chord_moved {
+                self.mediad * angles[BITE_VECTOR]
+            } else {
+                f64::NAN
+            },
             le_length: now.muscle_lengths.le,
             le_insertion_travel: d(now.le_insertion, self.rest_le_insertion),
             od_length: now.muscle_lengths.od,
             op_length: now.muscle_lengths.op,
             lp_eb4_angle: lp_eb4,
             eb4_pb3_angle: self.eb4_pb3.unsigned(eb4, pb3),
-            le_eb4_angle: self
-                .le_eb4
-                .to(corner(c.at(LE_ORIGIN), now.le_insertion, c.at(EB4_FULCRUM)))
-                .abs(),
+            le_eb4_angle: angles[LE_EB4].abs(),
             op_eb4_angle: self.op_eb4.unsigned(op, eb4),
-            od_pb3_angle: self
-                .od_pb3
-                .to(corner(
-                    c.at(PB3_ANTERIOR_TIP),
-                    c.at(OD_INSERTION),
-                    c.at(EB4_FULCRUM),
-                ))
-                .abs(),
+            od_pb3_angle: angles[OD_PB3].abs(),
             op_outlever_angle: self.op_outlever.unsigned(op, eb4),
         }
     }

@@ -184,6 +184,9 @@ pub struct Configuration {
     pub muscle_lengths: PerMuscle,
     /// Bite force at 7 by virtual work (the physical companion of the paper's numbers).
     pub static_forces: StaticBiteForces,
+    /// Direction angle of the OP line 8→5 (local frame, radians), the solved input angle:
+    /// its change since rest is the OP's rotation.
+    pub input_angle: f64,
 }
 
 /// The solved bite: one configuration per step, step 0 at rest.
@@ -261,6 +264,7 @@ pub fn solve_streaming(
                 &forces,
                 closing,
             ),
+            input_angle: pose.input_angle,
         }
     };
     let n = params.step_count();
