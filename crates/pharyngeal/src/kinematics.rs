@@ -158,6 +158,13 @@ fn is_small_turn(y: f64, x: f64) -> bool {
     x > 0.0 && y.abs() <= 0.02 * x
 }
 
+/// [`is_small_turn`] as one comparison (false on its boundary |y| = 0.02·x, which then
+/// takes the fallback, the same series): vectorizes over the lanes.
+#[inline(always)]
+fn is_inside_small_turn(y: f64, x: f64) -> bool {
+    y.abs() < 0.02 * x
+}
+
 /// [`turn_angle`] with the atan series cut to five terms within ±0.02 rad, the size of
 /// most per-step turns of a 0.5% step (the first omitted term, z¹¹/11, is below 1e-18·z
 /// there, under rounding); [`turn_angle`] beyond.
@@ -174,13 +181,9 @@ fn step_turn(from: Vector, to: Vector) -> f64 {
 /// `v` wrapped from (−3π, 3π) into (−π, π] (a select, no branch).
 #[inline(always)]
 fn wrap(v: f64) -> f64 {
-    if v > PI {
-        v - 2.0 * PI
-    } else if v <= -PI {
-        v + 2.0 * PI
-    } else {
-        v
-    }
+    // Two selects in a row (the second cannot fire after the first): vectorizes.
+    let v = if v > PI { v - 2.0 * PI } else { v };
+    if v <= -PI { v + 2.0 * PI } else { v }
 }
 
 /// The angles the tracker follows by their small per-step turns, one lane each.
@@ -220,7 +223,7 @@ impl Tracks {
         let cross: [f64; LANES] = std::array::from_fn(|i| px[i] * y[i] - py[i] * x[i]);
         let dot: [f64; LANES] = std::array::from_fn(|i| px[i] * x[i] + py[i] * y[i]);
         // `&` over the lanes, not `&&`: one branch for all.
-        let all_small = (0..LANES).fold(true, |ok, i| ok & is_small_turn(cross[i], dot[i]));
+        let all_small = (0..LANES).fold(true, |ok, i| ok & is_inside_small_turn(cross[i], dot[i]));
         let turn: [f64; LANES] = if all_small {
             std::array::from_fn(|i| small_atan(cross[i], dot[i]))
         } else {

@@ -12,9 +12,7 @@ use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, P
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::error::PharyngealError;
-use crate::forces::{
-    PerMuscle, StaticBiteForces, closing_direction, muscle_lengths, static_bite_forces,
-};
+use crate::forces::{PerMuscle, StaticBiteForces, closing_direction, static_bite_forces};
 use crate::landmarks::*;
 use crate::parameters::BiteParameters;
 
@@ -149,23 +147,55 @@ impl Linkage {
         }
     }
 
-    /// All twelve landmarks (local frame) in `pose`, grounded ones from `ground`, and the LE
-    /// insertion M. Body points come from the joints and body coordinates (the same points
-    /// `FourBar::position` gives, without its trigonometry).
-    fn landmarks(&self, pose: &Pose, ground: &Landmarks) -> (Landmarks, Point) {
-        let mut lm = *ground;
+    /// Moves `c` to `pose`, step `k` of `params`: the joints 5 and 3 and the points carried
+    /// by EB4 and PB3 (from their body coordinates: the same points `FourBar::position`
+    /// gives, without its trigonometry), the LE insertion M, the muscle lengths and the
+    /// static forces (`forces`, closing direction `closing`). The grounded landmarks of `c`
+    /// are left as they are: they never move.
+    #[inline]
+    fn configure(
+        &self,
+        c: &mut Configuration,
+        pose: &Pose,
+        k: usize,
+        params: &BiteParameters,
+        closing: Vector,
+    ) {
         let [_, p5, p3, p2] = pose.joints;
         let b = &self.bodies;
         let (eb4, pb3) = (p3 - p5, p3 - p2);
         let place =
             |local: Vector, origin: Point, u: Vector| origin + local.x * u + local.y * perp(u);
+        let lm = &mut c.landmarks;
         lm.set(EB4_FULCRUM, p5);
         lm.set(EB4_PB3_JOINT, p3);
         lm.set(LP_INSERTION, place(b.lp_insertion, p5, eb4));
         lm.set(LE_INSERTION, place(b.le_insertion, p5, eb4));
         lm.set(OD_INSERTION, place(b.od_insertion, p2, pb3));
         lm.set(PB3_CANINE_TIP, place(b.canine_tip, p2, pb3));
-        (lm, place(b.le_mid, p5, eb4))
+        let m = place(b.le_mid, p5, eb4);
+        let d = |a: Point, b: Point| (a - b).norm();
+        // What `muscle_lengths` measures; the OP is the input link, of known length.
+        let lengths = PerMuscle {
+            lp: d(lm.at(LP_ORIGIN), lm.at(LP_INSERTION)),
+            le: d(lm.at(LE_ORIGIN), m),
+            od: d(lm.at(OD_INSERTION), p5),
+            op: self.fb.lengths().input,
+        };
+        c.static_forces = static_bite_forces(
+            self,
+            pose,
+            &c.landmarks,
+            m,
+            &lengths,
+            &params.forces,
+            closing,
+        );
+        c.le_insertion = m;
+        c.muscle_lengths = lengths;
+        c.lp_fraction = params.lp_fraction(k);
+        c.op_fraction = params.op_fraction(k);
+        c.input_angle = pose.input_angle;
     }
 }
 
@@ -243,30 +273,7 @@ pub fn solve_streaming(
         insertion: linkage.lp_insertion,
     };
     let lp_rest = driver.length(&linkage.fb, &linkage.fb.start_pose());
-    let forces = params.forces;
     let closing = closing_direction(&lm);
-
-    let configuration = |linkage: &Linkage, pose: &Pose, k: usize| {
-        let (landmarks, le_insertion) = linkage.landmarks(pose, &lm);
-        let lengths = muscle_lengths(&landmarks, le_insertion);
-        Configuration {
-            lp_fraction: params.lp_fraction(k),
-            op_fraction: params.op_fraction(k),
-            landmarks,
-            le_insertion,
-            muscle_lengths: lengths,
-            static_forces: static_bite_forces(
-                linkage,
-                pose,
-                &landmarks,
-                le_insertion,
-                &lengths,
-                &forces,
-                closing,
-            ),
-            input_angle: pose.input_angle,
-        }
-    };
     let n = params.step_count();
     // First the poses alone, then the configurations: the Newton solves form one chain of
     // dependent divisions and square roots, and with nothing else in between the processor
@@ -288,7 +295,7 @@ pub fn solve_streaming(
             source,
         };
         let mut near = pose;
-        if params.op_fraction(k) != params.op_fraction(k - 1) {
+        if params.op_shortening != 0.0 && params.op_fraction(k) != params.op_fraction(k - 1) {
             // A shortening OP changes the input link: rebuild the four-bar at the last input
             // angle with the new OP length and re-attach the insertions.
             let lengths = LinkLengths {
@@ -314,10 +321,22 @@ pub fn solve_streaming(
     // `(k, l)` in `replaced`: `l` closed the steps before `k` (back to the previous
     // rebuild); the last linkage closes the steps from the last rebuild on.
     let mut replaced = replaced.iter().peekable();
+    // One configuration moved from step to step (the grounded landmarks set once, no copy
+    // of the whole struct per step).
+    let mut c = Configuration {
+        lp_fraction: 0.0,
+        op_fraction: 0.0,
+        landmarks: lm,
+        le_insertion: Point::origin(),
+        muscle_lengths: PerMuscle::default(),
+        static_forces: StaticBiteForces(PerMuscle::default()),
+        input_angle: 0.0,
+    };
     for (k, pose) in poses.iter().enumerate() {
         while replaced.next_if(|(from, _)| k >= *from).is_some() {}
         let closed_by = replaced.peek().map_or(&linkage, |(_, l)| l);
-        visit(k, &configuration(closed_by, pose, k));
+        closed_by.configure(&mut c, pose, k, params, closing);
+        visit(k, &c);
     }
     Ok(frame)
 }
