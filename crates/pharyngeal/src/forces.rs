@@ -289,7 +289,7 @@ mod tests {
             fb.attach("6", Link::Output, lm.at(6)),
             fb.attach("7", Link::Output, lm.at(7)),
         ];
-        let linkage = Linkage::for_test(fb.clone(), ids[0]);
+        let linkage = Linkage::for_test(fb.clone());
         let forces = MuscleForces {
             lp: 1.0,
             le: 0.7,

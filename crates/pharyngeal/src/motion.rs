@@ -8,7 +8,7 @@
 
 use linkage_core::driver::LengthDriver;
 use linkage_core::error::LinkageError;
-use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose, close_loop};
+use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, Pose, close_loop};
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::error::PharyngealError;
@@ -88,33 +88,37 @@ struct Bodies {
     canine_tip: Vector,
 }
 
-/// The four-bar with the muscle insertions and the tooth attached.
+/// The four-bar with the muscle insertions and the tooth carried by its links (as body
+/// coordinates: none is attached to the four-bar, see [`Linkage::with_lp_driver`]).
 #[derive(Debug, Clone)]
 pub(crate) struct Linkage {
     pub fb: FourBar,
-    pub lp_insertion: PointId,
     bodies: Bodies,
 }
 
 impl Linkage {
-    fn attach(mut fb: FourBar, b: &Bodies) -> Self {
-        let [_, p5, p3, _] = fb.start_pose().joints;
-        // Only the LP insertion is attached (the driver of the bracketing fallback); the
-        // other body points come from their body coordinates.
-        let lp_insertion = fb.attach(
-            "lp_insertion",
-            Link::Coupler,
-            body_point(b.lp_insertion, p5, p3),
-        );
-        Self {
-            fb,
-            lp_insertion,
-            bodies: *b,
-        }
+    fn attach(fb: FourBar, b: &Bodies) -> Self {
+        Self { fb, bodies: *b }
     }
 
-    /// The linkage with link lengths `lengths` at input angle `angle` in mode `mode`, the
-    /// insertions re-attached (a shortening OP). Out of line: an isometric OP never needs
+    /// A copy of the four-bar with the LP insertion attached, and the LP's driver from
+    /// `origin`: what [`FourBar::solve_length`] needs. Only the bracketing fallback uses it,
+    /// so a bite does not make the attachment (two allocations) up front.
+    #[cold]
+    #[inline(never)]
+    fn with_lp_driver(&self, origin: Point) -> (FourBar, LengthDriver) {
+        let mut fb = self.fb.clone();
+        let [_, p5, p3, _] = fb.start_pose().joints;
+        let insertion = fb.attach(
+            "lp_insertion",
+            Link::Coupler,
+            body_point(self.bodies.lp_insertion, p5, p3),
+        );
+        (fb, LengthDriver { origin, insertion })
+    }
+
+    /// The linkage with link lengths `lengths` at input angle `angle` in mode `mode`,
+    /// carrying the body points `b` (a shortening OP). Out of line: an isometric OP never needs
     /// it, and the solve's loop stays small.
     #[cold]
     #[inline(never)]
@@ -130,13 +134,12 @@ impl Linkage {
         ))
     }
 
-    /// A linkage with the LP insertion already attached (for tests).
+    /// A linkage without body points (for tests).
     #[cfg(test)]
-    pub(crate) fn for_test(fb: FourBar, lp_insertion: PointId) -> Self {
+    pub(crate) fn for_test(fb: FourBar) -> Self {
         let zero = Vector::zeros();
         Self {
             fb,
-            lp_insertion,
             bodies: Bodies {
                 lp_insertion: zero,
                 le_insertion: zero,
@@ -268,11 +271,8 @@ pub fn solve_streaming(
         canine_tip: body_coords(lm.at(PB3_CANINE_TIP), p2, p3),
     };
     let mut linkage = Linkage::attach(base, &bodies);
-    let driver = LengthDriver {
-        origin: lm.at(LP_ORIGIN),
-        insertion: linkage.lp_insertion,
-    };
-    let lp_rest = driver.length(&linkage.fb, &linkage.fb.start_pose());
+    let lp_origin = lm.at(LP_ORIGIN);
+    let lp_rest = (linkage.lp_insertion_at(&linkage.fb.start_pose()) - lp_origin).norm();
     let closing = closing_direction(&lm);
     let n = params.step_count();
     // First the poses alone, then the configurations: the Newton solves form one chain of
@@ -307,13 +307,9 @@ pub fn solve_streaming(
             near = next.fb.start_pose();
             replaced.push((k, std::mem::replace(&mut linkage, next)));
         }
-        let driver = LengthDriver {
-            insertion: linkage.lp_insertion,
-            ..driver
-        };
         let target = lp_rest * (1.0 - params.lp_fraction(k));
         let guess = history.extrapolated();
-        pose = solve_lp(&linkage, &driver, target, &near, guess, &mut convergence)
+        pose = solve_lp(&linkage, lp_origin, target, &near, guess, &mut convergence)
             .map_err(step_err)?;
         history.push(pose.input_angle);
         poses.push(pose);
@@ -501,7 +497,7 @@ impl Convergence {
 /// without evaluating it.
 fn solve_lp(
     linkage: &Linkage,
-    driver: &LengthDriver,
+    origin: Point,
     target: f64,
     near: &Pose,
     guess: f64,
@@ -537,7 +533,7 @@ fn solve_lp(
             return Ok(pose);
         }
         let p4 = linkage.lp_insertion_at(&pose);
-        let d = p4 - driver.origin;
+        let d = p4 - origin;
         let gap = d.norm_squared() - target * target;
         if gap.abs() <= gap_tol {
             return Ok(pose);
@@ -553,7 +549,8 @@ fn solve_lp(
         converged = convergence.lands_within(gap, gap_tol);
         last_gap = Some(gap);
     }
-    fb.solve_length(driver, target, near)
+    let (fb, driver) = linkage.with_lp_driver(origin);
+    fb.solve_length(&driver, target, near)
 }
 
 /// `v` turned by `angle`; a Taylor series within ±0.05 rad (exact to rounding: the first
@@ -611,13 +608,10 @@ mod tests {
             canine_tip: body_coords(p(3.64, 1.94), p(5.68, 2.56), p3),
         };
         let linkage = Linkage::attach(fb.unwrap(), &b);
-        let driver = LengthDriver {
-            origin: p(4.33, 5.13),
-            insertion: linkage.lp_insertion,
-        };
+        let (fb_lp, driver) = linkage.with_lp_driver(p(4.33, 5.13));
         for turn in [0.0, -0.05, -0.2, 0.1] {
             let pose = linkage.fb.rotate_input(turn).unwrap();
-            let (l1, r1) = driver.length_and_rate(&linkage.fb, &pose);
+            let (l1, r1) = driver.length_and_rate(&fb_lp, &pose);
             let (l2, r2) = linkage.lp_square_and_rate(driver.origin, &pose);
             assert!((l1 * l1 - l2).abs() < 1e-12);
             assert!((2.0 * l1 * r1.unwrap() - r2.unwrap()).abs() < 1e-12);
