@@ -8,13 +8,11 @@
 
 use linkage_core::driver::LengthDriver;
 use linkage_core::error::LinkageError;
-use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, PointId, Pose, close_loop};
+use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, Pose, close_loop};
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::error::PharyngealError;
-use crate::forces::{
-    PerMuscle, StaticBiteForces, closing_direction, muscle_lengths, static_bite_forces,
-};
+use crate::forces::{PerMuscle, StaticBiteForces, closing_direction, static_bite_forces};
 use crate::landmarks::*;
 use crate::parameters::BiteParameters;
 
@@ -90,33 +88,37 @@ struct Bodies {
     canine_tip: Vector,
 }
 
-/// The four-bar with the muscle insertions and the tooth attached.
+/// The four-bar with the muscle insertions and the tooth carried by its links (as body
+/// coordinates: none is attached to the four-bar, see [`Linkage::with_lp_driver`]).
 #[derive(Debug, Clone)]
 pub(crate) struct Linkage {
     pub fb: FourBar,
-    pub lp_insertion: PointId,
     bodies: Bodies,
 }
 
 impl Linkage {
-    fn attach(mut fb: FourBar, b: &Bodies) -> Self {
-        let [_, p5, p3, _] = fb.start_pose().joints;
-        // Only the LP insertion is attached (the driver of the bracketing fallback); the
-        // other body points come from their body coordinates.
-        let lp_insertion = fb.attach(
-            "lp_insertion",
-            Link::Coupler,
-            body_point(b.lp_insertion, p5, p3),
-        );
-        Self {
-            fb,
-            lp_insertion,
-            bodies: *b,
-        }
+    fn attach(fb: FourBar, b: &Bodies) -> Self {
+        Self { fb, bodies: *b }
     }
 
-    /// The linkage with link lengths `lengths` at input angle `angle` in mode `mode`, the
-    /// insertions re-attached (a shortening OP). Out of line: an isometric OP never needs
+    /// A copy of the four-bar with the LP insertion attached, and the LP's driver from
+    /// `origin`: what [`FourBar::solve_length`] needs. Only the bracketing fallback uses it,
+    /// so a bite does not make the attachment (two allocations) up front.
+    #[cold]
+    #[inline(never)]
+    fn with_lp_driver(&self, origin: Point) -> (FourBar, LengthDriver) {
+        let mut fb = self.fb.clone();
+        let [_, p5, p3, _] = fb.start_pose().joints;
+        let insertion = fb.attach(
+            "lp_insertion",
+            Link::Coupler,
+            body_point(self.bodies.lp_insertion, p5, p3),
+        );
+        (fb, LengthDriver { origin, insertion })
+    }
+
+    /// The linkage with link lengths `lengths` at input angle `angle` in mode `mode`,
+    /// carrying the body points `b` (a shortening OP). Out of line: an isometric OP never needs
     /// it, and the solve's loop stays small.
     #[cold]
     #[inline(never)]
@@ -132,13 +134,12 @@ impl Linkage {
         ))
     }
 
-    /// A linkage with the LP insertion already attached (for tests).
+    /// A linkage without body points (for tests).
     #[cfg(test)]
-    pub(crate) fn for_test(fb: FourBar, lp_insertion: PointId) -> Self {
+    pub(crate) fn for_test(fb: FourBar) -> Self {
         let zero = Vector::zeros();
         Self {
             fb,
-            lp_insertion,
             bodies: Bodies {
                 lp_insertion: zero,
                 le_insertion: zero,
@@ -149,23 +150,55 @@ impl Linkage {
         }
     }
 
-    /// All twelve landmarks (local frame) in `pose`, grounded ones from `ground`, and the LE
-    /// insertion M. Body points come from the joints and body coordinates (the same points
-    /// `FourBar::position` gives, without its trigonometry).
-    fn landmarks(&self, pose: &Pose, ground: &Landmarks) -> (Landmarks, Point) {
-        let mut lm = *ground;
+    /// Moves `c` to `pose`, step `k` of `params`: the joints 5 and 3 and the points carried
+    /// by EB4 and PB3 (from their body coordinates: the same points `FourBar::position`
+    /// gives, without its trigonometry), the LE insertion M, the muscle lengths and the
+    /// static forces (`forces`, closing direction `closing`). The grounded landmarks of `c`
+    /// are left as they are: they never move.
+    #[inline]
+    fn configure(
+        &self,
+        c: &mut Configuration,
+        pose: &Pose,
+        k: usize,
+        params: &BiteParameters,
+        closing: Vector,
+    ) {
         let [_, p5, p3, p2] = pose.joints;
         let b = &self.bodies;
         let (eb4, pb3) = (p3 - p5, p3 - p2);
         let place =
             |local: Vector, origin: Point, u: Vector| origin + local.x * u + local.y * perp(u);
+        let lm = &mut c.landmarks;
         lm.set(EB4_FULCRUM, p5);
         lm.set(EB4_PB3_JOINT, p3);
         lm.set(LP_INSERTION, place(b.lp_insertion, p5, eb4));
         lm.set(LE_INSERTION, place(b.le_insertion, p5, eb4));
         lm.set(OD_INSERTION, place(b.od_insertion, p2, pb3));
         lm.set(PB3_CANINE_TIP, place(b.canine_tip, p2, pb3));
-        (lm, place(b.le_mid, p5, eb4))
+        let m = place(b.le_mid, p5, eb4);
+        let d = |a: Point, b: Point| (a - b).norm();
+        // What `muscle_lengths` measures; the OP is the input link, of known length.
+        let lengths = PerMuscle {
+            lp: d(lm.at(LP_ORIGIN), lm.at(LP_INSERTION)),
+            le: d(lm.at(LE_ORIGIN), m),
+            od: d(lm.at(OD_INSERTION), p5),
+            op: self.fb.lengths().input,
+        };
+        c.static_forces = static_bite_forces(
+            self,
+            pose,
+            &c.landmarks,
+            m,
+            &lengths,
+            &params.forces,
+            closing,
+        );
+        c.le_insertion = m;
+        c.muscle_lengths = lengths;
+        c.lp_fraction = params.lp_fraction(k);
+        c.op_fraction = params.op_fraction(k);
+        c.input_angle = pose.input_angle;
     }
 }
 
@@ -184,6 +217,9 @@ pub struct Configuration {
     pub muscle_lengths: PerMuscle,
     /// Bite force at 7 by virtual work (the physical companion of the paper's numbers).
     pub static_forces: StaticBiteForces,
+    /// Direction angle of the OP line 8→5 (local frame, radians), the solved input angle:
+    /// its change since rest is the OP's rotation.
+    pub input_angle: f64,
 }
 
 /// The solved bite: one configuration per step, step 0 at rest.
@@ -235,34 +271,9 @@ pub fn solve_streaming(
         canine_tip: body_coords(lm.at(PB3_CANINE_TIP), p2, p3),
     };
     let mut linkage = Linkage::attach(base, &bodies);
-    let driver = LengthDriver {
-        origin: lm.at(LP_ORIGIN),
-        insertion: linkage.lp_insertion,
-    };
-    let lp_rest = driver.length(&linkage.fb, &linkage.fb.start_pose());
-    let forces = params.forces;
+    let lp_origin = lm.at(LP_ORIGIN);
+    let lp_rest = (linkage.lp_insertion_at(&linkage.fb.start_pose()) - lp_origin).norm();
     let closing = closing_direction(&lm);
-
-    let configuration = |linkage: &Linkage, pose: &Pose, k: usize| {
-        let (landmarks, le_insertion) = linkage.landmarks(pose, &lm);
-        let lengths = muscle_lengths(&landmarks, le_insertion);
-        Configuration {
-            lp_fraction: params.lp_fraction(k),
-            op_fraction: params.op_fraction(k),
-            landmarks,
-            le_insertion,
-            muscle_lengths: lengths,
-            static_forces: static_bite_forces(
-                linkage,
-                pose,
-                &landmarks,
-                le_insertion,
-                &lengths,
-                &forces,
-                closing,
-            ),
-        }
-    };
     let n = params.step_count();
     // First the poses alone, then the configurations: the Newton solves form one chain of
     // dependent divisions and square roots, and with nothing else in between the processor
@@ -284,7 +295,7 @@ pub fn solve_streaming(
             source,
         };
         let mut near = pose;
-        if params.op_fraction(k) != params.op_fraction(k - 1) {
+        if params.op_shortening != 0.0 && params.op_fraction(k) != params.op_fraction(k - 1) {
             // A shortening OP changes the input link: rebuild the four-bar at the last input
             // angle with the new OP length and re-attach the insertions.
             let lengths = LinkLengths {
@@ -296,13 +307,9 @@ pub fn solve_streaming(
             near = next.fb.start_pose();
             replaced.push((k, std::mem::replace(&mut linkage, next)));
         }
-        let driver = LengthDriver {
-            insertion: linkage.lp_insertion,
-            ..driver
-        };
         let target = lp_rest * (1.0 - params.lp_fraction(k));
         let guess = history.extrapolated();
-        pose = solve_lp(&linkage, &driver, target, &near, guess, &mut convergence)
+        pose = solve_lp(&linkage, lp_origin, target, &near, guess, &mut convergence)
             .map_err(step_err)?;
         history.push(pose.input_angle);
         poses.push(pose);
@@ -310,10 +317,22 @@ pub fn solve_streaming(
     // `(k, l)` in `replaced`: `l` closed the steps before `k` (back to the previous
     // rebuild); the last linkage closes the steps from the last rebuild on.
     let mut replaced = replaced.iter().peekable();
+    // One configuration moved from step to step (the grounded landmarks set once, no copy
+    // of the whole struct per step).
+    let mut c = Configuration {
+        lp_fraction: 0.0,
+        op_fraction: 0.0,
+        landmarks: lm,
+        le_insertion: Point::origin(),
+        muscle_lengths: PerMuscle::default(),
+        static_forces: StaticBiteForces(PerMuscle::default()),
+        input_angle: 0.0,
+    };
     for (k, pose) in poses.iter().enumerate() {
         while replaced.next_if(|(from, _)| k >= *from).is_some() {}
         let closed_by = replaced.peek().map_or(&linkage, |(_, l)| l);
-        visit(k, &configuration(closed_by, pose, k));
+        closed_by.configure(&mut c, pose, k, params, closing);
+        visit(k, &c);
     }
     Ok(frame)
 }
@@ -478,7 +497,7 @@ impl Convergence {
 /// without evaluating it.
 fn solve_lp(
     linkage: &Linkage,
-    driver: &LengthDriver,
+    origin: Point,
     target: f64,
     near: &Pose,
     guess: f64,
@@ -514,7 +533,7 @@ fn solve_lp(
             return Ok(pose);
         }
         let p4 = linkage.lp_insertion_at(&pose);
-        let d = p4 - driver.origin;
+        let d = p4 - origin;
         let gap = d.norm_squared() - target * target;
         if gap.abs() <= gap_tol {
             return Ok(pose);
@@ -530,7 +549,8 @@ fn solve_lp(
         converged = convergence.lands_within(gap, gap_tol);
         last_gap = Some(gap);
     }
-    fb.solve_length(driver, target, near)
+    let (fb, driver) = linkage.with_lp_driver(origin);
+    fb.solve_length(&driver, target, near)
 }
 
 /// `v` turned by `angle`; a Taylor series within ±0.05 rad (exact to rounding: the first
@@ -588,13 +608,10 @@ mod tests {
             canine_tip: body_coords(p(3.64, 1.94), p(5.68, 2.56), p3),
         };
         let linkage = Linkage::attach(fb.unwrap(), &b);
-        let driver = LengthDriver {
-            origin: p(4.33, 5.13),
-            insertion: linkage.lp_insertion,
-        };
+        let (fb_lp, driver) = linkage.with_lp_driver(p(4.33, 5.13));
         for turn in [0.0, -0.05, -0.2, 0.1] {
             let pose = linkage.fb.rotate_input(turn).unwrap();
-            let (l1, r1) = driver.length_and_rate(&linkage.fb, &pose);
+            let (l1, r1) = driver.length_and_rate(&fb_lp, &pose);
             let (l2, r2) = linkage.lp_square_and_rate(driver.origin, &pose);
             assert!((l1 * l1 - l2).abs() < 1e-12);
             assert!((2.0 * l1 * r1.unwrap() - r2.unwrap()).abs() < 1e-12);
