@@ -219,7 +219,7 @@ impl StepTable {
     #[inline]
     pub fn push_array<const N: usize>(&mut self, row: [f64; N]) {
         if N == self.width {
-            self.cells.extend_from_slice(&row.map(stored));
+            self.cells.extend(row.iter().map(|&v| stored(v)));
             self.rows += 1;
         } else {
             self.push_slice(&row);
