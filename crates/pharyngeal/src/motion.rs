@@ -243,7 +243,9 @@ pub fn solve(world: &Landmarks, params: &BiteParameters) -> Result<BiteMotion, P
 }
 
 /// [`solve`] without keeping the configurations: each is handed to `visit` with its step
-/// number, in step order, and dropped; returns the frame.
+/// number, in step order, and dropped; returns the frame. Step k − 1 is visited once step
+/// k is solved, so when a step cannot be solved the steps before it have been visited
+/// and the error is returned.
 pub fn solve_streaming(
     world: &Landmarks,
     params: &BiteParameters,
@@ -275,48 +277,6 @@ pub fn solve_streaming(
     let lp_rest = (linkage.lp_insertion_at(&linkage.fb.start_pose()) - lp_origin).norm();
     let closing = closing_direction(&lm);
     let n = params.step_count();
-    // First the poses alone, then the configurations: the Newton solves form one chain of
-    // dependent divisions and square roots, and with nothing else in between the processor
-    // can start each solve as soon as the previous pose is known.
-    let mut poses = Vec::with_capacity(n + 1);
-    // For a shortening OP, each four-bar a rebuild replaced, with the step of the rebuild
-    // (empty when the OP is isometric).
-    let mut replaced: Vec<(usize, Linkage)> = Vec::new();
-    let mut pose = linkage.fb.start_pose();
-    poses.push(pose);
-    // The input angles of the last steps (for the starting guess) and what the solves
-    // learnt about their convergence.
-    let mut history = AngleHistory::at(pose.input_angle);
-    let mut convergence = Convergence::default();
-    for k in 1..=n {
-        let step_err = |source: LinkageError| PharyngealError::Step {
-            step: k,
-            percent: 100.0 * params.lp_fraction(k),
-            source,
-        };
-        let mut near = pose;
-        if params.op_shortening != 0.0 && params.op_fraction(k) != params.op_fraction(k - 1) {
-            // A shortening OP changes the input link: rebuild the four-bar at the last input
-            // angle with the new OP length and re-attach the insertions.
-            let lengths = LinkLengths {
-                input: rest.input * (1.0 - params.op_fraction(k)),
-                ..rest
-            };
-            let next =
-                Linkage::rebuilt(lengths, pose.input_angle, mode, &bodies).map_err(step_err)?;
-            near = next.fb.start_pose();
-            replaced.push((k, std::mem::replace(&mut linkage, next)));
-        }
-        let target = lp_rest * (1.0 - params.lp_fraction(k));
-        let guess = history.extrapolated();
-        pose = solve_lp(&linkage, lp_origin, target, &near, guess, &mut convergence)
-            .map_err(step_err)?;
-        history.push(pose.input_angle);
-        poses.push(pose);
-    }
-    // `(k, l)` in `replaced`: `l` closed the steps before `k` (back to the previous
-    // rebuild); the last linkage closes the steps from the last rebuild on.
-    let mut replaced = replaced.iter().peekable();
     // One configuration moved from step to step (the grounded landmarks set once, no copy
     // of the whole struct per step).
     let mut c = Configuration {
@@ -328,12 +288,61 @@ pub fn solve_streaming(
         static_forces: StaticBiteForces(PerMuscle::default()),
         input_angle: 0.0,
     };
-    for (k, pose) in poses.iter().enumerate() {
-        while replaced.next_if(|(from, _)| k >= *from).is_some() {}
-        let closed_by = replaced.peek().map_or(&linkage, |(_, l)| l);
-        closed_by.configure(&mut c, pose, k, params, closing);
-        visit(k, &c);
+    let mut pose = linkage.fb.start_pose();
+    // The unit direction of the OP at `pose`, carried from solve to solve: the next solve
+    // starts from it without waiting for the joints of `pose`.
+    let mut dir = input_direction(&pose, rest.input);
+    // The input angles of the last steps (for the starting guess) and what the solves
+    // learnt about their convergence.
+    let mut history = AngleHistory::at(pose.input_angle);
+    let mut convergence = Convergence::default();
+    for k in 1..=n {
+        let step_err = |source: LinkageError| PharyngealError::Step {
+            step: k,
+            percent: 100.0 * params.lp_fraction(k),
+            source,
+        };
+        let previous = pose;
+        let mut near = pose;
+        // For a shortening OP, the four-bar that closed the previous step when this step
+        // rebuilds it.
+        let mut replaced: Option<Linkage> = None;
+        if params.op_shortening != 0.0 && params.op_fraction(k) != params.op_fraction(k - 1) {
+            // A shortening OP changes the input link: rebuild the four-bar at the last input
+            // angle with the new OP length and re-attach the insertions.
+            let lengths = LinkLengths {
+                input: rest.input * (1.0 - params.op_fraction(k)),
+                ..rest
+            };
+            let next =
+                Linkage::rebuilt(lengths, previous.input_angle, mode, &bodies).map_err(step_err)?;
+            near = next.fb.start_pose();
+            replaced = Some(std::mem::replace(&mut linkage, next));
+        }
+        let target = lp_rest * (1.0 - params.lp_fraction(k));
+        let guess = history.extrapolated();
+        (pose, dir) = solve_lp(
+            &linkage,
+            lp_origin,
+            target,
+            &near,
+            dir,
+            guess,
+            &mut convergence,
+        )
+        .map_err(step_err)?;
+        history.push(pose.input_angle);
+        // The previous step's configuration after this step's solve: it does not depend
+        // on it, so the processor works on it while the solve's chain of dependent square
+        // roots and divisions waits (software pipelining).
+        replaced
+            .as_ref()
+            .unwrap_or(&linkage)
+            .configure(&mut c, &previous, k - 1, params, closing);
+        visit(k - 1, &c);
     }
+    linkage.configure(&mut c, &pose, n, params, closing);
+    visit(n, &c);
     Ok(frame)
 }
 
@@ -500,9 +509,10 @@ fn solve_lp(
     origin: Point,
     target: f64,
     near: &Pose,
+    near_dir: Vector,
     guess: f64,
     convergence: &mut Convergence,
-) -> Result<Pose, LinkageError> {
+) -> Result<(Pose, Vector), LinkageError> {
     let fb = &linkage.fb;
     // Beyond this total turn of the OP from `near` the fast path hands over (continuity).
     const MAX_TURN: f64 = 0.2;
@@ -511,9 +521,8 @@ fn solve_lp(
     // runs on the squared length (same root, no square root).
     let gap_tol = 2.0 * target * tol;
     let (lengths, mode, pivots) = (fb.lengths(), fb.mode(), fb.pivots());
-    let [p0, a, _, _] = near.joints;
     let mut theta = near.input_angle;
-    let mut dir = (a - p0) / lengths.input;
+    let mut dir = near_dir;
     let mut turn = guess - theta;
     let mut converged = false;
     let mut last_gap: Option<f64> = None;
@@ -530,13 +539,13 @@ fn solve_lp(
             break;
         };
         if converged {
-            return Ok(pose);
+            return Ok((pose, dir));
         }
         let p4 = linkage.lp_insertion_at(&pose);
         let d = p4 - origin;
         let gap = d.norm_squared() - target * target;
         if gap.abs() <= gap_tol {
-            return Ok(pose);
+            return Ok((pose, dir));
         }
         // The rate only when a Newton step is taken (the converged pose needs none).
         let Some(step) = linkage.length_step(&pose, p4, d, gap) else {
@@ -550,7 +559,14 @@ fn solve_lp(
         last_gap = Some(gap);
     }
     let (fb, driver) = linkage.with_lp_driver(origin);
-    fb.solve_length(&driver, target, near)
+    let pose = fb.solve_length(&driver, target, near)?;
+    Ok((pose, input_direction(&pose, lengths.input)))
+}
+
+/// The unit direction of the input link 8→5 in `pose` (input length `input`).
+fn input_direction(pose: &Pose, input: f64) -> Vector {
+    let [p0, a, _, _] = pose.joints;
+    (a - p0) / input
 }
 
 /// `v` turned by `angle`; a Taylor series within ±0.05 rad (exact to rounding: the first
