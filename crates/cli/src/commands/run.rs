@@ -161,13 +161,23 @@ pub fn slug(text: &str) -> String {
     }
 }
 
+/// The width of the terminal stdout writes to, `None` when it is not a terminal.
+fn terminal_width() -> Option<usize> {
+    console::Term::stdout()
+        .size_checked()
+        .map(|(_, cols)| usize::from(cols))
+}
+
 /// Runs `jawlink run`.
 pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
     let loaded = ctx.load(&args.input);
     let (sets, streams): (Vec<PreparedSet>, Vec<_>) = loaded.into_iter().unzip();
     let stdout = BufWriter::with_capacity(1 << 16, io::stdout().lock());
     let mut sink: Box<dyn Sink> = match args.format {
-        OutputFormat::Table => Box::new(TableSink::new(stdout)),
+        OutputFormat::Table => match terminal_width() {
+            Some(width) => Box::new(TableSink::for_terminal(stdout, width)),
+            None => Box::new(TableSink::new(stdout)),
+        },
         OutputFormat::Csv => {
             match CsvSink::new(
                 stdout,

@@ -2,7 +2,8 @@
 //!
 //! Mechanisms with few summary keys get one row per specimen; those with many (the
 //! pharyngeal jaw has dozens) get one row per key with up to [`SPECIMENS_PER_BLOCK`] specimen
-//! columns, so that the table stays readable. Column widths are fixed: nothing is buffered.
+//! columns (as many as fit a terminal's width, when stdout is one), so that the table stays
+//! readable. Column widths are fixed: nothing is buffered.
 
 use std::fmt::Write as _;
 use std::io::{self, Write};
@@ -17,8 +18,11 @@ use crate::validation::PreparedSet;
 
 /// Mechanisms with more summary keys than this are printed one key per row.
 pub const WIDE_KEYS: usize = 8;
-/// Specimen columns per block in the one-key-per-row layout.
+/// Specimen columns per block in the one-key-per-row layout (when the output is not a
+/// terminal, so that scripted output does not depend on a window).
 pub const SPECIMENS_PER_BLOCK: usize = 6;
+/// At most this many specimen columns per block on a wide terminal.
+const MAX_SPECIMENS_PER_BLOCK: usize = 16;
 /// Width of a value column.
 const CELL: usize = 12;
 
@@ -27,6 +31,10 @@ pub struct TableSink<W: Write> {
     out: W,
     columns: Vec<(String, String)>,
     first_set: bool,
+    /// The terminal's width in characters, `None` when the output is not a terminal.
+    terminal_width: Option<usize>,
+    /// Specimen columns per block for the current set.
+    per_block: usize,
 }
 
 impl<W: Write> std::fmt::Debug for TableSink<W> {
@@ -36,14 +44,48 @@ impl<W: Write> std::fmt::Debug for TableSink<W> {
 }
 
 impl<W: Write> TableSink<W> {
-    /// A table writer on `out`.
+    /// A table writer on `out`, [`SPECIMENS_PER_BLOCK`] specimens per block.
     pub fn new(out: W) -> Self {
         Self {
             out,
             columns: Vec::new(),
             first_set: true,
+            terminal_width: None,
+            per_block: SPECIMENS_PER_BLOCK,
         }
     }
+
+    /// A table writer on a terminal `width` characters wide: as many specimens per block
+    /// as fit (at least one).
+    pub fn for_terminal(out: W, width: usize) -> Self {
+        Self {
+            terminal_width: Some(width),
+            ..Self::new(out)
+        }
+    }
+}
+
+/// Width of the key column of the one-key-per-row layout.
+fn key_width(columns: &[(String, String)]) -> usize {
+    columns
+        .iter()
+        .map(|(k, _)| k.len())
+        .max()
+        .unwrap_or(3)
+        .max(8)
+}
+
+/// Specimen columns that fit `width` characters beside keys `key_w` wide.
+///
+/// ```
+/// # use jawlink::writers::table::specimens_fitting;
+/// assert_eq!(specimens_fitting(80, 30), 3);
+/// assert_eq!(specimens_fitting(20, 30), 1);
+/// assert_eq!(specimens_fitting(1000, 30), 16);
+/// ```
+pub fn specimens_fitting(width: usize, key_w: usize) -> usize {
+    let fixed = key_w + 2 + 6;
+    (width.saturating_sub(fixed) / (CELL + 2)).clamp(1, MAX_SPECIMENS_PER_BLOCK)
 }
 
 /// One row per specimen.
@@ -66,17 +108,12 @@ fn by_specimen(columns: &[(String, String)], outcomes: &[Outcome]) -> String {
     s
 }
 
-/// One row per key, specimens in columns.
-fn by_key(columns: &[(String, String)], outcomes: &[Outcome]) -> String {
-    let key_w = columns
-        .iter()
-        .map(|(k, _)| k.len())
-        .max()
-        .unwrap_or(3)
-        .max(8);
+/// One row per key, specimens in columns, `per_block` specimens per block.
+fn by_key(columns: &[(String, String)], outcomes: &[Outcome], per_block: usize) -> String {
+    let key_w = key_width(columns);
     let mut s = String::new();
     let mut buf = String::new();
-    for block in outcomes.chunks(SPECIMENS_PER_BLOCK) {
+    for block in outcomes.chunks(per_block) {
         let _ = write!(s, "\n{:<key_w$}  {:<6}", "specimen", "unit");
         for o in block {
             let _ = write!(s, "  {:>CELL$}", o.id);
@@ -159,6 +196,9 @@ impl<W: Write> Sink for TableSink<W> {
                 (q.key.to_string(), unit)
             })
             .collect();
+        self.per_block = self.terminal_width.map_or(SPECIMENS_PER_BLOCK, |w| {
+            specimens_fitting(w, key_width(&self.columns))
+        });
         if !self.first_set {
             writeln!(self.out)?;
         }
@@ -184,14 +224,14 @@ impl<W: Write> Sink for TableSink<W> {
 
     fn chunk(&mut self, _set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
         let wide = self.columns.len() <= WIDE_KEYS;
-        let columns = &self.columns;
+        let (columns, per_block) = (&self.columns, self.per_block);
         let blocks: Vec<String> = outcomes
-            .par_chunks(SPECIMENS_PER_BLOCK * 16)
+            .par_chunks(per_block * 16)
             .map(|b| {
                 if wide {
                     by_specimen(columns, b)
                 } else {
-                    by_key(columns, b)
+                    by_key(columns, b, per_block)
                 }
             })
             .collect();
@@ -203,5 +243,46 @@ impl<W: Write> Sink for TableSink<W> {
 
     fn finish(&mut self) -> io::Result<()> {
         self.out.flush()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Blocks sized for a terminal fit it: every line of the one-key-per-row layout is
+    /// within the width, and every specimen is printed once.
+    #[test]
+    fn blocks_fit_the_terminal_width() {
+        let columns: Vec<(String, String)> = (0..12)
+            .map(|i| (format!("bite_force_linkage_key_{i}"), "N".to_owned()))
+            .collect();
+        let outcomes: Vec<Outcome> = (0..10)
+            .map(|i| {
+                let mut r = Report::default();
+                for (k, _) in &columns {
+                    r.push_summary(k.clone(), -1234.5678 * f64::from(i));
+                }
+                Outcome {
+                    id: format!("specimen-{i}"),
+                    image: None,
+                    result: Ok(r),
+                }
+            })
+            .collect();
+        for width in [60, 80, 132, 400] {
+            let per_block = specimens_fitting(width, key_width(&columns));
+            let text = by_key(&columns, &outcomes, per_block);
+            if per_block > 1 {
+                for line in text.lines() {
+                    assert!(line.chars().count() <= width, "{width}: {line:?}");
+                }
+            }
+            let headers = text.lines().filter(|l| l.starts_with("specimen ")).count();
+            assert_eq!(headers, outcomes.len().div_ceil(per_block), "{width}");
+            for o in &outcomes {
+                assert_eq!(text.matches(o.id.as_str()).count(), 1, "{}", o.id);
+            }
+        }
     }
 }
