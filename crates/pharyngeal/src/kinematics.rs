@@ -83,6 +83,19 @@ fn rotation(from: Vector, to: Vector, sense: f64) -> f64 {
     sense * signed_angle(from, to)
 }
 
+/// The axes the bite vector angle is measured in, from the rest landmarks `r`: "down", the
+/// unit normal of the skull line 1→12 on the tooth's side, and the sign (±1) that makes
+/// angles toward PB3's fixed tip 2 (mediad) positive.
+fn bite_vector_axes(r: &Landmarks) -> (Vector, f64) {
+    let skull = r.at(LE_ORIGIN) - r.at(LP_ORIGIN);
+    let mut down = perp(skull).normalize();
+    if down.dot(&(r.at(PB3_CANINE_TIP) - r.at(LP_ORIGIN))) < 0.0 {
+        down = -down;
+    }
+    let mediad = cross(down, r.at(PB3_ANTERIOR_TIP) - r.at(PB3_CANINE_TIP)).signum();
+    (down, mediad)
+}
+
 /// The kinematics of `now` relative to `rest`.
 pub fn kinematics(rest: &Configuration, now: &Configuration, sense: f64) -> Kinematics {
     let (r, c) = (&rest.landmarks, &now.landmarks);
@@ -91,12 +104,7 @@ pub fn kinematics(rest: &Configuration, now: &Configuration, sense: f64) -> Kine
         |lm: &Landmarks| angle_at(lm.at(LP_ORIGIN), lm.at(LP_INSERTION), lm.at(EB4_FULCRUM));
     let line = |lm: &Landmarks, a, b| lm.at(b) - lm.at(a);
     let chord = c.at(PB3_CANINE_TIP) - r.at(PB3_CANINE_TIP);
-    let skull = r.at(LE_ORIGIN) - r.at(LP_ORIGIN);
-    let mut down = perp(skull).normalize();
-    if down.dot(&(r.at(PB3_CANINE_TIP) - r.at(LP_ORIGIN))) < 0.0 {
-        down = -down;
-    }
-    let mediad = cross(down, r.at(PB3_ANTERIOR_TIP) - r.at(PB3_CANINE_TIP)).signum();
+    let (down, mediad) = bite_vector_axes(r);
     let bite_vector_angle = if chord.norm() > 0.0 {
         mediad * signed_angle(down, chord)
     } else {
@@ -310,12 +318,7 @@ impl KinematicsTracker {
     pub fn new(rest: &Configuration, sense: f64) -> Self {
         let r = &rest.landmarks;
         let line = |a, b| r.at(b) - r.at(a);
-        let skull = r.at(LE_ORIGIN) - r.at(LP_ORIGIN);
-        let mut down = perp(skull).normalize();
-        if down.dot(&(r.at(PB3_CANINE_TIP) - r.at(LP_ORIGIN))) < 0.0 {
-            down = -down;
-        }
-        let mediad = cross(down, r.at(PB3_ANTERIOR_TIP) - r.at(PB3_CANINE_TIP)).signum();
+        let (down, mediad) = bite_vector_axes(r);
         let lp_eb4 = RigidCorner::at_rest(r.at(LP_ORIGIN), r.at(LP_INSERTION), r.at(EB4_FULCRUM));
         let eb4_pb3 = RigidCorner::at_rest(
             r.at(EB4_FULCRUM),
@@ -392,6 +395,12 @@ impl KinematicsTracker {
             op_eb4,
             op_outlever,
         }
+    }
+
+    /// The kinematics of the rest position (what the first [`KinematicsTracker::step`]
+    /// returns).
+    pub fn rest(&self) -> Kinematics {
+        self.rest
     }
 
     /// The kinematics of the next step `now` (the first: the rest position).

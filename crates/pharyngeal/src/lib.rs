@@ -142,13 +142,12 @@ struct RowMaker {
 }
 
 impl RowMaker {
-    /// Set up at the rest position `rest` (the tracker sees it once, for the rest
-    /// kinematics, which are also step 0's).
+    /// Set up at the rest position `rest` (step 0, which the rows then start with).
     fn at_rest(rest: &motion::Configuration, params: &BiteParameters) -> Self {
         let ma = forces::MechanicalAdvantages::of(&rest.landmarks, rest.le_insertion);
         let sense = kinematics::closing_sense(&rest.landmarks);
-        let mut tracker = kinematics::KinematicsTracker::new(rest, sense);
-        let rest_kinematics = tracker.step(rest);
+        let tracker = kinematics::KinematicsTracker::new(rest, sense);
+        let rest_kinematics = tracker.rest();
         let book = insertion::AngleBook::new(
             params.insertion_angles,
             &rest.landmarks,

@@ -12,7 +12,9 @@ use linkage_core::fourbar::{AssemblyMode, FourBar, Link, LinkLengths, Pose, clos
 use linkage_core::geometry::{Point, Vector, cross, perp};
 
 use crate::error::PharyngealError;
-use crate::forces::{PerMuscle, StaticBiteForces, closing_direction, static_bite_forces};
+use crate::forces::{
+    PerMuscle, StaticBiteForces, closing_direction, muscle_lengths, static_bite_forces,
+};
 use crate::landmarks::*;
 use crate::parameters::BiteParameters;
 
@@ -166,24 +168,18 @@ impl Linkage {
     ) {
         let [_, p5, p3, p2] = pose.joints;
         let b = &self.bodies;
-        let (eb4, pb3) = (p3 - p5, p3 - p2);
-        let place =
-            |local: Vector, origin: Point, u: Vector| origin + local.x * u + local.y * perp(u);
         let lm = &mut c.landmarks;
         lm.set(EB4_FULCRUM, p5);
         lm.set(EB4_PB3_JOINT, p3);
-        lm.set(LP_INSERTION, place(b.lp_insertion, p5, eb4));
-        lm.set(LE_INSERTION, place(b.le_insertion, p5, eb4));
-        lm.set(OD_INSERTION, place(b.od_insertion, p2, pb3));
-        lm.set(PB3_CANINE_TIP, place(b.canine_tip, p2, pb3));
-        let m = place(b.le_mid, p5, eb4);
-        let d = |a: Point, b: Point| (a - b).norm();
-        // What `muscle_lengths` measures; the OP is the input link, of known length.
+        lm.set(LP_INSERTION, body_point(b.lp_insertion, p5, p3));
+        lm.set(LE_INSERTION, body_point(b.le_insertion, p5, p3));
+        lm.set(OD_INSERTION, body_point(b.od_insertion, p2, p3));
+        lm.set(PB3_CANINE_TIP, body_point(b.canine_tip, p2, p3));
+        let m = body_point(b.le_mid, p5, p3);
+        // The OP is the input link, of known length.
         let lengths = PerMuscle {
-            lp: d(lm.at(LP_ORIGIN), lm.at(LP_INSERTION)),
-            le: d(lm.at(LE_ORIGIN), m),
-            od: d(lm.at(OD_INSERTION), p5),
             op: self.fb.lengths().input,
+            ..muscle_lengths(lm, m)
         };
         c.static_forces = static_bite_forces(
             self,

@@ -151,8 +151,7 @@ pub fn insertion_radians(k: &Kinematics) -> InsertionRadians {
 }
 
 /// All values of step `now` (`at_rest`: it is step 0), the steps given in order to
-/// `tracker`. Step 0's kinematics are `ctx.rest`: a tracker starts at rest, so stepping it
-/// there would change nothing.
+/// `tracker`, the rest position first.
 #[inline]
 pub fn step(
     now: &Configuration,
@@ -160,7 +159,7 @@ pub fn step(
     tracker: &mut KinematicsTracker,
     at_rest: bool,
 ) -> StepDetail {
-    let k = if at_rest { ctx.rest } else { tracker.step(now) };
+    let k = tracker.step(now);
     let k0 = &ctx.rest;
     let lengths = &now.muscle_lengths;
     let angles = ctx.book.angles_at(
