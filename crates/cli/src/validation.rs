@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use linkage_core::geometry::Point;
-use linkage_core::mechanism::{Mechanism, ParamValue, Specimen};
+use linkage_core::mechanism::{Key, Mechanism, ParamValue, Parameters, Specimen};
 
 use crate::diagnostics::{Failure, suggest};
 use crate::params::Override;
@@ -23,9 +23,9 @@ pub struct PreparedSet {
     /// Landmark names in numbering order (tpsDig points map onto these by position).
     landmark_order: Vec<String>,
     /// Set parameters after `--param`, before specimen overrides.
-    set_parameters: BTreeMap<String, ParamValue>,
-    /// `--param` overrides (applied after specimen parameters).
-    overrides: Vec<Override>,
+    set_parameters: Parameters,
+    /// `--param` overrides by the mechanism's keys (applied after specimen parameters).
+    overrides: Vec<(Key, ParamValue)>,
     /// The landmark map of this set's mechanism, resolved against it.
     map: Option<ResolvedMap>,
     /// Whether the set was already warned about a role-named length ([`warn_role_names`]).
@@ -44,7 +44,7 @@ struct ParameterNames(Vec<ParameterName>);
 #[derive(Debug, Clone)]
 struct ParameterName {
     name: String,
-    key: String,
+    key: Key,
     /// A length given by its engineering role where it has an anatomical name
     /// ([`warn_role_names`]).
     role_named: bool,
@@ -64,12 +64,12 @@ impl ParameterNames {
             .iter()
             .map(|p| ParameterName {
                 name: p.key.to_string(),
-                key: p.key.to_string(),
+                key: p.key.clone(),
                 role_named: role_named(&p.key),
             })
             .chain(aliases.iter().map(|a| ParameterName {
                 name: a.alias.to_string(),
-                key: a.key.to_string(),
+                key: a.key.clone(),
                 role_named: false,
             }))
             .collect();
@@ -180,13 +180,21 @@ pub fn prepare(
     let names = ParameterNames::of(m);
     let theirs = |key: &str| another_mechanisms(map.as_ref(), &names, key);
     let role_warning = Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let set_parameters =
-        merge_parameters(m, &names, &src, &header.parameters, &theirs, &role_warning)?;
+    let mut set_parameters = Parameters::new();
+    merge_parameters(
+        m,
+        &names,
+        &src,
+        &header.parameters,
+        &theirs,
+        &role_warning,
+        &mut set_parameters,
+    )?;
     let mut checked = Vec::with_capacity(overrides.len());
     for o in overrides.iter().filter(|o| !theirs(&o.key)) {
         let key = names
             .get(m, &o.key)
-            .map(|n| n.key.as_str())
+            .map(|n| n.key.clone())
             .map_err(|help| {
                 Failure::new(
                     &src,
@@ -200,10 +208,7 @@ pub fn prepare(
                 .with_help(help)
             })?;
         warn_role_names(m, &src, &[o.key.as_str()], &role_warning);
-        checked.push(Override {
-            key: key.to_owned(),
-            value: o.value.clone(),
-        });
+        checked.push((key, o.value.clone()));
     }
     Ok(PreparedSet {
         header,
@@ -332,8 +337,9 @@ fn warn_role_names(
     );
 }
 
-/// Parameters given at one level (a set's or a specimen's), checked and keyed by the
-/// mechanism's keys; a parameter given under both its key and its alias is an error.
+/// Adds the parameters given at one level (a set's or a specimen's) to `out`, checked and
+/// keyed by the mechanism's keys; a parameter given under both its key and its alias is an
+/// error.
 fn merge_parameters<'n>(
     m: &dyn Mechanism,
     names: &'n ParameterNames,
@@ -341,8 +347,8 @@ fn merge_parameters<'n>(
     given: &[RawParam],
     theirs: &dyn Fn(&str) -> bool,
     role_warning: &std::sync::atomic::AtomicBool,
-) -> Result<BTreeMap<String, ParamValue>, Failure> {
-    let mut out: BTreeMap<String, ParamValue> = BTreeMap::new();
+    out: &mut Parameters,
+) -> Result<(), Failure> {
     let mut written: Vec<(&'n str, &str)> = Vec::with_capacity(given.len());
     let mut role_named = false;
     for p in given.iter().filter(|p| !theirs(&p.key.value)) {
@@ -354,7 +360,7 @@ fn merge_parameters<'n>(
             )
             .with_help(help)
         })?;
-        let key = name.key.as_str();
+        let key = name.key.as_ref();
         role_named |= name.role_named;
         if let Some((_, first)) = written.iter().find(|(k, _)| *k == key) {
             return Err(Failure::new(
@@ -367,13 +373,13 @@ fn merge_parameters<'n>(
             ));
         }
         written.push((key, &p.key.value));
-        out.insert(key.to_owned(), p.value.clone());
+        out.insert(name.key.clone(), p.value.clone());
     }
     if role_named {
         let given: Vec<&str> = written.iter().map(|(_, g)| *g).collect();
         warn_role_names(m, src, &given, role_warning);
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Resolves one specimen against its prepared set.
@@ -425,18 +431,18 @@ pub fn specimen(set: &PreparedSet, raw: &RawSpecimen) -> Result<Specimen, Failur
     }
     out.parameters = set.set_parameters.clone();
     let theirs = |key: &str| another_mechanisms(set.map.as_ref(), &set.names, key);
-    let own = merge_parameters(
+    merge_parameters(
         m,
         &set.names,
         src,
         &raw.parameters,
         &theirs,
         &set.role_warning,
+        &mut out.parameters,
     )
     .map_err(|f| f.for_specimen(&raw.id))?;
-    out.parameters.extend(own);
-    for o in &set.overrides {
-        out.parameters.insert(o.key.clone(), o.value.clone());
+    for (key, value) in &set.overrides {
+        out.parameters.insert(key.clone(), value.clone());
     }
     Ok(out)
 }

@@ -323,7 +323,7 @@ mod tests {
             ("output_length", lengths.output),
             ("input_angle_deg", angle.to_degrees()),
         ] {
-            s.parameters.insert(k.into(), ParamValue::Number(v));
+            s.parameters.insert(k, ParamValue::Number(v));
         }
         let p = parameter_elasticities(&GenericFourBar, &s, "kt");
         assert_eq!(p.len(), 4);

@@ -757,7 +757,7 @@ mod tests {
             ("input_angle_deg", angle.to_degrees()),
             ("input_rotation_deg", 4.0),
         ] {
-            s.parameters.insert(k.into(), ParamValue::Number(v));
+            s.parameters.insert(k, ParamValue::Number(v));
         }
         let est = GenericFourBar.simulate(&s).unwrap();
         let targets = perturbed(&GenericFourBar, &s, &ErrorModel::isotropic(0.1).unwrap()).unwrap();

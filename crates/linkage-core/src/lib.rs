@@ -25,6 +25,7 @@ pub mod geometry;
 pub mod lever;
 pub mod mechanism;
 pub mod motion;
+pub mod parameters;
 pub mod report;
 pub mod statics;
 
@@ -39,8 +40,8 @@ pub mod prelude {
     };
     pub use crate::geometry::{Point, Vector, angle_at, deg, rad};
     pub use crate::mechanism::{
-        LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterDef, Quantity, Specimen,
-        SpecimenError,
+        LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterDef, Parameters, Quantity,
+        Specimen, SpecimenError,
     };
     pub use crate::motion::Motion;
     pub use crate::report::Report;

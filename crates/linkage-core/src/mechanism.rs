@@ -10,6 +10,8 @@ use std::collections::BTreeMap;
 use crate::geometry::Point;
 use crate::report::Report;
 
+pub use crate::parameters::Parameters;
+
 /// A text key or label that is usually a `'static` literal but may be built at run time
 /// (user-declared mechanisms name their own landmarks and outputs).
 pub type Key = Cow<'static, str>;
@@ -190,7 +192,7 @@ impl Quantity {
 /// use linkage_core::geometry::Point;
 /// let mut s = Specimen::new("fish-1");
 /// s.landmarks.insert("lp_origin".into(), Point::new(4.35, 6.09));
-/// s.parameters.insert("lp_shortening".into(), ParamValue::Number(0.1));
+/// s.parameters.insert("lp_shortening", ParamValue::Number(0.1));
 /// assert_eq!(s.number_or("lp_shortening", 0.2), Ok(0.1));
 /// assert_eq!(s.number_or("steps", 20.0), Ok(20.0));
 /// ```
@@ -201,7 +203,7 @@ pub struct Specimen {
     /// Landmark coordinates by canonical landmark name.
     pub landmarks: BTreeMap<String, Point>,
     /// Parameters by key.
-    pub parameters: BTreeMap<String, ParamValue>,
+    pub parameters: Parameters,
 }
 
 impl Specimen {

@@ -78,7 +78,7 @@ impl UserFourBar {
                 .into());
             }
             if let Some(v) = canonical.parameters.remove(a.alias.as_ref()) {
-                canonical.parameters.insert(a.key.to_string(), v);
+                canonical.parameters.insert(a.key.clone(), v);
             }
         }
         Ok(Cow::Owned(canonical))
@@ -93,10 +93,10 @@ impl UserFourBar {
             .iter()
             .map(|&i| self.aliases[i].alias.as_ref())
         {
-            while keys.next_if(|k| k.as_str() < alias).is_some() {}
+            while keys.next_if(|k| *k < alias).is_some() {}
             match keys.peek() {
                 None => return false,
-                Some(k) if k.as_str() == alias => return true,
+                Some(k) if *k == alias => return true,
                 Some(_) => {}
             }
         }

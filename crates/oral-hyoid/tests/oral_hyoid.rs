@@ -63,7 +63,7 @@ fn load(text: &str) -> Set {
         .iter()
         .map(|s| {
             let mut sp = Specimen::new(s["id"].as_str().unwrap());
-            sp.parameters = set_params.clone();
+            sp.parameters = set_params.clone().into_iter().collect();
             sp.parameters.extend(table(s.get("parameters")));
             for (k, v) in table(s.get("landmarks")) {
                 let name = mechanism
@@ -112,7 +112,8 @@ fn joint_names(m: &dyn Mechanism) -> Vec<&str> {
 }
 
 fn with(mut s: Specimen, key: &str, value: f64) -> Specimen {
-    s.parameters.insert(key.into(), ParamValue::Number(value));
+    s.parameters
+        .insert(key.to_string(), ParamValue::Number(value));
     s
 }
 
@@ -169,7 +170,7 @@ fn summarize_gives_the_summary_and_labels_of_simulate() {
             for reactions in ["none", "ends"] {
                 let mut s = s.clone();
                 s.parameters.insert(
-                    "joint_reactions".into(),
+                    "joint_reactions",
                     linkage_core::mechanism::ParamValue::Text(reactions.into()),
                 );
                 let full = set.mechanism.simulate(&s).unwrap();
@@ -563,7 +564,7 @@ fn hand_computed_kt_of_each_preset() {
         let mut s = specimen(&joint_names(m), &joints);
         if let Some(f) = frame {
             s.parameters
-                .insert("hyoid_kt_frame".into(), ParamValue::Text(f.into()));
+                .insert("hyoid_kt_frame", ParamValue::Text(f.into()));
         }
         let r = m.simulate(&s).unwrap();
         let expected = preset_kt(&joints, deg, opening, measured);
@@ -578,7 +579,7 @@ fn hand_computed_kt_of_each_preset() {
         let mut s = specimen(&joint_names(m), &mirrored);
         if let Some(f) = frame {
             s.parameters
-                .insert("hyoid_kt_frame".into(), ParamValue::Text(f.into()));
+                .insert("hyoid_kt_frame", ParamValue::Text(f.into()));
         }
         assert!((value(&m.simulate(&s).unwrap(), "kt") - expected).abs() < 1e-9);
     }
@@ -655,7 +656,7 @@ fn stickleback_test_example_of_thompson_et_al_2017() {
 
 fn with_text(mut s: Specimen, key: &str, value: &str) -> Specimen {
     s.parameters
-        .insert(key.into(), ParamValue::Text(value.into()));
+        .insert(key.to_string(), ParamValue::Text(value.into()));
     s
 }
 
@@ -719,7 +720,7 @@ fn lengths_specimen(g: f64, a: f64, b: f64, c: f64) -> Specimen {
         ("coupler_length", b),
         ("output_length", c),
     ] {
-        s.parameters.insert(k.into(), ParamValue::Number(v));
+        s.parameters.insert(k, ParamValue::Number(v));
     }
     s
 }
@@ -812,10 +813,9 @@ fn presets_are_their_own_declarations() {
         // with hyoid_kt_frame = "pectoral_girdle" (its default frame is the neurocranium).
         let mut preset_s = s.clone();
         if m.id() == "hyoid" {
-            preset_s.parameters.insert(
-                "hyoid_kt_frame".into(),
-                ParamValue::Text("pectoral_girdle".into()),
-            );
+            preset_s
+                .parameters
+                .insert("hyoid_kt_frame", ParamValue::Text("pectoral_girdle".into()));
         }
         let mut preset = m.simulate(&preset_s).unwrap();
         preset.labels.retain(|(k, _)| k != "hyoid_kt_frame");

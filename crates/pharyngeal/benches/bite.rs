@@ -42,7 +42,7 @@ fn bench(c: &mut Criterion) {
     let mut per_step = s.clone();
     per_step
         .parameters
-        .insert("joint_reactions".into(), ParamValue::Text("steps".into()));
+        .insert("joint_reactions", ParamValue::Text("steps".into()));
     c.bench_function("pharyngeal_simulate_fish_2_joint_reactions_steps", |b| {
         b.iter(|| {
             PharyngealJaw

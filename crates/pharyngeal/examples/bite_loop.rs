@@ -21,7 +21,7 @@ fn main() {
     }
     if let Some(mode) = std::env::args().nth(2) {
         s.parameters
-            .insert("joint_reactions".into(), ParamValue::Text(mode));
+            .insert("joint_reactions", ParamValue::Text(mode));
     }
     let cpu = || {
         // Process CPU time (user + system) from /proc/self/stat, in clock ticks of 10 ms.

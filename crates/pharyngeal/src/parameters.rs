@@ -270,7 +270,7 @@ mod tests {
             ("force_od", d.forces.od),
             ("force_op", d.forces.op),
         ] {
-            s.parameters.insert(key.into(), ParamValue::Number(v));
+            s.parameters.insert(key, ParamValue::Number(v));
         }
         assert_eq!(BiteParameters::from_specimen(&s), Ok(d));
         assert_eq!(BiteParameters::from_specimen(&Specimen::new("y")), Ok(d));
@@ -281,16 +281,12 @@ mod tests {
         let mut s = Specimen::new("x");
         let p = BiteParameters::from_specimen(&s).unwrap();
         assert_eq!(p.insertion_angles, InsertionAngles::PharyngoModel);
-        s.parameters.insert(
-            "insertion_angles".into(),
-            ParamValue::Text("geometric".into()),
-        );
+        s.parameters
+            .insert("insertion_angles", ParamValue::Text("geometric".into()));
         let p = BiteParameters::from_specimen(&s).unwrap();
         assert_eq!(p.insertion_angles, InsertionAngles::Geometric);
-        s.parameters.insert(
-            "insertion_angles".into(),
-            ParamValue::Text("measured".into()),
-        );
+        s.parameters
+            .insert("insertion_angles", ParamValue::Text("measured".into()));
         let e = BiteParameters::from_specimen(&s).unwrap_err();
         assert!(e.to_string().contains("pharyngomodel"), "{e}");
         assert_eq!(

@@ -36,7 +36,7 @@ fn simulate(f: &Table3Fish) -> Report {
 fn with_params(f: &Table3Fish, params: &[(&str, f64)]) -> Specimen {
     let mut s = specimen(f);
     for (k, v) in params {
-        s.parameters.insert((*k).into(), ParamValue::Number(*v));
+        s.parameters.insert(k.to_string(), ParamValue::Number(*v));
     }
     s
 }
@@ -208,7 +208,7 @@ const GEOMETRIC_ONLY_CELLS: &[(u32, &str)] = &[(3, "bite_force_lever_op_end")];
 fn simulate_in(f: &Table3Fish, mode: &str) -> Report {
     let mut s = specimen(f);
     s.parameters
-        .insert("insertion_angles".into(), ParamValue::Text(mode.into()));
+        .insert("insertion_angles", ParamValue::Text(mode.into()));
     PharyngealJaw.simulate(&s).expect("simulates")
 }
 
@@ -688,7 +688,7 @@ fn initial_values_are_properties_of_the_resting_pose() {
             let run = |shortening: f64| {
                 let mut s = with_params(&fish(n), &[("lp_shortening", shortening)]);
                 s.parameters
-                    .insert("insertion_angles".into(), ParamValue::Text(mode.into()));
+                    .insert("insertion_angles", ParamValue::Text(mode.into()));
                 PharyngealJaw.simulate(&s).expect("simulates")
             };
             let (short, long) = (run(0.05), run(0.10));
@@ -832,12 +832,10 @@ fn insertion_angle_bookkeeping() {
         // Without shortening the final LP length is the rest length: no stale angle.
         let mut z = specimen(&f);
         z.parameters
-            .insert("lp_shortening".into(), ParamValue::Number(0.0));
+            .insert("lp_shortening", ParamValue::Number(0.0));
         let a = PharyngealJaw.simulate(&z).unwrap();
-        z.parameters.insert(
-            "insertion_angles".into(),
-            ParamValue::Text("geometric".into()),
-        );
+        z.parameters
+            .insert("insertion_angles", ParamValue::Text("geometric".into()));
         let b = PharyngealJaw.simulate(&z).unwrap();
         for ((k, x), (_, y)) in a.summary.iter().zip(&b.summary) {
             assert!((x - y).abs() < 1e-9, "fish {n} {k}: {x} vs {y}");
@@ -846,10 +844,8 @@ fn insertion_angle_bookkeeping() {
     let err = PharyngealJaw
         .simulate(&{
             let mut s = specimen(&fish(2));
-            s.parameters.insert(
-                "insertion_angles".into(),
-                ParamValue::Text("measured".into()),
-            );
+            s.parameters
+                .insert("insertion_angles", ParamValue::Text("measured".into()));
             s
         })
         .unwrap_err();
@@ -863,9 +859,9 @@ fn passes_the_mechanism_conformance_check() {
             for reactions in ["none", "ends", "steps"] {
                 let mut s = specimen(&fish(n));
                 s.parameters
-                    .insert("insertion_angles".into(), ParamValue::Text(mode.into()));
+                    .insert("insertion_angles", ParamValue::Text(mode.into()));
                 s.parameters
-                    .insert("joint_reactions".into(), ParamValue::Text(reactions.into()));
+                    .insert("joint_reactions", ParamValue::Text(reactions.into()));
                 let problems = linkage_core::mechanism::conformance_problems(&PharyngealJaw, &s);
                 assert!(
                     problems.is_empty(),
@@ -973,7 +969,7 @@ fn joint_reactions_balance_the_virtual_work_bite_force() {
     let with_reactions = |f: &Table3Fish| {
         let mut s = specimen(f);
         s.parameters
-            .insert("joint_reactions".into(), ParamValue::Text("ends".into()));
+            .insert("joint_reactions", ParamValue::Text("ends".into()));
         PharyngealJaw.simulate(&s).expect("simulates")
     };
     for n in 1..=6 {
@@ -1045,7 +1041,7 @@ fn joint_reactions_balance_the_virtual_work_bite_force() {
     assert!((rest - rest_work).abs() < 1e-9, "{rest} vs {rest_work}");
     let mut s = specimen(&fish(2));
     s.parameters
-        .insert("joint_reactions".into(), ParamValue::Text("every".into()));
+        .insert("joint_reactions", ParamValue::Text("every".into()));
     let e = PharyngealJaw.simulate(&s).unwrap_err().to_string();
     assert!(
         e.contains("joint_reactions") && e.contains("ends") && e.contains("steps"),
@@ -1065,7 +1061,7 @@ const REACTION_JOINTS: [&str; 4] = [
 fn simulate_with_reactions(f: &Table3Fish, mode: &str) -> Report {
     let mut s = specimen(f);
     s.parameters
-        .insert("joint_reactions".into(), ParamValue::Text(mode.into()));
+        .insert("joint_reactions", ParamValue::Text(mode.into()));
     PharyngealJaw.simulate(&s).expect("simulates")
 }
 
@@ -1176,7 +1172,7 @@ fn per_step_joint_reactions_match_the_ends_and_the_virtual_work() {
         let mut turned = specimen(&transformed(&f, true, 1.1, (2.0, -1.0)));
         turned
             .parameters
-            .insert("joint_reactions".into(), ParamValue::Text("steps".into()));
+            .insert("joint_reactions", ParamValue::Text("steps".into()));
         let turned = PharyngealJaw.simulate(&turned).unwrap();
         for k in 0..steps.steps.len() {
             for key in steps

@@ -719,7 +719,7 @@ fn the_bundled_stickleback_test_example_runs_from_its_table() {
         ("lower_jaw_length", 0.895),
         ("diagonal", 7.2),
     ] {
-        s.parameters.insert(k.into(), ParamValue::Number(v));
+        s.parameters.insert(k, ParamValue::Number(v));
     }
     let preset = oral_hyoid::Opercular.simulate(&s).unwrap();
     assert_close(&kt, &[preset.summary_value("opercular_kt").unwrap()], 1e-15);
