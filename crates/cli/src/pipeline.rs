@@ -149,7 +149,9 @@ fn read_chunks(
     mut send: impl FnMut(Chunk) -> bool,
 ) {
     // A specimen digitized several times (a `replicate` column) repeats its id, not the pair.
-    let mut seen: HashSet<(String, Option<String>)> = HashSet::new();
+    // foldhash: a run hashes every id once, and SipHash's DoS resistance buys nothing here.
+    let mut seen: HashSet<(String, Option<String>), foldhash::fast::RandomState> =
+        HashSet::default();
     let mut specimens = specimens.peekable();
     let mut next = 1usize;
     while specimens.peek().is_some() {
@@ -242,7 +244,7 @@ fn error_loc(set: &PreparedSet, raw: &RawSpecimen, e: &MechanismError) -> Loc {
             .parameters
             .iter()
             .chain(&set.header.parameters)
-            .find(|p| p.key.value == *parameter)
+            .find(|p| *p.key.value == **parameter)
             .map(|p| p.key.loc.clone()),
         MechanismError::Specimen(SpecimenError::BadLandmark { landmark, .. }) => raw
             .landmarks

@@ -86,8 +86,8 @@ pub struct RawLandmark {
 /// A parameter as written.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawParam {
-    /// Parameter key as written.
-    pub key: At<String>,
+    /// Parameter key as written (shared by every row of a table, whose header wrote it once).
+    pub key: At<Arc<str>>,
     /// Its value.
     pub value: ParamValue,
 }

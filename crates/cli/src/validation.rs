@@ -35,15 +35,14 @@ pub struct PreparedSet {
 }
 
 /// Every name a mechanism's parameters can be given by (their keys and anatomical aliases),
-/// sorted, with the key each stands for: a specimen's parameters are resolved by binary
-/// search instead of a scan of the mechanism's tables.
+/// with the key each stands for: a specimen's parameters are resolved by one hash lookup
+/// each instead of a scan of the mechanism's tables.
 #[derive(Debug, Clone)]
-struct ParameterNames(Vec<ParameterName>);
+struct ParameterNames(foldhash::HashMap<String, ParameterName>);
 
-/// One name of a parameter.
+/// What one name of a parameter stands for.
 #[derive(Debug, Clone)]
 struct ParameterName {
-    name: String,
     key: Key,
     /// A length given by its engineering role where it has an anatomical name
     /// ([`warn_role_names`]).
@@ -58,34 +57,30 @@ impl ParameterNames {
                 .iter()
                 .any(|a| a.key == key && a.alias != "fixed_length")
         };
-        // Keys first: a key wins over an alias spelt the same.
-        let mut names: Vec<ParameterName> = m
-            .parameters()
-            .iter()
-            .map(|p| ParameterName {
-                name: p.key.to_string(),
+        let mut names = foldhash::HashMap::default();
+        for p in m.parameters() {
+            let name = ParameterName {
                 key: p.key.clone(),
                 role_named: role_named(&p.key),
-            })
-            .chain(aliases.iter().map(|a| ParameterName {
-                name: a.alias.to_string(),
-                key: a.key.clone(),
-                role_named: false,
-            }))
-            .collect();
-        names.sort_by(|a, b| a.name.cmp(&b.name));
-        names.dedup_by(|later, first| later.name == first.name);
+            };
+            names.insert(p.key.to_string(), name);
+        }
+        for a in aliases {
+            // A key wins over an alias spelt the same.
+            names
+                .entry(a.alias.to_string())
+                .or_insert_with(|| ParameterName {
+                    key: a.key.clone(),
+                    role_named: false,
+                });
+        }
         Self(names)
     }
 
     /// The parameter `name` names: itself, or the key an anatomical alias stands for
     /// (`maxilla_length` → `coupler_length`).
     fn find(&self, name: &str) -> Option<&ParameterName> {
-        let i = self
-            .0
-            .binary_search_by(|n| n.name.as_str().cmp(name))
-            .ok()?;
-        Some(&self.0[i])
+        self.0.get(name)
     }
 
     /// [`ParameterNames::find`]; `Err` is the help for an unknown name (the closest known
@@ -350,6 +345,7 @@ fn merge_parameters<'n>(
     out: &mut Parameters,
 ) -> Result<(), Failure> {
     let mut written: Vec<(&'n str, &str)> = Vec::with_capacity(given.len());
+    out.reserve(given.len());
     let mut role_named = false;
     for p in given.iter().filter(|p| !theirs(&p.key.value)) {
         let name = names.get(m, &p.key.value).map_err(|help| {

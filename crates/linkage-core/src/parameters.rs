@@ -32,30 +32,50 @@ impl Parameters {
         Self(Vec::with_capacity(n))
     }
 
+    /// Makes room for `n` more parameters.
+    pub fn reserve(&mut self, n: usize) {
+        self.0.reserve(n);
+    }
+
     fn position(&self, key: &str) -> Result<usize, usize> {
-        self.0.binary_search_by(|(k, _)| k.as_ref().cmp(key))
+        self.0.binary_search_by(|(k, _)| key_order(k, key))
+    }
+
+    /// Where `key` is: a specimen has few parameters, and comparing lengths first (then the
+    /// bytes of the few of equal length) is cheaper than a binary search's ordered compares.
+    fn find(&self, key: &str) -> Option<usize> {
+        if self.0.len() > 16 {
+            return self.position(key).ok();
+        }
+        self.0
+            .iter()
+            .position(|(k, _)| k.len() == key.len() && k.as_bytes() == key.as_bytes())
     }
 
     /// The value of `key`, if given.
     pub fn get(&self, key: &str) -> Option<&ParamValue> {
-        self.position(key).ok().map(|i| &self.0[i].1)
+        self.find(key).map(|i| &self.0[i].1)
     }
 
     /// The value of `key` for changing in place, if given.
     pub fn get_mut(&mut self, key: &str) -> Option<&mut ParamValue> {
-        self.position(key).ok().map(|i| &mut self.0[i].1)
+        self.find(key).map(|i| &mut self.0[i].1)
     }
 
     /// Whether `key` is given.
     pub fn contains_key(&self, key: &str) -> bool {
-        self.position(key).is_ok()
+        self.find(key).is_some()
     }
 
     /// Sets `key` to `value`, returning the value it replaces.
     pub fn insert(&mut self, key: impl Into<Key>, value: ParamValue) -> Option<ParamValue> {
         let key = key.into();
         // Readers insert in key order often enough that the end is worth checking first.
-        if self.0.last().is_none_or(|(last, _)| *last < key) {
+        if self
+            .0
+            .last()
+            .is_none_or(|(last, _)| key_order(last, &key).is_lt())
+        {
             self.0.push((key, value));
             return None;
         }
@@ -70,7 +90,7 @@ impl Parameters {
 
     /// Removes `key`, returning its value.
     pub fn remove(&mut self, key: &str) -> Option<ParamValue> {
-        self.position(key).ok().map(|i| self.0.remove(i).1)
+        self.find(key).map(|i| self.0.remove(i).1)
     }
 
     /// The keys, in order.
@@ -96,6 +116,16 @@ impl Parameters {
     /// Removes every parameter, keeping the storage.
     pub fn clear(&mut self) {
         self.0.clear();
+    }
+}
+
+/// The order of two keys (`str`'s): the first bytes decide most comparisons of parameter
+/// names without a call to compare the rest.
+#[inline]
+fn key_order(a: &str, b: &str) -> std::cmp::Ordering {
+    match (a.as_bytes().first(), b.as_bytes().first()) {
+        (Some(x), Some(y)) if x != y => x.cmp(y),
+        _ => a.cmp(b),
     }
 }
 
@@ -136,11 +166,11 @@ mod tests {
     proptest! {
         /// Any sequence of inserts and removes leaves what a BTreeMap would hold, in order.
         #[test]
-        fn behaves_as_a_sorted_map(ops in proptest::collection::vec((0u8..12, any::<bool>(), -5.0f64..5.0), 0..40)) {
+        fn behaves_as_a_sorted_map(ops in proptest::collection::vec((0u8..30, any::<bool>(), -5.0f64..5.0), 0..80)) {
             let mut ours = Parameters::new();
             let mut map = BTreeMap::new();
             for (k, insert, v) in ops {
-                let key = format!("k{k}");
+                let key = format!("{}{k}", char::from(b'a' + k % 5));
                 if insert {
                     prop_assert_eq!(
                         ours.insert(key.clone(), ParamValue::Number(v)),
@@ -152,8 +182,8 @@ mod tests {
             }
             let expected: Vec<(&str, &ParamValue)> = map.iter().map(|(k, v)| (k.as_str(), v)).collect();
             prop_assert_eq!(ours.iter().collect::<Vec<_>>(), expected);
-            for k in 0..12 {
-                let key = format!("k{k}");
+            for k in 0..30 {
+                let key = format!("{}{k}", char::from(b'a' + k % 5));
                 prop_assert_eq!(ours.get(&key), map.get(&key));
                 prop_assert_eq!(ours.contains_key(&key), map.contains_key(&key));
             }

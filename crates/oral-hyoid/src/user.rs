@@ -52,9 +52,6 @@ pub struct UserFourBar {
     description: String,
     model: FourBarModel,
     aliases: Vec<ParameterAlias>,
-    /// Indices of `aliases` in the order of their names, to find them among a specimen's
-    /// (sorted) parameters in one pass.
-    alias_order: Vec<usize>,
 }
 
 impl UserFourBar {
@@ -84,31 +81,15 @@ impl UserFourBar {
         Ok(Cow::Owned(canonical))
     }
 
-    /// Whether the specimen gives a parameter by an alias: its parameter keys and the alias
-    /// names, both sorted, walked side by side.
+    /// Whether the specimen gives a parameter by an alias. Both lists are short, and
+    /// comparing lengths first leaves few byte comparisons.
     fn uses_an_alias(&self, specimen: &Specimen) -> bool {
-        let mut keys = specimen.parameters.keys().peekable();
-        for alias in self
-            .alias_order
-            .iter()
-            .map(|&i| self.aliases[i].alias.as_ref())
-        {
-            while keys.next_if(|k| *k < alias).is_some() {}
-            match keys.peek() {
-                None => return false,
-                Some(k) if *k == alias => return true,
-                Some(_) => {}
-            }
-        }
-        false
+        specimen.parameters.keys().any(|k| {
+            self.aliases
+                .iter()
+                .any(|a| a.alias.len() == k.len() && a.alias.as_bytes() == k.as_bytes())
+        })
     }
-}
-
-/// The order of `aliases` by name.
-fn alias_order(aliases: &[ParameterAlias]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..aliases.len()).collect();
-    order.sort_by(|&a, &b| aliases[a].alias.cmp(&aliases[b].alias));
-    order
 }
 
 /// The anatomical length names of a four-bar's links: `<link>_length` for every link whose
@@ -421,7 +402,6 @@ impl UserFourBar {
             id: GENERIC_ID.to_owned(),
             description,
             model,
-            alias_order: alias_order(&aliases),
             aliases,
         })
     }

@@ -64,7 +64,7 @@ fn params(s: &mut String, table: &str, ps: &[(String, ParamValue)]) {
 
 fn raw_params(ps: &[RawParam]) -> Vec<(String, ParamValue)> {
     ps.iter()
-        .map(|p| (p.key.value.clone(), p.value.clone()))
+        .map(|p| (p.key.value.to_string(), p.value.clone()))
         .collect()
 }
 

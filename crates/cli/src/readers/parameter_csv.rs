@@ -29,7 +29,7 @@ pub struct ParameterSpecimens {
     /// through to the outputs like a grouping column).
     replicate: Option<usize>,
     /// (column, parameter key as written in the header).
-    parameters: Vec<(usize, String)>,
+    parameters: Vec<(usize, Arc<str>)>,
     extra: GroupColumns,
     record: ByteRecord,
     done: bool,
@@ -66,10 +66,13 @@ impl ParameterSpecimens {
                 continue;
             }
             if known.iter().any(|k| k == name) {
-                if parameters.iter().any(|(_, k)| k == name) {
+                if parameters
+                    .iter()
+                    .any(|(_, k): &(usize, Arc<str>)| **k == **name)
+                {
                     return Err(fatal(format!("column `{name}` is given twice")));
                 }
-                parameters.push((i, name.clone()));
+                parameters.push((i, Arc::from(name.as_str())));
             } else {
                 others.push(names[i].clone());
             }
@@ -111,7 +114,9 @@ impl ParameterSpecimens {
     fn specimen(&self, line: usize) -> Result<RawSpecimen, Failure> {
         let loc = Loc::Line(line);
         let text = |i: usize| -> Result<&str, Failure> {
-            std::str::from_utf8(self.record.get(i).unwrap_or(b""))
+            // Trimmed as bytes first: ASCII blanks are what tables pad with, and the cell
+            // then needs no second pass (a Unicode blank is still trimmed after).
+            std::str::from_utf8(self.record.get(i).unwrap_or(b"").trim_ascii())
                 .map(str::trim)
                 .map_err(|_| Failure::fatal(&self.source, loc.clone(), "CSV is not UTF-8"))
         };
@@ -139,7 +144,7 @@ impl ParameterSpecimens {
                 continue;
             }
             raw.parameters.push(RawParam {
-                key: At::new(key.clone(), loc.clone()),
+                key: At::new(Arc::clone(key), loc.clone()),
                 value: cell_value(cell),
             });
         }

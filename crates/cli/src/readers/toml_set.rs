@@ -451,7 +451,7 @@ fn params(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<Vec<RawParam>, Failur
         .iter()
         .map(|(key, value)| {
             Ok(RawParam {
-                key: At::new(key.get_ref().to_string(), cx.span(key)),
+                key: At::new(Arc::from(key.get_ref().as_ref()), cx.span(key)),
                 value: param_value(cx, value)?,
             })
         })
