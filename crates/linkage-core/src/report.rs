@@ -27,7 +27,7 @@ pub struct Report {
     /// Summary values in the mechanism's order (all finite).
     pub summary: Vec<(Key, f64)>,
     /// Categorical results (such as `grashof_type`), never numbers in disguise.
-    pub labels: Vec<(Key, String)>,
+    pub labels: Vec<(Key, Key)>,
     /// Column keys of [`Report::steps`]; the first is the driver (the x axis of profiles).
     /// Borrowed when a mechanism's columns are a constant table (no copy per report).
     pub step_keys: StepKeys,
@@ -77,7 +77,7 @@ impl Report {
     }
 
     /// Adds a categorical label.
-    pub fn push_label(&mut self, key: impl Into<Key>, value: impl Into<String>) {
+    pub fn push_label(&mut self, key: impl Into<Key>, value: impl Into<Key>) {
         self.labels.push((key.into(), value.into()));
     }
 
@@ -129,7 +129,7 @@ impl Report {
         self.labels
             .iter()
             .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_str())
+            .map(|(_, v)| v.as_ref())
     }
 
     /// The value of column `key` at step `step`.

@@ -94,7 +94,7 @@ fn summary(r: &Report) -> BTreeMap<String, String> {
         .map(|(k, v)| (k.to_string(), sig6(*v).to_string()))
         .collect();
     for (k, v) in &r.labels {
-        m.insert(k.to_string(), v.clone());
+        m.insert(k.to_string(), v.to_string());
     }
     m
 }

@@ -24,7 +24,7 @@ struct Digitized {
     /// Per summary key (first-seen order): the sum of its values and how many gave it.
     sums: Vec<(Key, f64, usize)>,
     /// The first digitization's labels.
-    labels: Vec<(Key, String)>,
+    labels: Vec<(Key, Key)>,
 }
 
 impl Digitizations {

@@ -877,7 +877,7 @@ mod tests {
                 "kt",
                 "insertion_angle_drift_deg",
             ]);
-            r.push_label("insertion_angles", mode);
+            r.push_label("insertion_angles", mode.to_owned());
             for i in 0..8 {
                 let x = i as f64 * 0.5;
                 let kinked = if i == 0 { 2.0 } else { 2.0 - jump + 0.01 * x };

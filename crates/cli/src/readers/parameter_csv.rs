@@ -114,10 +114,14 @@ impl ParameterSpecimens {
     fn specimen(&self, line: usize) -> Result<RawSpecimen, Failure> {
         let loc = Loc::Line(line);
         let text = |i: usize| -> Result<&str, Failure> {
-            // Trimmed as bytes first: ASCII blanks are what tables pad with, and the cell
-            // then needs no second pass (a Unicode blank is still trimmed after).
-            std::str::from_utf8(self.record.get(i).unwrap_or(b"").trim_ascii())
-                .map(str::trim)
+            // Trimmed as bytes: ASCII blanks are what tables pad with, and only a cell that
+            // starts or ends with a non-ASCII byte can have a Unicode blank left to trim.
+            let cell = self.record.get(i).unwrap_or(b"").trim_ascii();
+            let unicode_ends = |c: &[u8]| {
+                !c.first().is_none_or(u8::is_ascii) || !c.last().is_none_or(u8::is_ascii)
+            };
+            std::str::from_utf8(cell)
+                .map(|t| if unicode_ends(cell) { t.trim() } else { t })
                 .map_err(|_| Failure::fatal(&self.source, loc.clone(), "CSV is not UTF-8"))
         };
         let id = text(self.specimen)?;
@@ -233,6 +237,15 @@ mod tests {
         let b = s[1].as_ref().unwrap();
         assert_eq!(b.species, None);
         assert_eq!(b.parameters.len(), 2);
+    }
+
+    #[test]
+    fn cells_are_trimmed_of_ascii_and_unicode_blanks() {
+        let s = read("specimen,ground_length,diagonal\n a ,\u{2003}2.5\u{a0} , 1\t\n").unwrap();
+        let a = s[0].as_ref().unwrap();
+        assert_eq!(a.id, "a");
+        assert_eq!(a.parameters[0].value, ParamValue::Number(2.5));
+        assert_eq!(a.parameters[1].value, ParamValue::Number(1.0));
     }
 
     #[test]
