@@ -14,7 +14,11 @@ use crate::set::{Loc, RawSpecimen};
 use crate::validation::{self, PreparedSet};
 
 /// Specimens per chunk: simulated in parallel, then written in order.
-pub const CHUNK: usize = 4096;
+///
+/// The chunks in flight are a run's working memory. 4,096 doubled the resident size of a
+/// 100,000-row caliper table (to 60 MB) and made it slower, the fresh pages' zeroing
+/// outweighing the fewer hand-overs; 1,024 still gives every worker hundreds of specimens.
+pub const CHUNK: usize = 1024;
 
 /// The result for one specimen.
 #[derive(Debug)]

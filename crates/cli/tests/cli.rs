@@ -2502,3 +2502,48 @@ mod kinematics {
         }
     }
 }
+
+#[test]
+fn a_caliper_table_longer_than_several_chunks_keeps_its_order_and_duplicates() {
+    // The pipeline reads and simulates 1,024 specimens at a time: rows stay in input order
+    // across chunks, and an id repeated in a later chunk is still caught.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("calipers.csv");
+    let mut csv = String::from(
+        "specimen,suspensorium_length,opercle_length,interopercle_length,lower_jaw_length,input_angle_deg\n",
+    );
+    let n = 2_500;
+    for i in 1..=n {
+        // The last row repeats the first id, two chunks later.
+        let id = if i == n { 1 } else { i };
+        let opercle = 0.9 + 0.0001 * f64::from(i % 97);
+        csv.push_str(&format!("{id},1.76,{opercle:.4},1.17,0.21,43.4\n"));
+    }
+    std::fs::write(&path, csv).unwrap();
+    let out = jawlink()
+        .args(["run", "-m", "opercular", "--format", "csv"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "the duplicate fails the run");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<&str>> = stdout
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), n as usize);
+    for (i, row) in rows.iter().enumerate().take(n as usize - 1) {
+        assert_eq!(row[1], (i + 1).to_string(), "row {i} out of order");
+        assert!(row.contains(&"ok"), "{row:?}");
+    }
+    let last = &rows[n as usize - 1];
+    assert_eq!(last[1], "1");
+    assert!(last.contains(&"failed"), "{last:?}");
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(stderr.contains("duplicate specimen id `1`"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("calipers.csv:{}", n + 1)),
+        "{stderr}"
+    );
+}

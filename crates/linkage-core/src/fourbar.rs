@@ -712,6 +712,31 @@ impl Closure {
         })
     }
 
+    /// The diagonal e = output pivot − A.
+    #[inline]
+    pub fn diagonal(&self) -> Vector {
+        self.diagonal
+    }
+
+    /// d² = |e|², the squared diagonal.
+    #[inline]
+    pub fn d2(&self) -> f64 {
+        self.d2
+    }
+
+    /// The coupler's angle from the diagonal (radians, in (0, π) or (−π, 0) by the
+    /// assembly mode away from limit positions).
+    #[inline]
+    pub fn coupler_angle(&self) -> f64 {
+        self.h_d.atan2(self.x_d)
+    }
+
+    /// The output's angle from the diagonal, signed as [`Closure::coupler_angle`].
+    #[inline]
+    pub fn output_angle(&self) -> f64 {
+        self.h_d.atan2(self.x_d - self.d2)
+    }
+
     /// d² (B − A): the coupler's direction, scaled.
     #[inline]
     pub fn coupler_scaled(&self) -> Vector {

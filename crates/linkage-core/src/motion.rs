@@ -4,6 +4,8 @@ use crate::error::LinkageError;
 use crate::fourbar::{AngularVelocities, Closure, FourBar, Link, Pose};
 use crate::geometry::{Vector, cross, turn_angle};
 
+mod closed_form;
+
 /// A sequence of poses from the starting configuration, with the cumulative rotation of
 /// every moving link (unwrapped step by step, so rotations beyond ±180° are kept).
 #[derive(Debug, Clone, PartialEq)]
@@ -140,7 +142,8 @@ impl FourBar {
     }
 
     /// The kernel of [`FourBar::sweep_total_rotations`] and [`FourBar::sweep_ends`]: the
-    /// total rotations and the last pose. The coupler and output are followed by their
+    /// total rotations and the last pose. In closed form where the loop provably closes all
+    /// the way ([`closed_form`]); otherwise the coupler and output are followed by their
     /// directions scaled by d² (no division per step), unwrapped by counting half-turns.
     #[inline]
     fn sweep_kernel(
@@ -148,6 +151,9 @@ impl FourBar {
         total_rotation: f64,
         steps: usize,
     ) -> Result<(AngularVelocities, Pose), LinkageError> {
+        if let Some(ends) = closed_form::sweep_ends(self, total_rotation, steps) {
+            return Ok(ends);
+        }
         let mut sweep = Sweep::new(self, total_rotation, steps)?;
         let (c0, o0) = sweep.start_directions();
         let (mut coupler, mut output) = (Unwrapping::new(c0), Unwrapping::new(o0));
@@ -278,7 +284,7 @@ impl Sweep {
 /// The input steps of a sweep: the input turned by `total_rotation / steps` at a time.
 ///
 /// The direction turns by a complex multiplication per step, with an exact `sin_cos` every
-/// 32 steps to bound the rounding drift.
+/// 32 steps to bound the rounding drift and on the last step.
 struct InputSteps {
     start_angle: f64,
     total_rotation: f64,
@@ -326,7 +332,8 @@ impl Iterator for InputSteps {
         let input = self.total_rotation * (self.step as f64 * self.inv_steps);
         let angle = self.start_angle + input;
         let d = self.direction;
-        self.direction = if self.step % 32 == 1 {
+        // Exact on the last step too, so that every sweep ends on the pose of its end angle.
+        self.direction = if self.step % 32 == 1 || self.step == self.steps {
             let (s, c) = angle.sin_cos();
             Vector::new(c, s)
         } else {
