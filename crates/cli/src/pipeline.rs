@@ -1,7 +1,6 @@
 //! Runs a set's specimens: chunks read in order, resolved and simulated in parallel, handed
 //! on in input order, so memory is bounded by the chunk size.
 
-use std::collections::HashSet;
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -153,9 +152,7 @@ fn read_chunks(
     mut send: impl FnMut(Chunk) -> bool,
 ) {
     // A specimen digitized several times (a `replicate` column) repeats its id, not the pair.
-    // foldhash: a run hashes every id once, and SipHash's DoS resistance buys nothing here.
-    let mut seen: HashSet<(String, Option<String>), foldhash::fast::RandomState> =
-        HashSet::default();
+    let mut seen = SeenIds::default();
     let mut specimens = specimens.peekable();
     let mut next = 1usize;
     while specimens.peek().is_some() {
@@ -164,7 +161,7 @@ fn read_chunks(
             .take(CHUNK)
             .map(|r| {
                 let raw = r?;
-                if seen.insert((raw.id.clone(), raw.replicate.clone())) {
+                if seen.insert(&raw.id, raw.replicate.as_deref()) {
                     return Ok(raw);
                 }
                 let what = match &raw.replicate {
@@ -185,6 +182,49 @@ fn read_chunks(
             return;
         }
         next += len;
+    }
+}
+
+/// The (id, replicate) pairs read so far, for the duplicate check: one byte arena and a
+/// table of its spans, so that a run of a million specimens keeps no string per id (its
+/// memory is the ids' bytes and 16 bytes a pair).
+#[derive(Default)]
+struct SeenIds {
+    /// Every pair's key: the id's bytes, then 0xFF and the replicate's when it has one (0xFF
+    /// never occurs in UTF-8, so no two pairs share a key).
+    bytes: Vec<u8>,
+    /// Each key's (start, end) in `bytes`.
+    spans: hashbrown::HashTable<(usize, usize)>,
+    /// foldhash: a run hashes every id once, and SipHash's DoS resistance buys nothing here.
+    hasher: foldhash::fast::RandomState,
+}
+
+impl SeenIds {
+    /// Records the pair; `false` when it was recorded before.
+    fn insert(&mut self, id: &str, replicate: Option<&str>) -> bool {
+        use std::hash::BuildHasher;
+        // The key is appended first and taken back when it is a repeat: no buffer per id.
+        let start = self.bytes.len();
+        self.bytes.extend_from_slice(id.as_bytes());
+        if let Some(r) = replicate {
+            self.bytes.push(0xFF);
+            self.bytes.extend_from_slice(r.as_bytes());
+        }
+        let end = self.bytes.len();
+        let Self {
+            bytes,
+            spans,
+            hasher,
+        } = self;
+        let hash = hasher.hash_one(&bytes[start..end]);
+        let key = &bytes[start..end];
+        let same = |&(s, e): &(usize, usize)| &bytes[s..e] == key;
+        if spans.find(hash, same).is_some() {
+            bytes.truncate(start);
+            return false;
+        }
+        spans.insert_unique(hash, (start, end), |&(s, e)| hasher.hash_one(&bytes[s..e]));
+        true
     }
 }
 
@@ -265,7 +305,26 @@ fn error_loc(set: &PreparedSet, raw: &RawSpecimen, e: &MechanismError) -> Loc {
 
 #[cfg(test)]
 mod tests {
-    use super::known_total;
+    use super::{SeenIds, known_total};
+
+    #[test]
+    fn a_pair_is_seen_once_and_replicates_are_told_apart() {
+        let mut seen = SeenIds::default();
+        assert!(seen.insert("F1", None));
+        assert!(!seen.insert("F1", None));
+        assert!(seen.insert("F1", Some("1")));
+        assert!(seen.insert("F1", Some("2")));
+        assert!(!seen.insert("F1", Some("1")));
+        // An empty replicate is a replicate; an id that merely starts like another is not it.
+        assert!(seen.insert("F1", Some("")));
+        assert!(seen.insert("F", Some("1")));
+        assert!(seen.insert("F11", None));
+        for i in 0..10_000 {
+            assert!(seen.insert(&i.to_string(), None));
+        }
+        assert!(!seen.insert("9999", None));
+        assert!(!seen.insert("F11", None));
+    }
 
     #[test]
     fn total_is_known_only_when_every_input_knows_its_length() {

@@ -724,17 +724,18 @@ impl Closure {
         self.d2
     }
 
-    /// The coupler's angle from the diagonal (radians, in (0, π) or (−π, 0) by the
-    /// assembly mode away from limit positions).
+    /// The coupler's direction in the diagonal's frame, scaled by d²: (x·d, ±h·d), on the
+    /// assembly mode's side of the diagonal.
     #[inline]
-    pub fn coupler_angle(&self) -> f64 {
-        self.h_d.atan2(self.x_d)
+    pub fn coupler_local(&self) -> Vector {
+        Vector::new(self.x_d, self.h_d)
     }
 
-    /// The output's angle from the diagonal, signed as [`Closure::coupler_angle`].
+    /// The output's direction in the diagonal's frame, scaled as
+    /// [`Closure::coupler_local`].
     #[inline]
-    pub fn output_angle(&self) -> f64 {
-        self.h_d.atan2(self.x_d - self.d2)
+    pub fn output_local(&self) -> Vector {
+        Vector::new(self.x_d - self.d2, self.h_d)
     }
 
     /// d² (B − A): the coupler's direction, scaled.

@@ -2,7 +2,7 @@
 //!
 //! A sweep steps only to stay on its assembly branch, to stop at the first limit position
 //! and to count the coupler's and output's whole turns. When the squared diagonal
-//! d²(θ) = f² + a² − 2af cos(θ − φ) (input a, pivot distance f, diagonal direction φ) stays
+//! d²(θ) = f² + a² − 2af cos(θ − φ) (input a, pivot distance f, fixed link direction φ) stays
 //! strictly inside the closable band ((b − o)², (b + o)²) over the whole input range, none
 //! of that needs the steps: the end pose is the closure at the end angle, and the turns
 //! follow from the diagonal's direction, which sweeps less than a half turn when a < f and
@@ -13,7 +13,7 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::fourbar::{AngularVelocities, Closure, FourBar, Pose};
-use crate::geometry::Vector;
+use crate::geometry::{Vector, cross};
 
 /// Relative distance from a limit (or from a = f, where the diagonal's turning changes
 /// kind) under which the sweep is stepped instead.
@@ -55,27 +55,33 @@ pub(super) fn sweep_ends(
     // The stepped sweep's last input rotation and angle, to the bit.
     let input = total_rotation * (steps as f64 * (1.0 / steps as f64));
     let theta1 = theta0 + input;
-    let close = |theta: f64| {
+    let unit = |theta: f64| {
         let (s, c) = theta.sin_cos();
-        Closure::solve(pivots, &lengths, fb.mode(), Vector::new(c, s))
+        Vector::new(c, s)
     };
-    let (first, last) = (close(theta0)?, close(theta1)?);
+    let (u0, u1) = (unit(theta0), unit(theta1));
+    let close = |u: Vector| Closure::solve(pivots, &lengths, fb.mode(), u);
+    let (first, last) = (close(u0)?, close(u1)?);
 
-    // d² over the input range: its ends, and its extremes (θ = φ nearest, φ + π farthest)
-    // where the range holds them.
-    let (lo, hi) = if theta1 >= theta0 {
-        (theta0, theta1)
+    // d² over the input range: its ends, and its extremes where the input lies along the
+    // fixed link (nearest) or against it (farthest). A range under half a turn holds one
+    // of them when cross(fixed, u) changes sign, the nearest when the ends lean toward the
+    // fixed link on average; a longer range is taken to hold both.
+    let (s0, s1) = (cross(fixed, u0), cross(fixed, u1));
+    let (near, far_side) = if input.abs() >= PI {
+        (true, true)
+    } else if s0 * s1 > 0.0 {
+        (false, false)
     } else {
-        (theta1, theta0)
+        let toward = fixed.dot(&u0) + fixed.dot(&u1);
+        (toward >= 0.0, toward <= 0.0)
     };
-    let holds = |t: f64| (t - lo).rem_euclid(TAU) <= (hi - lo) + MARGIN;
-    let phi = fixed.y.atan2(fixed.x);
     let mut d2_min = first.d2().min(last.d2());
     let mut d2_max = first.d2().max(last.d2());
-    if holds(phi) {
+    if near {
         d2_min = (f - a) * (f - a);
     }
-    if holds(phi + PI) {
+    if far_side {
         d2_max = (f + a) * (f + a);
     }
     let far = (b + o) * (b + o);
@@ -93,17 +99,18 @@ pub(super) fn sweep_ends(
             diagonal -= TAU;
         }
     }
+    // The coupler's and output's angles to the diagonal keep their side of it, so each
+    // changes by less than half a turn: one angle between the two ends' directions.
     let [_, a0, b0, q] = start.joints;
-    let (coupler_angle, output_angle) = (last.coupler_angle(), last.output_angle());
     let coupler = Unwrapped::with_turns_of(
         b0 - a0,
         last.coupler_scaled(),
-        diagonal + coupler_angle - first.coupler_angle(),
+        diagonal + Unwrapped::within_a_turn(first.coupler_local(), last.coupler_local()),
     );
     let output = Unwrapped::with_turns_of(
         b0 - q,
         last.output_scaled(),
-        diagonal + output_angle - first.output_angle(),
+        diagonal + Unwrapped::within_a_turn(first.output_local(), last.output_local()),
     );
     let end = Pose {
         input_angle: theta1,
@@ -156,6 +163,11 @@ mod tests {
         FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap()
     }
 
+    fn close_at(fb: &FourBar, theta: f64) -> bool {
+        let (s, c) = theta.sin_cos();
+        Closure::solve(fb.pivots(), &fb.lengths(), fb.mode(), Vector::new(c, s)).is_some()
+    }
+
     #[test]
     fn a_sweep_far_from_its_limits_skips_the_steps() {
         let fb = crank_rocker();
@@ -186,6 +198,56 @@ mod tests {
     }
 
     #[test]
+    fn closed_form_ends_are_the_stepped_ends_across_many_linkages() {
+        // A fixed pseudo-random sample (no proptest shrinking needed: any failure prints
+        // its case), with steps fine enough for the stepped unwrapping to be unambiguous.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            lo + (hi - lo) * (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut shortcut, mut tried) = (0, 0);
+        for _ in 0..2000 {
+            let l = LinkLengths {
+                ground: uniform(0.2, 5.0),
+                input: uniform(0.2, 5.0),
+                coupler: uniform(0.2, 5.0),
+                output: uniform(0.2, 5.0),
+            };
+            let mode = if uniform(0.0, 1.0) < 0.5 {
+                AssemblyMode::Left
+            } else {
+                AssemblyMode::Right
+            };
+            let Ok(fb) = FourBar::from_lengths(l, uniform(-PI, PI), mode) else {
+                continue;
+            };
+            tried += 1;
+            let rotation = uniform(-6.2, 6.2);
+            let steps = 400;
+            let Some((total, end)) = sweep_ends(&fb, rotation, steps) else {
+                continue;
+            };
+            shortcut += 1;
+            let stepped = fb.sweep(rotation, steps).unwrap_or_else(|e| {
+                panic!("{l:?} {rotation}: closed form finished, the steps did not: {e}")
+            });
+            assert_eq!(
+                Some(total),
+                stepped.rotations.last().copied(),
+                "{l:?} {rotation}"
+            );
+            assert_eq!(end, stepped.poses[steps], "{l:?} {rotation}");
+        }
+        assert!(
+            shortcut > tried / 4,
+            "{shortcut} of {tried} sweeps in closed form"
+        );
+    }
+
+    #[test]
     fn a_sweep_near_or_past_a_limit_is_left_to_the_steps() {
         let l = LinkLengths {
             ground: 4.0,
@@ -199,6 +261,12 @@ mod tests {
         assert!(sweep_ends(&fb, 0.5 * to_limit, 30).is_some());
         assert!(sweep_ends(&fb, to_limit, 30).is_none());
         assert!(sweep_ends(&fb, 1.5 * to_limit, 30).is_none());
+        // Both ends close but the middle does not: the input passes along the fixed link,
+        // where the diagonal (f − a = 1) is shorter than the coupler and output can span.
+        let middle = FourBar::from_lengths(l, -1.2, AssemblyMode::Left).unwrap();
+        assert!(close_at(&middle, -1.2) && close_at(&middle, 1.2) && !close_at(&middle, 0.0));
+        assert!(sweep_ends(&middle, 2.4, 30).is_none());
+        assert!(middle.sweep(2.4, 30).is_err());
         // A full turn or more, or no steps, is never shortcut.
         assert!(sweep_ends(&crank_rocker(), TAU, 30).is_none());
         assert!(sweep_ends(&crank_rocker(), 0.5, 0).is_none());

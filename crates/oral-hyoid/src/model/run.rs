@@ -138,8 +138,9 @@ impl FourBarModel {
                 let reached = self.reachable_deg(&fb, sense * rotation);
                 let context = match reached {
                     Some(r) => format!(
-                        "the {} reaches a limit position after {r:.1}° of the {rotation_deg}° of rotation asked",
-                        self.links[0].replace('_', " ")
+                        "the {} reaches a limit position after {}° of the {rotation_deg}° of rotation asked",
+                        self.links[0].replace('_', " "),
+                        short_of(r, rotation_deg)
                     ),
                     None => format!("{rotation_deg}° input rotation"),
                 };
@@ -283,5 +284,27 @@ impl FourBarModel {
             .into());
         }
         Ok(side.signum())
+    }
+}
+
+/// `reached` (degrees) to one decimal, or to as many as show it short of `asked`: a limit at
+/// 4.96° of 5° reads "4.96", not "5.0".
+fn short_of(reached: f64, asked: f64) -> String {
+    (1..=6)
+        .map(|decimals| format!("{reached:.decimals$}"))
+        .find(|s| s.parse::<f64>().is_ok_and(|v| v < asked.abs()))
+        .unwrap_or_else(|| reached.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_of;
+
+    #[test]
+    fn a_limit_short_of_the_request_never_reads_as_the_request() {
+        assert_eq!(short_of(43.2157, 120.0), "43.2");
+        assert_eq!(short_of(4.9612, 5.0), "4.96");
+        assert_eq!(short_of(4.99996, 5.0), "4.99996");
+        assert_eq!(short_of(12.34, -20.0), "12.3");
     }
 }
