@@ -32,6 +32,66 @@ pub struct PreparedSet {
     role_warning: Arc<std::sync::atomic::AtomicBool>,
     /// The names the mechanism's parameters are given by, for one lookup per parameter.
     names: ParameterNames,
+    /// A table's parameter columns as its first good row resolved them ([`TableColumns`]).
+    columns: TableColumns,
+}
+
+/// A parameter table's columns resolved once, for the rows after the first: every row of a
+/// table shares its header's keys (the same `Arc`s, kept alive here, so a row matches by
+/// pointer), and the same keys resolve the same way. Rows whose keys are not the header's
+/// (TOML specimens, another file) take the full [`merge_parameters`].
+#[derive(Debug, Default)]
+struct TableColumns(std::sync::OnceLock<ResolvedColumns>);
+
+/// [`TableColumns`]' content: the keys as given and each one's mechanism key (`None` for
+/// another mapped mechanism's parameter).
+#[derive(Debug)]
+struct ResolvedColumns {
+    given: Vec<Arc<str>>,
+    keys: Vec<Option<Key>>,
+}
+
+// A copy of a set (another mechanism's, say) resolves its columns afresh.
+impl Clone for TableColumns {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl TableColumns {
+    /// Inserts `given` into `out` when its keys are the remembered header's; `false` (and
+    /// `out` untouched) otherwise.
+    fn merge(&self, given: &[RawParam], out: &mut Parameters) -> bool {
+        let Some(c) = self.0.get() else {
+            return false;
+        };
+        let same = c.given.len() == given.len()
+            && c.given
+                .iter()
+                .zip(given)
+                .all(|(k, p)| Arc::ptr_eq(k, &p.key.value));
+        if !same {
+            return false;
+        }
+        out.reserve(given.len());
+        for (key, p) in c.keys.iter().zip(given) {
+            if let Some(key) = key {
+                out.insert(key.clone(), p.value.clone());
+            }
+        }
+        true
+    }
+
+    /// Remembers how `given`, which [`merge_parameters`] has just merged without error,
+    /// resolves.
+    fn remember(&self, given: &[RawParam], resolve: impl Fn(&str) -> Option<Key>) {
+        if self.0.get().is_none() {
+            let _ = self.0.set(ResolvedColumns {
+                given: given.iter().map(|p| p.key.value.clone()).collect(),
+                keys: given.iter().map(|p| resolve(&p.key.value)).collect(),
+            });
+        }
+    }
 }
 
 /// Every name a mechanism's parameters can be given by (their keys and anatomical aliases),
@@ -214,6 +274,7 @@ pub fn prepare(
         map,
         role_warning,
         names,
+        columns: TableColumns::default(),
     })
 }
 
@@ -426,17 +487,24 @@ pub fn specimen(set: &PreparedSet, raw: &RawSpecimen) -> Result<Specimen, Failur
         }
     }
     out.parameters = set.set_parameters.clone();
-    let theirs = |key: &str| another_mechanisms(set.map.as_ref(), &set.names, key);
-    merge_parameters(
-        m,
-        &set.names,
-        src,
-        &raw.parameters,
-        &theirs,
-        &set.role_warning,
-        &mut out.parameters,
-    )
-    .map_err(|f| f.for_specimen(&raw.id))?;
+    if !set.columns.merge(&raw.parameters, &mut out.parameters) {
+        let theirs = |key: &str| another_mechanisms(set.map.as_ref(), &set.names, key);
+        merge_parameters(
+            m,
+            &set.names,
+            src,
+            &raw.parameters,
+            &theirs,
+            &set.role_warning,
+            &mut out.parameters,
+        )
+        .map_err(|f| f.for_specimen(&raw.id))?;
+        set.columns.remember(&raw.parameters, |key| {
+            (!theirs(key))
+                .then(|| set.names.find(key).map(|n| n.key.clone()))
+                .flatten()
+        });
+    }
     for (key, value) in &set.overrides {
         out.parameters.insert(key.clone(), value.clone());
     }

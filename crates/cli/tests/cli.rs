@@ -2547,3 +2547,45 @@ fn a_caliper_table_longer_than_several_chunks_keeps_its_order_and_duplicates() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_tables_later_rows_resolve_their_columns_as_its_first_does() {
+    // Rows after the first reuse the header's resolution (anatomical aliases, engineering
+    // names, a set parameter given per row): each must give what it gives alone.
+    let dir = tempfile::tempdir().unwrap();
+    let header = "specimen,suspensorium_length,opercle_length,coupler_length,lower_jaw_length,input_angle_deg,input_rotation_deg\n";
+    let rows = [
+        "a,1.76,0.91,1.17,0.21,43.4,5\n",
+        "b,1.70,0.95,1.20,0.22,41.0,8\n",
+        "c,1.78,0.90,1.15,0.21,43.0,3\n",
+    ];
+    let run = |name: &str, body: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, format!("{header}{body}")).unwrap();
+        let out = jawlink()
+            .args(["run", "-m", "opercular", "--format", "csv"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        // Without the set column, which names the file.
+        stdout
+            .lines()
+            .skip(1)
+            .map(|l| l.split_once(',').unwrap().1.to_owned())
+            .collect::<Vec<_>>()
+    };
+    let together = run("all.csv", &rows.concat());
+    assert_eq!(together.len(), 3);
+    for (i, row) in rows.iter().enumerate() {
+        let alone = run(&format!("row{i}.csv"), row);
+        assert_eq!(alone, [together[i].clone()], "row {i}");
+    }
+    assert_ne!(together[0], together[1]);
+}
