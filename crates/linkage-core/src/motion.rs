@@ -393,8 +393,8 @@ impl Unwrapping {
     }
 
     /// The rotation from `start` to `end` with the number of full turns that brings it
-    /// nearest `approx` (a sum of step turns): the same number as [`Unwrapping::total`] when
-    /// both count the same turns.
+    /// nearest `approx` (a sum of step turns, or the closed form's exact rotation): the
+    /// same number as [`Unwrapping::total`] when both count the same turns.
     fn total_near(start: Vector, end: Vector, approx: f64) -> f64 {
         use std::f64::consts::TAU;
         let within = Self::within_a_turn(start, end);

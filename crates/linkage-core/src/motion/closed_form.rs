@@ -12,6 +12,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::Unwrapping;
 use crate::fourbar::{AngularVelocities, Closure, FourBar, Pose};
 use crate::geometry::{Vector, cross};
 
@@ -91,7 +92,7 @@ pub(super) fn sweep_ends(
 
     // The diagonal's rotation: the short way when it does not wind, else the way the input
     // turns (the direction to a point on a circle, seen from inside it, turns with it).
-    let mut diagonal = Unwrapped::within_a_turn(first.diagonal(), last.diagonal());
+    let mut diagonal = Unwrapping::within_a_turn(first.diagonal(), last.diagonal());
     if winds {
         if input > 0.0 && diagonal <= 0.0 {
             diagonal += TAU;
@@ -102,15 +103,15 @@ pub(super) fn sweep_ends(
     // The coupler's and output's angles to the diagonal keep their side of it, so each
     // changes by less than half a turn: one angle between the two ends' directions.
     let [_, a0, b0, q] = start.joints;
-    let coupler = Unwrapped::with_turns_of(
+    let coupler = Unwrapping::total_near(
         b0 - a0,
         last.coupler_scaled(),
-        diagonal + Unwrapped::within_a_turn(first.coupler_local(), last.coupler_local()),
+        diagonal + Unwrapping::within_a_turn(first.coupler_local(), last.coupler_local()),
     );
-    let output = Unwrapped::with_turns_of(
+    let output = Unwrapping::total_near(
         b0 - q,
         last.output_scaled(),
-        diagonal + Unwrapped::within_a_turn(first.output_local(), last.output_local()),
+        diagonal + Unwrapping::within_a_turn(first.output_local(), last.output_local()),
     );
     let end = Pose {
         input_angle: theta1,
@@ -129,23 +130,6 @@ pub(super) fn sweep_ends(
         },
         end,
     ))
-}
-
-/// Angles from a start direction to an end one, as the stepped sweep writes them.
-struct Unwrapped;
-
-impl Unwrapped {
-    /// The angle from `start` to `end`, in (−π, π].
-    fn within_a_turn(start: Vector, end: Vector) -> f64 {
-        super::Unwrapping::within_a_turn(start, end)
-    }
-
-    /// The angle from `start` to `end` plus the whole turns that bring it nearest `lift`
-    /// (the true rotation): `within + k·2π`, the form of the stepped totals.
-    fn with_turns_of(start: Vector, end: Vector, lift: f64) -> f64 {
-        let within = Self::within_a_turn(start, end);
-        within + ((lift - within) / TAU).round() * TAU
-    }
 }
 
 #[cfg(test)]
