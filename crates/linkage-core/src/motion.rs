@@ -262,23 +262,37 @@ impl Sweep {
         self.inputs.step == self.inputs.steps
     }
 
-    /// The current pose, its joints exactly as [`close_loop`](crate::fourbar::close_loop)
-    /// builds them.
+    /// The current pose.
     #[inline]
     fn pose(&self) -> Pose {
         match &self.last {
-            Some((closure, angle)) => Pose {
-                input_angle: *angle,
-                joints: [
-                    self.start.joints[0],
-                    closure.input_coupler,
-                    closure.coupler_output(),
-                    self.start.joints[3],
-                ],
-            },
+            Some((closure, angle)) => pose_at(&self.start, closure, *angle),
             None => self.start,
         }
     }
+}
+
+/// The pose `closure` closes at input `angle`, on `start`'s pivots: its joints exactly as
+/// [`close_loop`](crate::fourbar::close_loop) builds them.
+#[inline]
+fn pose_at(start: &Pose, closure: &Closure, angle: f64) -> Pose {
+    Pose {
+        input_angle: angle,
+        joints: [
+            start.joints[0],
+            closure.input_coupler,
+            closure.coupler_output(),
+            start.joints[3],
+        ],
+    }
+}
+
+/// The input's unit direction at `angle`, computed exactly (no stepping drift): the stepped
+/// and the closed-form sweeps end on the same bits only because both take it from here.
+#[inline]
+fn exact_direction(angle: f64) -> Vector {
+    let (s, c) = angle.sin_cos();
+    Vector::new(c, s)
 }
 
 /// The input steps of a sweep: the input turned by `total_rotation / steps` at a time.
@@ -334,8 +348,7 @@ impl Iterator for InputSteps {
         let d = self.direction;
         // Exact on the last step too, so that every sweep ends on the pose of its end angle.
         self.direction = if self.step % 32 == 1 || self.step == self.steps {
-            let (s, c) = angle.sin_cos();
-            Vector::new(c, s)
+            exact_direction(angle)
         } else {
             Vector::new(
                 self.step_cos * d.x - self.step_sin * d.y,

@@ -12,7 +12,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::Unwrapping;
+use super::{Unwrapping, exact_direction, pose_at};
 use crate::fourbar::{AngularVelocities, Closure, FourBar, Pose};
 use crate::geometry::{Vector, cross};
 
@@ -56,11 +56,7 @@ pub(super) fn sweep_ends(
     // The stepped sweep's last input rotation and angle, to the bit.
     let input = total_rotation * (steps as f64 * (1.0 / steps as f64));
     let theta1 = theta0 + input;
-    let unit = |theta: f64| {
-        let (s, c) = theta.sin_cos();
-        Vector::new(c, s)
-    };
-    let (u0, u1) = (unit(theta0), unit(theta1));
+    let (u0, u1) = (exact_direction(theta0), exact_direction(theta1));
     let close = |u: Vector| Closure::solve(pivots, &lengths, fb.mode(), u);
     let (first, last) = (close(u0)?, close(u1)?);
 
@@ -113,15 +109,7 @@ pub(super) fn sweep_ends(
         last.output_scaled(),
         diagonal + Unwrapping::within_a_turn(first.output_local(), last.output_local()),
     );
-    let end = Pose {
-        input_angle: theta1,
-        joints: [
-            start.joints[0],
-            last.input_coupler,
-            last.coupler_output(),
-            start.joints[3],
-        ],
-    };
+    let end = pose_at(&start, &last, theta1);
     Some((
         AngularVelocities {
             input,
@@ -148,8 +136,13 @@ mod tests {
     }
 
     fn close_at(fb: &FourBar, theta: f64) -> bool {
-        let (s, c) = theta.sin_cos();
-        Closure::solve(fb.pivots(), &fb.lengths(), fb.mode(), Vector::new(c, s)).is_some()
+        Closure::solve(
+            fb.pivots(),
+            &fb.lengths(),
+            fb.mode(),
+            exact_direction(theta),
+        )
+        .is_some()
     }
 
     #[test]
