@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use jawlink::readers::frames::tidy;
-use jawlink::set::SourceFile;
+use formats::frames::tidy;
+use formats::set::SourceFile;
 use kinematics::scheme::{
     DEFAULT_RIGIDITY_CV, FourBarJoints, KtLink, Measurement, MeasurementKind, RangeRatio, Scheme,
 };

@@ -234,7 +234,7 @@ pub struct KinematicsArgs {
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Points with a DeepLabCut likelihood or SLEAP score below this are missing.
-    #[arg(long, value_name = "P", default_value_t = crate::readers::frames::DEFAULT_MIN_SCORE)]
+    #[arg(long, value_name = "P", default_value_t = formats::frames::DEFAULT_MIN_SCORE)]
     pub min_score: f64,
     /// Cut every file's frames into strikes of N frames, in file order.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]

@@ -1,11 +1,11 @@
 //! # jawlink (the command-line tool)
 //!
-//! Readers for specimen sets (TOML), tpsDig files and tidy landmark CSV; the registry of
-//! mechanisms; validation against a mechanism; parallel, streaming simulation; writers for
-//! tables, CSV, JSON; the `run`, `check`, `survey`, `mechanisms` and `import` commands.
+//! The registry of mechanisms; validation against a mechanism; parallel, streaming
+//! simulation; writers for tables, CSV, JSON; the commands. The readers are the
+//! [`formats`] library.
 //!
-//! The data path: file -> [`readers`] -> [`set::SetHeader`] + raw specimens ->
-//! [`validation`] against a [`registry`] mechanism -> [`pipeline`] (simulate) ->
+//! The data path: file -> [`formats::open`] -> [`formats::set::SetHeader`] + raw specimens
+//! -> [`validation`] against a [`registry`] mechanism -> [`pipeline`] (simulate) ->
 //! [`writers`].
 
 pub mod atomic;
@@ -16,9 +16,7 @@ pub mod figures;
 pub mod naming;
 pub mod params;
 pub mod pipeline;
-pub mod readers;
 pub mod registry;
-pub mod set;
 pub mod uncertainty;
 pub mod validation;
 pub mod writers;

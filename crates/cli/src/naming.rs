@@ -103,15 +103,8 @@ fn components(path: &str) -> Vec<String> {
                 .collect()
         })
         .unwrap_or_default();
-    parts.push(slug(&file_stem(path)));
+    parts.push(slug(&formats::file_stem(path)));
     parts
-}
-
-/// The file name of `path` without its folders and extension (`data/fish.tps` → `fish`).
-pub fn file_stem(path: &str) -> String {
-    Path::new(path)
-        .file_stem()
-        .map_or_else(|| path.to_owned(), |s| s.to_string_lossy().into_owned())
 }
 
 /// A file-name-safe form of `text`: ASCII letters, digits, `_`, `-` and `.` kept, anything

@@ -8,9 +8,9 @@ use linkage_core::mechanism::{MechanismError, SpecimenError};
 use linkage_core::report::Report;
 use rayon::prelude::*;
 
-use crate::diagnostics::Failure;
-use crate::set::{Loc, RawSpecimen};
 use crate::validation::{self, PreparedSet};
+use formats::Failure;
+use formats::set::{Loc, RawSpecimen};
 
 /// Specimens per chunk: simulated in parallel, then written in order.
 ///

@@ -15,11 +15,11 @@ use linkage_core::report::Report;
 use serde_json::{Map, Value, json};
 
 use crate::commands::Context;
-use crate::diagnostics::Failure;
 use crate::pipeline::Outcome;
-use crate::set::Loc;
 use crate::validation::{self, PreparedSet};
 use crate::writers::{Sink, csv_field, number};
+use formats::Failure;
+use formats::set::Loc;
 
 /// Default number of replicates.
 pub const DEFAULT_REPLICATES: usize = 1000;

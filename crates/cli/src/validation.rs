@@ -8,10 +8,11 @@ use std::sync::Arc;
 use linkage_core::geometry::Point;
 use linkage_core::mechanism::{Key, Mechanism, ParamValue, Parameters, Specimen};
 
-use crate::diagnostics::{Failure, suggest};
 use crate::params::Override;
 use crate::registry::{self, MechanismRef};
-use crate::set::{FileLandmark, Loc, RawLandmark, RawParam, RawSpecimen, SetHeader, SourceFile};
+use formats::Failure;
+use formats::error::suggest;
+use formats::set::{FileLandmark, Loc, RawLandmark, RawParam, RawSpecimen, SetHeader, SourceFile};
 
 /// A set whose header has been checked: the mechanism to run and the merged set parameters.
 #[derive(Debug, Clone)]
@@ -190,7 +191,7 @@ pub fn prepare(
     let id = &header.mechanism;
     let registered = registry::find(registry, &id.value).ok_or_else(|| {
         let ids: Vec<&str> = registry.iter().map(|m| m.id()).collect();
-        let hint = match crate::diagnostics::closest(&id.value, ids.iter().copied()) {
+        let hint = match formats::error::closest(&id.value, ids.iter().copied()) {
             Some(k) => format!(
                 "did you mean `{k}`? known mechanisms: {}",
                 registry::known_ids(registry)
@@ -283,7 +284,7 @@ pub fn prepare(
 fn resolve_map(
     registry: &'static [&'static dyn Mechanism],
     m: &dyn Mechanism,
-    map: &crate::set::LandmarkMap,
+    map: &formats::set::LandmarkMap,
 ) -> Result<ResolvedMap, Failure> {
     let src = &map.source;
     let table = map
@@ -360,7 +361,7 @@ fn unknown_parameter_help(m: &dyn Mechanism, key: &str) -> String {
 /// table could be silently swapped.
 fn warn_role_names(
     m: &dyn Mechanism,
-    src: &crate::set::SourceFile,
+    src: &formats::set::SourceFile,
     keys: &[&str],
     warned: &std::sync::atomic::AtomicBool,
 ) {
@@ -399,7 +400,7 @@ fn warn_role_names(
 fn merge_parameters<'n>(
     m: &dyn Mechanism,
     names: &'n ParameterNames,
-    src: &Arc<crate::set::SourceFile>,
+    src: &Arc<formats::set::SourceFile>,
     given: &[RawParam],
     theirs: &dyn Fn(&str) -> bool,
     role_warning: &std::sync::atomic::AtomicBool,

@@ -1234,7 +1234,7 @@ fn imported_set_runs_like_its_source() {
 /// Reads `text` as `name` through every reader and, for readable sets, validates and
 /// simulates its specimens: must never panic.
 fn read_anything(name: &str, text: &[u8]) {
-    use jawlink::readers::{self, ReadOptions};
+    use formats::ReadOptions;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join(name);
     std::fs::write(&path, text).unwrap();
@@ -1242,7 +1242,7 @@ fn read_anything(name: &str, text: &[u8]) {
         mechanism: Some("four-bar".into()),
         ..ReadOptions::default()
     };
-    let Ok(input) = readers::open(path.to_str().unwrap(), &opts) else {
+    let Ok(input) = formats::open(path.to_str().unwrap(), &opts) else {
         return;
     };
     let registry = jawlink::registry::MECHANISMS;
@@ -2415,12 +2415,12 @@ mod kinematics {
 
     /// Reads any bytes as a frame file and measures what comes out: must never panic.
     fn frames_anything(name: &str, text: &[u8]) {
-        use jawlink::readers::frames::{self, FrameOptions, scheme};
+        use formats::frames::{self, FrameOptions, scheme};
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join(name);
         std::fs::write(&path, text).unwrap();
         let src = std::fs::read_to_string(root().join(SCHEME)).unwrap();
-        let input = scheme::parse(&jawlink::set::SourceFile::with_text("s.toml", src)).unwrap();
+        let input = scheme::parse(&formats::set::SourceFile::with_text("s.toml", src)).unwrap();
         let opts = FrameOptions {
             tps_landmarks: input.tps_landmarks.clone(),
             ..FrameOptions::default()

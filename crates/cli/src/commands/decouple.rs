@@ -19,14 +19,15 @@ use serde_json::json;
 use super::survey::{simulate_each, species_of, strip_nulls};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
-use crate::diagnostics::{Failure, closest, suggest};
 use crate::figures::{
     DifferencePoint, FigureStyle, FittedLine, LeftOut, SpeciesMeans, difference_svg, lower_first,
     quantity_axis_label, species_means_svg,
 };
-use crate::set::{Loc, SourceFile};
 use crate::writers::table::format_value;
 use crate::writers::{OutputFormat, csv_field, number};
+use formats::Failure;
+use formats::error::{closest, suggest};
+use formats::set::{Loc, SourceFile};
 
 /// The name of the per-species difference a − b as a response.
 pub const DIFFERENCE: &str = "difference";

@@ -8,8 +8,8 @@ use linkage_core::mechanism::ParamValue;
 
 use super::{Context, Status};
 use crate::cli::ImportArgs;
-use crate::set::RawParam;
 use crate::validation::{self, PreparedSet};
+use formats::set::RawParam;
 
 /// A TOML key, quoted unless bare-safe.
 fn key(k: &str) -> String {
@@ -165,7 +165,7 @@ pub fn run(ctx: &mut Context, args: &ImportArgs) -> Status {
 fn set_text(
     ctx: &mut Context,
     set: &PreparedSet,
-    stream: crate::readers::SpecimenStream,
+    stream: formats::SpecimenStream,
     args: &ImportArgs,
 ) -> String {
     let mut text = header(set, args);
@@ -180,7 +180,7 @@ fn set_text(
             }
         };
         if !seen.insert(raw.id.clone()) {
-            let f = crate::diagnostics::Failure::new(
+            let f = formats::Failure::new(
                 &set.header.source,
                 raw.loc.clone(),
                 format!("duplicate specimen id `{}`", raw.id),

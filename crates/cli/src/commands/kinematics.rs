@@ -13,13 +13,14 @@ use rayon::prelude::*;
 
 use super::{Context, Status};
 use crate::cli::KinematicsArgs;
-use crate::diagnostics::{Failure, suggest};
-use crate::readers::frames::scheme::{self, SchemeInput};
-use crate::readers::frames::split::StrikeTable;
-use crate::readers::frames::{self, FrameOptions, ReadStrike, tps_frames};
-use crate::set::{Loc, SourceFile};
 use crate::writers::OutputFormat;
 use crate::writers::kinematics::{self as out, Measured};
+use formats::Failure;
+use formats::error::suggest;
+use formats::frames::scheme::{self, SchemeInput};
+use formats::frames::split::StrikeTable;
+use formats::frames::{self, FrameOptions, ReadStrike, tps_frames};
+use formats::set::{Loc, SourceFile};
 
 /// Reads a small text file (scheme, strike table); `Err` is a fatal failure.
 fn read_text(path: &Path) -> Result<Arc<SourceFile>, Failure> {

@@ -18,9 +18,10 @@ use std::sync::Arc;
 use linkage_core::mechanism::Mechanism;
 
 use crate::cli::InputArgs;
-use crate::diagnostics::{Failure, Renderer, Severity};
-use crate::readers::{self, ReadOptions, SpecimenStream};
+use crate::diagnostics::Renderer;
 use crate::validation::{self, PreparedSet};
+use formats::{Failure, Severity};
+use formats::{ReadOptions, SpecimenStream};
 
 /// How a command went: decides the exit code (0 all ran, 1 some failed, 2 usage or file).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -113,7 +114,7 @@ impl Context {
             negative_missing: args.negative_missing,
             parameter_keys: Vec::new(),
         };
-        let map = match args.map.as_deref().map(readers::read_map).transpose() {
+        let map = match args.map.as_deref().map(formats::read_map).transpose() {
             Ok(m) => m,
             Err(f) => {
                 self.fail(&f);
@@ -125,7 +126,7 @@ impl Context {
         for path in &args.files {
             let file_map = map
                 .as_ref()
-                .filter(|_| readers::Format::of(path) != Some(readers::Format::Toml));
+                .filter(|_| formats::Format::of(path) != Some(formats::Format::Toml));
             let first = match file_map {
                 Some(m) => match mapped_ids(m, args.mechanism.as_deref()) {
                     Ok(ids) => ids.into_iter().next(),
@@ -138,7 +139,7 @@ impl Context {
                 None => args.mechanism.clone(),
             };
             let parameter_keys = self.parameter_keys(first.as_deref());
-            let input = match readers::open(
+            let input = match formats::open(
                 path,
                 &ReadOptions {
                     mechanism: first,
@@ -175,7 +176,7 @@ impl Context {
             for id in ids {
                 let mut input = match input.take() {
                     Some(i) => i,
-                    None => match readers::open(
+                    None => match formats::open(
                         path,
                         &ReadOptions {
                             mechanism: Some(id.clone()),
@@ -192,9 +193,9 @@ impl Context {
                 };
                 let loc = match map.mechanisms.iter().find(|t| t.mechanism.value == id) {
                     Some(t) if embedded => t.mechanism.loc.clone(),
-                    _ => crate::set::Loc::Unknown,
+                    _ => formats::set::Loc::Unknown,
                 };
-                input.header.mechanism = crate::set::At::new(id, loc);
+                input.header.mechanism = formats::set::At::new(id, loc);
                 input.header.map = Some(Arc::clone(&map));
                 self.prepare(input, &args.params, &mut out);
             }
@@ -217,7 +218,7 @@ impl Context {
     /// Prepares one opened input, or records why it cannot run.
     fn prepare(
         &mut self,
-        input: readers::Input,
+        input: formats::Input,
         params: &[crate::params::Override],
         out: &mut Vec<(PreparedSet, SpecimenStream)>,
     ) {
@@ -233,7 +234,7 @@ impl Context {
 
 /// The mechanisms of `--map` to run: all it names, or only `--mechanism` (which must be one
 /// of them).
-fn mapped_ids(map: &crate::set::LandmarkMap, only: Option<&str>) -> Result<Vec<String>, Failure> {
+fn mapped_ids(map: &formats::set::LandmarkMap, only: Option<&str>) -> Result<Vec<String>, Failure> {
     let ids: Vec<String> = map
         .mechanisms
         .iter()
@@ -244,7 +245,7 @@ fn mapped_ids(map: &crate::set::LandmarkMap, only: Option<&str>) -> Result<Vec<S
         Some(id) if ids.iter().any(|i| i == id) => Ok(vec![id.to_owned()]),
         Some(id) => Err(Failure::fatal(
             &map.source,
-            crate::set::Loc::Unknown,
+            formats::set::Loc::Unknown,
             format!("--mechanism `{id}` is not in the landmark map"),
         )
         .with_help(format!("the map names {}", ids.join(", ")))),

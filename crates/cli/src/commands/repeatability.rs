@@ -115,12 +115,8 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                 let raw = raw?;
                 let s = validation::specimen(&set, &raw)?;
                 let report = set.mechanism().simulate(&s).map_err(|e| {
-                    crate::diagnostics::Failure::new(
-                        &set.header.source,
-                        raw.loc.clone(),
-                        e.to_string(),
-                    )
-                    .for_specimen(&raw.id)
+                    formats::Failure::new(&set.header.source, raw.loc.clone(), e.to_string())
+                        .for_specimen(&raw.id)
                 })?;
                 let specimen = match raw.replicate {
                     Some(_) => raw.id.clone(),

@@ -154,7 +154,7 @@ impl Sink for OutDir {
         self.json.chunk(set, outcomes)
     }
 
-    fn set_failure(&mut self, failure: &crate::diagnostics::Failure) -> io::Result<()> {
+    fn set_failure(&mut self, failure: &formats::Failure) -> io::Result<()> {
         for t in &mut self.tables {
             t.set_failure(failure)?;
         }

@@ -14,14 +14,14 @@ use linkage_core::report::Report;
 use super::digitizations::Digitizations;
 use super::{Context, Status};
 use crate::cli::SurveyArgs;
-use crate::diagnostics::Failure;
 use crate::figures::{FigureStyle, SurveyPoint, survey_svg_styled};
 use crate::pipeline;
 use crate::pipeline::Outcome;
-use crate::readers::SpecimenStream;
 use crate::validation::PreparedSet;
 use crate::writers::table::format_value;
 use crate::writers::{OutputFormat, csv_field, number};
+use formats::Failure;
+use formats::SpecimenStream;
 
 /// Species label used when a set names none.
 pub const NO_SPECIES: &str = "(species not given)";
@@ -396,7 +396,7 @@ fn unknown_key<'a>(
     names.dedup();
     Some(format!(
         "`--key {unknown}`: no mechanism of these inputs reports it; {}",
-        crate::diagnostics::suggest(unknown, "summary key", &names)
+        formats::error::suggest(unknown, "summary key", &names)
     ))
 }
 
@@ -459,7 +459,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     };
     let mut measured = super::measurement_error::MeasurementErrors::default();
     let loaded = ctx.load(&args.input);
-    let mut errors: Vec<crate::diagnostics::Failure> = ctx.load_failures.clone();
+    let mut errors: Vec<formats::Failure> = ctx.load_failures.clone();
     if let Some(unknown) = unknown_key(&args.keys, loaded.iter().map(|(set, _)| set)) {
         eprintln!("error: {unknown}");
         ctx.status.fatal = true;
@@ -488,7 +488,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     };
     errors.extend(simulate_each(ctx, loaded, extras, |set, o, r| {
         let species = species_of(set, o);
-        survey.note_set(&species, &crate::naming::file_stem(set.label()));
+        survey.note_set(&species, &formats::file_stem(set.label()));
         if let Some(Ok(u)) = o.uncertainty.as_deref() {
             measured.add(&species, set.mechanism().id(), u, |k| survey.wants(k));
         }

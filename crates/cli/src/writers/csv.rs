@@ -7,9 +7,9 @@ use linkage_core::report::Report;
 use rayon::prelude::*;
 
 use super::{Sink, csv_field, number};
-use crate::diagnostics::Failure;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
+use formats::Failure;
 
 /// Which table a [`CsvSink`] writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,9 +8,9 @@ use rayon::prelude::*;
 use serde::ser::{Serialize, SerializeMap, SerializeSeq, Serializer};
 
 use super::Sink;
-use crate::diagnostics::Failure;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
+use formats::Failure;
 
 /// Streams the JSON document.
 pub struct JsonSink<W: Write> {

@@ -12,7 +12,7 @@ use linkage_core::fourbar::AssemblyMode;
 use serde_json::{Map, Value, json};
 
 use super::{csv_field, number};
-use crate::diagnostics::Failure;
+use formats::Failure;
 
 /// One measured strike and the file it came from.
 #[derive(Debug, Clone)]

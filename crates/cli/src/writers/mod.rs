@@ -31,7 +31,7 @@ pub trait Sink {
     /// Outcomes of the current set, in input order.
     fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()>;
     /// A failure that concerns a set as a whole (no outcome carries it).
-    fn set_failure(&mut self, failure: &crate::diagnostics::Failure) -> io::Result<()> {
+    fn set_failure(&mut self, failure: &formats::Failure) -> io::Result<()> {
         let _ = failure;
         Ok(())
     }

@@ -10,7 +10,7 @@
 use std::ops::Range;
 use std::sync::Arc;
 
-use crate::diagnostics::Failure;
+use crate::error::Failure;
 use crate::set::{At, Loc, RawLandmark, RawSpecimen, SourceFile};
 
 /// One specimen under construction.

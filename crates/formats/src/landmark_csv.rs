@@ -13,7 +13,7 @@ use std::sync::Arc;
 use csv::ByteRecord;
 
 use super::group_columns::{GroupColumns, REPLICATE};
-use crate::diagnostics::{Failure, Severity};
+use crate::error::{Failure, Severity};
 use crate::set::{At, Loc, RawLandmark, RawSpecimen, SourceFile};
 
 /// Required columns.

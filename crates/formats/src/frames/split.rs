@@ -19,7 +19,7 @@ use kinematics::strike::Strike;
 use linkage_core::geometry::Point;
 
 use super::{ReadStrike, Strikes};
-use crate::diagnostics::Failure;
+use crate::error::Failure;
 use crate::set::{Loc, SourceFile};
 
 /// One frame as read: its number, one entry per landmark, where it is in the file.

@@ -1,15 +1,36 @@
-//! Readers: each input file becomes a [`SetHeader`] and a stream of raw specimens.
+//! # formats: a lab's files read the way `jawlink` reads them
+//!
+//! Every input format of jawlink as a library: specimen-set TOML ([`toml_set`], with its
+//! landmark maps), tpsDig ([`tps`]), tidy landmark CSV ([`landmark_csv`]), parameter
+//! (caliper) tables ([`parameter_table`]) and the frame files of `jawlink kinematics`
+//! ([`frames`]: DeepLabCut, SLEAP, tidy CSV, tpsDig). Each input becomes a [`SetHeader`] and
+//! a stream of [`RawSpecimen`]s, before anything is checked against a mechanism; errors are
+//! values ([`Failure`]) that name the file, line, column and specimen. Nothing here prints.
+//!
+//! ```
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/tps/grubich-westneat-2006.tps");
+//! let opts = formats::ReadOptions {
+//!     mechanism: Some("pharyngeal".into()),
+//!     ..Default::default()
+//! };
+//! let input = formats::open(path, &opts).unwrap();
+//! assert_eq!(input.header.mechanism.value, "pharyngeal");
+//! let specimens: Vec<_> = input.specimens.collect::<Result<_, _>>().unwrap();
+//! assert_eq!(specimens.len(), 6);
+//! ```
 
+pub mod error;
 pub mod frames;
 pub mod group_columns;
 pub mod landmark_csv;
-pub mod parameter_csv;
+pub mod parameter_table;
+pub mod set;
 pub mod toml_set;
 pub mod tps;
 
 use std::path::Path;
 
-use crate::diagnostics::Failure;
+pub use crate::error::{Failure, Severity};
 use crate::set::{At, Loc, RawSpecimen, SetHeader, SourceFile};
 
 /// Options for inputs that carry no header of their own (tpsDig, landmark CSV).
@@ -96,6 +117,17 @@ impl Format {
     }
 }
 
+/// The file name without directories and extension.
+///
+/// ```
+/// assert_eq!(formats::file_stem("data/fish1.tps"), "fish1");
+/// ```
+pub fn file_stem(path: &str) -> String {
+    Path::new(path)
+        .file_stem()
+        .map_or_else(|| path.to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
 /// Reads a landmark-map file (`--map`). `Err` is a file-level failure (exit 2).
 pub fn read_map(path: &str) -> Result<std::sync::Arc<crate::set::LandmarkMap>, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| {
@@ -170,7 +202,7 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                 extra = stream.extra().clone();
                 (source, Box::new(stream) as SpecimenStream)
             } else {
-                let stream = parameter_csv::ParameterSpecimens::new(
+                let stream = parameter_table::ParameterSpecimens::new(
                     &source,
                     reader,
                     &header,

@@ -8,7 +8,7 @@ use linkage_core::mechanism::ParamValue;
 use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
-use crate::diagnostics::{Failure, suggest};
+use crate::error::{Failure, suggest};
 use crate::set::{
     At, FileLandmark, LandmarkMap, Loc, MapEntry, MechanismMap, RawLandmark, RawParam, RawSpecimen,
     SetHeader, SourceFile,
@@ -313,7 +313,7 @@ impl Cx<'_> {
 }
 
 fn fatalize(mut f: Failure) -> Failure {
-    f.severity = crate::diagnostics::Severity::Fatal;
+    f.severity = crate::error::Severity::Fatal;
     f
 }
 
@@ -529,7 +529,7 @@ mod tests {
     #[test]
     fn syntax_error_is_fatal_with_span() {
         let f = parse_text("mechanism = \n").err().unwrap();
-        assert_eq!(f.severity, crate::diagnostics::Severity::Fatal);
+        assert_eq!(f.severity, crate::error::Severity::Fatal);
         assert!(matches!(f.loc, Loc::Span(_)));
     }
 

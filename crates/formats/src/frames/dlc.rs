@@ -18,7 +18,7 @@ use linkage_core::geometry::Point;
 
 use super::split::{SeqFrame, Sequence, split};
 use super::{FrameOptions, Strikes, stem};
-use crate::diagnostics::Failure;
+use crate::error::Failure;
 use crate::set::{Loc, SourceFile};
 
 /// Columns of one landmark: x, y and the optional likelihood.

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use csv::ByteRecord;
 
-use crate::diagnostics::Failure;
+use crate::error::Failure;
 use crate::set::{Loc, SourceFile};
 
 /// The optional species column.

@@ -11,7 +11,7 @@ use linkage_core::geometry::Point;
 
 use super::split::{SeqFrame, build};
 use super::{ReadStrike, Strikes};
-use crate::diagnostics::{Failure, suggest};
+use crate::error::{Failure, suggest};
 use crate::set::{Loc, SourceFile};
 
 /// Columns, in the order the reader keeps them.
@@ -190,7 +190,7 @@ fn whole(bytes: &[u8]) -> Option<i64> {
 
 /// Empty cells are missing; anything else must be a finite number.
 fn parse_xy(x: &str, y: &str) -> Result<Option<Point>, String> {
-    crate::readers::landmark_csv::parse_xy(x, y).map(|p| p.map(|[x, y]| Point::new(x, y)))
+    crate::landmark_csv::parse_xy(x, y).map(|p| p.map(|[x, y]| Point::new(x, y)))
 }
 
 /// Sorts a strike's rows into frames; the first error wins.

@@ -2,7 +2,7 @@
 //! of frames of landmarks, [`kinematics::strike::Strike`]) with their locations.
 //!
 //! - [`tps_frames`]: tpsDig files where a strike is a run of consecutive records;
-//! - [`dlc`]: DeepLabCut CSV (header rows `scorer`, [`individuals`,] `bodyparts`, `coords`);
+//! - [`dlc`]: DeepLabCut CSV (header rows `scorer`, \[`individuals`,\] `bodyparts`, `coords`);
 //! - [`sleap`]: SLEAP analysis CSV (`track`, `frame_idx`, `<node>.x`, `<node>.y`,
 //!   `<node>.score`);
 //! - [`tidy`]: the tidy landmark CSV with a `frame` column.
@@ -22,7 +22,7 @@ use std::sync::Arc;
 
 use kinematics::strike::Strike;
 
-use crate::diagnostics::Failure;
+use crate::error::Failure;
 use crate::set::{Loc, SourceFile};
 
 /// DeepLabCut's default `pcutoff`: points less likely than this are missing.
@@ -112,7 +112,7 @@ impl FrameFormat {
 /// The file name without directories and extension (the default strike id of a video's
 /// file).
 pub fn stem(path: &str) -> String {
-    crate::naming::file_stem(path)
+    crate::file_stem(path)
 }
 
 /// A coordinate or score cell: `None` when empty or NaN (a tracker's missing point), an error

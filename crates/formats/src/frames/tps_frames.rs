@@ -1,6 +1,6 @@
 //! tpsDig files of video frames: every record (`LM=` block) is one frame, and a strike is a
 //! run of consecutive records. The records are read by the `.tps` reader
-//! ([`crate::readers::tps::parse`]: `LM=`, `IMAGE=`, `ID=`, `SCALE=`, curves and comments).
+//! ([`crate::tps::parse`]: `LM=`, `IMAGE=`, `ID=`, `SCALE=`, curves and comments).
 //!
 //! Strikes are delimited by (in order of precedence) a strike table, `--frames-per-strike`
 //! (both on record numbers, 1-based, as frame numbers), or by default the strike pattern: a
@@ -23,9 +23,9 @@ use regex::Regex;
 
 use super::split::{SeqFrame, Sequence, build, split};
 use super::{FrameOptions, Strikes, stem};
-use crate::diagnostics::Failure;
-use crate::readers::tps;
+use crate::error::Failure;
 use crate::set::{Loc, RawSpecimen, SourceFile};
+use crate::tps;
 
 /// The default strike pattern (see the module documentation).
 pub fn default_pattern() -> Regex {

@@ -14,7 +14,7 @@ use csv::{ByteRecord, Reader};
 use linkage_core::mechanism::ParamValue;
 
 use super::group_columns::{GroupColumns, REPLICATE};
-use crate::diagnostics::{Failure, Severity};
+use crate::error::{Failure, Severity};
 use crate::set::{At, Loc, RawParam, RawSpecimen, SourceFile};
 
 /// The column naming the specimen.

@@ -41,7 +41,7 @@ use kinematics::scheme::{
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::diagnostics::Failure;
+use crate::error::Failure;
 use crate::set::{Loc, SourceFile};
 
 #[derive(Debug, Deserialize)]
