@@ -63,6 +63,26 @@ pub struct InputArgs {
     /// `negNA = TRUE`). By default they are ordinary coordinates.
     #[arg(long)]
     pub negative_missing: bool,
+    /// What names a tpsDig record's specimen (geomorph's `specID`): `id` (its `ID=`, else its
+    /// image, else `#<record>`), `image` (the `IMAGE=` file stem) or `record` (`#<record>`).
+    /// A name given again in one file is another digitization of that specimen.
+    #[arg(long, value_name = "RULE", default_value = "id", value_parser = parse_specimen_names)]
+    pub id: formats::tps::SpecimenNames,
+    /// Read every tpsDig record in its original units, ignoring `SCALE=` (by default, a file
+    /// whose records are scaled only in part has its unscaled records refused).
+    #[arg(long)]
+    pub ignore_scale: bool,
+}
+
+/// `--id`: one of `id`, `image`, `record`.
+fn parse_specimen_names(s: &str) -> Result<formats::tps::SpecimenNames, String> {
+    formats::tps::SpecimenNames::parse(s).ok_or_else(|| {
+        let values: Vec<&str> = formats::tps::SpecimenNames::VALUES
+            .iter()
+            .map(|(n, _)| *n)
+            .collect();
+        format!("expected one of {}", values.join(", "))
+    })
 }
 
 /// `jawlink run`.

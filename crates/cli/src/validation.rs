@@ -466,6 +466,11 @@ pub fn specimen(set: &PreparedSet, raw: &RawSpecimen) -> Result<Specimen, Failur
                             m.id()
                         ),
                     )
+                    .with_help(
+                        "a digitization scheme with more landmarks than the mechanism needs a \
+                         landmark map (`--map`) that says which of its landmarks are the \
+                         mechanism's (docs/specimen-sets.md#landmark-maps)",
+                    )
                 })?
         } else {
             resolve_landmark(m, key).ok_or_else(|| {

@@ -42,8 +42,8 @@ pub struct ReadOptions {
     pub species: Option<String>,
     /// `--units`.
     pub units: Option<String>,
-    /// `--negative-missing`: negative tpsDig coordinates mark missing landmarks.
-    pub negative_missing: bool,
+    /// How tpsDig files are read (`--negative-missing`, `--id`, `--ignore-scale`).
+    pub tps: tps::TpsOptions,
     /// The mechanism's parameter keys and aliases: the columns a parameter table may have.
     pub parameter_keys: Vec<String>,
 }
@@ -83,6 +83,9 @@ pub struct Input {
     pub header: SetHeader,
     /// The specimens, read lazily for CSV.
     pub specimens: SpecimenStream,
+    /// What a user should know about how the file was read (lines skipped, names read as
+    /// replicates, scale applied in part), one sentence each, without the file name.
+    pub notes: Vec<String>,
 }
 
 impl std::fmt::Debug for Input {
@@ -160,12 +163,21 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
     if format == Format::Toml {
         let text = std::fs::read_to_string(path).map_err(unreadable)?;
         let source = SourceFile::with_text(path, text);
-        let (mut header, specimens) = toml_set::parse(&source)?;
+        let (mut header, mut specimens) = toml_set::parse(&source)?;
+        // Replicates say which digitization every output row is, as a `replicate` column.
+        let replicated = specimens.iter().flatten().any(|r| r.replicate.is_some());
+        if replicated {
+            header.group_columns = vec![group_columns::REPLICATE.to_owned()];
+            for raw in specimens.iter_mut().flatten() {
+                raw.groups = vec![raw.replicate.clone().unwrap_or_default()];
+            }
+        }
         header.species = header.species.or_else(|| opts.species.clone());
         header.units = header.units.or_else(|| opts.units.clone());
         return Ok(Input {
             header,
             specimens: Box::new(specimens.into_iter()),
+            notes: Vec::new(),
         });
     }
     let Some(mechanism) = opts.mechanism.clone() else {
@@ -177,17 +189,16 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         .with_help("list the registered ids with `jawlink mechanisms`"));
     };
     let mut extra = group_columns::GroupColumns::default();
+    let mut notes = Vec::new();
+    let mut tps_groups = Vec::new();
     let (source, specimens): (_, SpecimenStream) = match format {
         Format::Tps => {
             let bytes = std::fs::read(path).map_err(unreadable)?;
             let source = SourceFile::with_text(path, String::from_utf8_lossy(&bytes));
-            let specimens = tps::parse(
-                &source,
-                tps::TpsOptions {
-                    negative_missing: opts.negative_missing,
-                },
-            )?;
-            (source, Box::new(specimens.into_iter()))
+            let parsed = tps::parse(&source, opts.tps)?;
+            notes = parsed.notes;
+            tps_groups = parsed.group_columns;
+            (source, Box::new(parsed.records.into_iter()))
         }
         _ => {
             let file = std::fs::File::open(path).map_err(unreadable)?;
@@ -218,6 +229,11 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
     header.units = opts.units.clone();
     header.positional = format == Format::Tps;
     header.group_columns = extra.names().to_vec();
+    header.group_columns.extend(tps_groups);
     header.species_column = extra.has_species();
-    Ok(Input { header, specimens })
+    Ok(Input {
+        header,
+        specimens,
+        notes,
+    })
 }

@@ -28,7 +28,14 @@ const SET_KEYS: &[&str] = &[
 /// Top-level keys of a landmark-map file.
 const MAP_FILE_KEYS: &[&str] = &["name", "source", "map"];
 /// Keys of one `[[specimens]]` entry.
-const SPECIMEN_KEYS: &[&str] = &["id", "landmarks", "parameters", "image", "tps_scale"];
+const SPECIMEN_KEYS: &[&str] = &[
+    "id",
+    "replicate",
+    "landmarks",
+    "parameters",
+    "image",
+    "tps_scale",
+];
 
 /// A parsed set: the header and each specimen (or why it could not be read).
 pub type ParsedSet = (SetHeader, Vec<Result<RawSpecimen, Failure>>);
@@ -402,6 +409,21 @@ fn specimen(
                 }
             },
             "tps_scale" => raw.scale = Some(number(cx, value, "tps_scale").map_err(err)?),
+            // Which digitization of the specimen this is (a repeated id needs one).
+            "replicate" => match value.get_ref() {
+                DeValue::String(s) => raw.replicate = Some(s.to_string()),
+                DeValue::Integer(i) => raw.replicate = Some(i.to_string()),
+                other => {
+                    return Err(err(Failure::new(
+                        cx.source,
+                        cx.span(value),
+                        format!(
+                            "`replicate` must be a string or an integer, found {}",
+                            other.type_str()
+                        ),
+                    )));
+                }
+            },
             _ => {
                 return Err(err(Failure::new(
                     cx.source,

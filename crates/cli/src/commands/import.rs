@@ -179,7 +179,7 @@ fn set_text(
                 continue;
             }
         };
-        if !seen.insert(raw.id.clone()) {
+        if !seen.insert((raw.id.clone(), raw.replicate.clone())) {
             let f = formats::Failure::new(
                 &set.header.source,
                 raw.loc.clone(),
@@ -197,6 +197,9 @@ fn set_text(
             }
         };
         let _ = writeln!(text, "\n[[specimens]]\nid = {}", string(&raw.id));
+        if let Some(replicate) = &raw.replicate {
+            let _ = writeln!(text, "replicate = {}", string(replicate));
+        }
         if let Some(image) = &raw.image {
             let _ = writeln!(text, "image = {}", string(image));
         }

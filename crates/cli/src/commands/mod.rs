@@ -111,7 +111,11 @@ impl Context {
             mechanism: args.mechanism.clone(),
             species: args.species.clone(),
             units: args.units.clone(),
-            negative_missing: args.negative_missing,
+            tps: formats::tps::TpsOptions {
+                negative_missing: args.negative_missing,
+                names: args.id,
+                ignore_scale: args.ignore_scale,
+            },
             parameter_keys: Vec::new(),
         };
         let map = match args.map.as_deref().map(formats::read_map).transpose() {
@@ -154,6 +158,9 @@ impl Context {
                     continue;
                 }
             };
+            for note in &input.notes {
+                eprintln!("note: {path}: {note}");
+            }
             let (map, ids) = match (file_map, &input.header.map) {
                 (Some(m), _) => (
                     Arc::clone(m),

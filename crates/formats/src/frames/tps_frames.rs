@@ -36,8 +36,9 @@ pub fn default_pattern() -> Regex {
 pub fn read(source: &Arc<SourceFile>, opts: &FrameOptions) -> Result<Strikes, Failure> {
     let tps_opts = tps::TpsOptions {
         negative_missing: opts.tps_negative_missing,
+        ..tps::TpsOptions::default()
     };
-    let records = tps::parse(source, tps_opts)?;
+    let records = tps::parse(source, tps_opts)?.records;
     let count = records
         .iter()
         .flatten()
@@ -117,7 +118,7 @@ fn frame(
         Ok(r) => r,
         Err(e) => return failed(e.loc.clone(), e, None),
     };
-    let label = r.image.as_deref().map_or(r.id.as_str(), image_stem);
+    let label = r.image.as_deref().map_or(r.id.as_str(), tps::image_stem);
     let (strike, frame_number) = match opts.strike_pattern.captures(label) {
         _ if by_number => (stem(&source.name), number),
         Some(c) => {
@@ -172,19 +173,13 @@ fn frame(
     )
 }
 
-/// An image path's file name without extension (`C:\films\bass_0001.jpg` → `bass_0001`).
-fn image_stem(image: &str) -> &str {
-    let name = image.rsplit(['/', '\\']).next().unwrap_or(image);
-    name.rsplit_once('.').map_or(name, |(s, _)| s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const TEXT: &str = "LM=2\n1 1\n-2 3\nIMAGE=films\\bass_s1_0001.jpg\nID=0\nSCALE=0.5\n\
 LM=2\n1 2\n2 3\nIMAGE=bass_s1_0002.jpg\nID=1\nSCALE=0.5\n\
-LM=2\n5 5\n6 6\nIMAGE=bass_s2_0010.jpg\nID=2\n";
+LM=2\n5 5\n6 6\nIMAGE=bass_s2_0010.jpg\nID=2\nSCALE=0.5\n";
 
     fn read_text(text: &str, opts: &FrameOptions) -> Strikes {
         read(&SourceFile::with_text("f.tps", text), opts).unwrap()
@@ -223,11 +218,11 @@ LM=2\n5 5\n6 6\nIMAGE=bass_s2_0010.jpg\nID=2\n";
         let s = read_text(TEXT, &opts);
         assert_eq!(s[0].as_ref().unwrap().strike.id, "f-1");
         assert_eq!(s[1].as_ref().unwrap().strike.frames(), [3]);
-        let again = format!("{TEXT}LM=2\n1 1\n2 2\nIMAGE=bass_s1_0003.jpg\n");
+        let again = format!("{TEXT}LM=2\n1 1\n2 2\nIMAGE=bass_s1_0003.jpg\nSCALE=0.5\n");
         let s = read_text(&again, &FrameOptions::default());
         let e = s[2].as_ref().unwrap_err().to_string();
         assert!(
-            e.contains("f.tps:18:1: specimen `bass_s1`: this strike"),
+            e.contains("f.tps:19:1: specimen `bass_s1`: this strike"),
             "{e}"
         );
         let bad = TEXT.replace("bass_s2_0010", "bass_s2_0001x");
