@@ -12,7 +12,8 @@ pub mod atomic;
 pub mod cli;
 pub mod commands;
 pub mod diagnostics;
-pub mod figures;
+/// The SVG figures, from the `jawlink-figures` library (the commands write its SVG text).
+pub use jawlink_figures as figures;
 pub mod naming;
 pub mod params;
 pub mod pipeline;

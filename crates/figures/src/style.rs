@@ -99,7 +99,7 @@ pub struct Length {
 /// number is millimetres (journals give column widths in mm: 85 single, 175 double).
 ///
 /// ```
-/// # use jawlink::figures::parse_length;
+/// # use jawlink_figures::parse_length;
 /// assert_eq!(parse_length("85").unwrap().svg, "85mm");
 /// assert!((parse_length("1in").unwrap().px - 96.0).abs() < 1e-9);
 /// assert!(parse_length("-3mm").is_err());
@@ -318,7 +318,7 @@ pub(crate) fn quantity_axis_name(q: &Quantity) -> String {
 ///
 /// ```
 /// # use linkage_core::mechanism::Quantity;
-/// # use jawlink::figures::quantity_axis_label;
+/// # use jawlink_figures::quantity_axis_label;
 /// let q = Quantity::new("lp_shortening_percent", "%", "Driver: LP shortening", Some("LP shortening"));
 /// assert_eq!(quantity_axis_label(&q, "mm"), "LP shortening (%)");
 /// ```

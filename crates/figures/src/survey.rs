@@ -549,7 +549,7 @@ fn padded_extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::test_support::{attr, elements, parse, texts};
+    use crate::test_support::{attr, elements, parse, texts};
 
     fn row(species: &str, mechanism: &str, key: &str, values: &[f64]) -> SurveyPoint {
         SurveyPoint {

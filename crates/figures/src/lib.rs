@@ -1,4 +1,32 @@
-//! SVG figures, written without any system font or graphics library.
+//! # jawlink-figures
+//!
+//! SVG figures of jawlink's reports and analyses, written without any system font or graphics
+//! library. Input: plain data ([`Report`](linkage_core::report::Report)s with their
+//! mechanism's description, [`SurveyPoint`]s, [`SpeciesMeans`] and [`DifferencePoint`]s,
+//! [`kinematics::StrikeKinematics`](::kinematics::StrikeKinematics)); output: SVG text, with a
+//! file name where a figure suggests one. No file I/O: the caller (the `jawlink` binary) writes
+//! the files.
+//!
+//! ## Layers
+//!
+//! After the grammar of graphics, as the code stands today (the layers are functions shared
+//! by the figure kinds more than one module each):
+//!
+//! - **data**: the input types above; each figure kind reduces them (means, SDs, bands,
+//!   paired on the driver in the profiles) with the private `stats` helpers;
+//! - **scales**: `ticks` ("nice" steps of 1, 2 or 5 × 10^k), the data-to-pixel maps of
+//!   `chart::Axes` and the linkage's equal-aspect frame, axis labels and units from each
+//!   quantity's meaning (`style`: [`quantity_axis_label`]);
+//! - **marks**: points, whiskers, lines and bands drawn by the figure kinds on `chart`
+//!   (`draw_marker`) with the Okabe-Ito palette, dash patterns and marker shapes of `style`;
+//! - **guides**: axes, grid and tick labels (`chart`), legend rows (`chart::legend_rows`),
+//!   direct labels placed clear of marks and of each other (`labels`);
+//! - **layout**: figure size and font ([`FigureStyle`], [`Length`]), text measure
+//!   ([`text_width`]), margins sized from the widest tick label, labels cut or wrapped to fit
+//!   (`chart::fit_label`, `style::wrap`);
+//! - **SVG**: a minimal string builder (`svg`) that escapes text and never writes NaN.
+//!
+//! ## Figure kinds
 //!
 //! - [`linkage_svg`]: the linkage at the start and end of the motion (the paper's Figures 3B
 //!   and 4), hand-written SVG on equal-aspect axes.

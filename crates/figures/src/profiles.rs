@@ -639,7 +639,7 @@ fn short_number(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::test_support::{attr, elements, parse, texts};
+    use crate::test_support::{attr, elements, parse, texts};
     use linkage_core::mechanism::{LandmarkDef, MechanismError, ParameterDef, Specimen};
 
     struct Stub;
@@ -841,7 +841,7 @@ mod tests {
         // No band where n = 1: the band's right edge stops at 20°.
         let band = elements(&doc, "polygon", |n| n.attribute("data-band").is_some());
         assert_eq!(band.len(), 1);
-        let right = crate::figures::test_support::points(&band[0])
+        let right = crate::test_support::points(&band[0])
             .iter()
             .map(|p| p.0)
             .fold(f64::MIN, f64::max);
@@ -913,7 +913,7 @@ mod tests {
         let reps = [report(1.0, false), report(1.2, false)];
         let refs: Vec<&Report> = reps.iter().collect();
         let style = FigureStyle {
-            width: Some(crate::figures::parse_length("85mm").unwrap()),
+            width: Some(crate::parse_length("85mm").unwrap()),
             height: None,
             font_pt: 7.0,
         };

@@ -849,7 +849,7 @@ fn draw_legend(doc: &mut SvgDoc, layout: &Layout, blocks: &[Vec<Item>]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::test_support::{attr, elements, label_boxes, parse, texts, view_box};
+    use crate::test_support::{attr, elements, label_boxes, parse, texts, view_box};
 
     fn linkage(report: &Report, title: &str, units: &str) -> Option<String> {
         linkage_svg(report, title, None, units, &FigureStyle::default())
@@ -992,13 +992,11 @@ mod tests {
             .collect();
         for (i, a) in boxes.iter().enumerate() {
             for b in &boxes[i + 1..] {
-                assert_eq!(crate::figures::labels::overlap(*a, *b), 0.0, "{a:?} {b:?}");
+                assert_eq!(crate::labels::overlap(*a, *b), 0.0, "{a:?} {b:?}");
             }
             let inner = (a.0 + 0.5, a.1 + 0.5, a.2 - 0.5, a.3 - 0.5);
             assert!(
-                !lines
-                    .iter()
-                    .any(|l| crate::figures::labels::crosses(*l, inner)),
+                !lines.iter().any(|l| crate::labels::crosses(*l, inner)),
                 "{a:?}"
             );
         }
@@ -1047,7 +1045,7 @@ mod tests {
     #[test]
     fn a_journal_column_keeps_its_width_and_font() {
         let style = FigureStyle {
-            width: Some(crate::figures::parse_length("85mm").unwrap()),
+            width: Some(crate::parse_length("85mm").unwrap()),
             height: None,
             font_pt: 7.0,
         };

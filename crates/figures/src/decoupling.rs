@@ -906,8 +906,8 @@ fn num_sig(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::labels::overlap;
-    use crate::figures::test_support::{attr, elements, label_boxes, parse, texts};
+    use crate::labels::overlap;
+    use crate::test_support::{attr, elements, label_boxes, parse, texts};
 
     fn means() -> Vec<SpeciesMeans> {
         let m =
@@ -1169,7 +1169,7 @@ mod tests {
         for b in label_boxes(&doc) {
             let inner = (b.0 + 0.5, b.1 + 0.5, b.2 - 0.5, b.3 - 0.5);
             for s in &segments {
-                assert!(!crate::figures::labels::crosses(*s, inner), "{b:?} {s:?}");
+                assert!(!crate::labels::crosses(*s, inner), "{b:?} {s:?}");
             }
         }
     }
@@ -1205,7 +1205,7 @@ mod tests {
     #[test]
     fn size_and_font_follow_the_style() {
         let style = FigureStyle {
-            width: Some(crate::figures::parse_length("85mm").unwrap()),
+            width: Some(crate::parse_length("85mm").unwrap()),
             height: None,
             font_pt: 7.0,
         };
