@@ -748,6 +748,109 @@ output_pivot = [4.000, 0.000]
         assert_eq!(bands, 1);
     }
 
+    /// Issue 23 item 1: 700 fish from three lakes, 600 of the first lake first. The old
+    /// figures kept the first 50 specimens: a mean over one lake and drawings of one lake.
+    /// Now the profile's mean at every driver value is the mean of all 700 (as steps.csv
+    /// gives it), and the 50 linkage drawings come from every lake, spread through each.
+    #[test]
+    fn profiles_summarize_every_specimen_and_drawings_span_every_lake() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut table = String::from(
+            "specimen,species,lake,fixed_length,lower_jaw_length,maxilla_length,nasal_length,input_angle_deg\n",
+        );
+        for i in 0..700 {
+            let (lake, base) = match i {
+                0..600 => ("Apo", [1.2355, 1.2238, 0.6000, 1.1819, 49.635]),
+                600..680 => ("Bato", [1.1120, 1.0950, 0.7491, 1.0279, 44.525]),
+                _ => ("Cua", [1.3537, 1.3790, 0.6371, 1.3112, 50.411]),
+            };
+            let j = f64::from((i * 37) % 11 - 5) / 500.0;
+            let cells: Vec<String> = base
+                .iter()
+                .enumerate()
+                .map(|(k, b)| {
+                    let v = if k < 4 { b * (1.0 + j) } else { b + 50.0 * j };
+                    format!("{v:.4}")
+                })
+                .collect();
+            table.push_str(&format!(
+                "f{i},Cheilinus chlorourus,{lake},{}\n",
+                cells.join(",")
+            ));
+        }
+        let input = dir.path().join("lakes.csv");
+        std::fs::write(&input, table).unwrap();
+        let out = dir.path().join("out");
+        let ok = jawlink()
+            .arg("run")
+            .arg(&input)
+            .args(["-m", "oral", "--units", "cm", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+            .status
+            .success();
+        assert!(ok);
+        // Every specimen's value at step 0 (input rotation 0) from steps.csv.
+        let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+        let mut lines = steps.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (step, kt) = (col("step"), col("maxillary_kt_instantaneous"));
+        let first: Vec<f64> = lines
+            .map(|l| l.split(',').collect::<Vec<&str>>())
+            .filter(|c| c[step] == "0")
+            .map(|c| c[kt].parse().unwrap())
+            .collect();
+        assert_eq!(first.len(), 700);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (all, first_50) = (mean(&first), mean(&first[..50]));
+        assert!((all - first_50).abs() > 0.01, "{all} {first_50}");
+
+        let svg = std::fs::read_to_string(
+            out.join("figures/profiles-lakes-maxillary_kt_instantaneous.svg"),
+        )
+        .unwrap();
+        let doc = Document::parse(&svg).unwrap();
+        let at_zero = doc
+            .descendants()
+            .find(|n| n.attribute("class") == Some("mean-point") && num(n, "data-x") == 0.0)
+            .unwrap();
+        assert_eq!(num(&at_zero, "data-n"), 700.0);
+        let drawn = num(&at_zero, "data-mean");
+        assert!((drawn - all).abs() <= 1e-5 * all.abs(), "{drawn} {all}");
+        let texts = svg_texts(&svg);
+        assert!(texts.iter().any(|t| t == "mean (n = 700)"), "{texts:?}");
+        assert!(
+            texts.iter().any(|t| t.ends_with("700 specimens")),
+            "{texts:?}"
+        );
+
+        let drawings: Vec<usize> = std::fs::read_dir(out.join("figures"))
+            .unwrap()
+            .filter_map(|e| {
+                let name = e.unwrap().file_name().into_string().unwrap();
+                name.strip_prefix("linkage-lakes-f")?
+                    .strip_suffix(".svg")?
+                    .parse()
+                    .ok()
+            })
+            .collect();
+        assert_eq!(drawings.len(), 50);
+        let lake = |i: usize| match i {
+            0..600 => 0,
+            600..680 => 1,
+            _ => 2,
+        };
+        let mut per_lake = [0; 3];
+        for i in &drawings {
+            per_lake[lake(*i)] += 1;
+        }
+        assert!(per_lake.iter().all(|&n| n >= 16), "{per_lake:?}");
+        // Spread through the first lake, not its first rows.
+        assert!(drawings.iter().any(|&i| i > 500), "{drawings:?}");
+    }
+
     #[test]
     fn survey_labels_groups_by_what_they_are_with_n() {
         let dir = tempfile::tempdir().unwrap();

@@ -55,6 +55,7 @@ mod linkage;
 mod profiles;
 mod stats;
 mod style;
+mod subset;
 mod survey;
 mod svg;
 mod ticks;
@@ -62,13 +63,14 @@ mod ticks;
 pub use decoupling::{
     DifferencePoint, FittedLine, LeftOut, SpeciesMeans, difference_svg, species_means_svg,
 };
-pub use kinematics::{rotation_svg, trace_svgs};
+pub use kinematics::{Groups, MAX_STRIKES, rotation_svg, trace_svgs};
 pub use linkage::linkage_svg;
 pub use profiles::profile_svgs;
 pub use style::{
     DEFAULT_FONT_PT, FigureStyle, Length, lower_first, parse_length, quantity_axis_label,
     text_width,
 };
+pub use subset::evenly_across_groups;
 pub use survey::{SurveyPoint, survey_svg, survey_svg_styled};
 
 #[cfg(test)]

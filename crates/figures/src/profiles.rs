@@ -536,6 +536,7 @@ fn render(panel: &Panel, style: &FigureStyle) -> String {
     for p in &stats {
         let n = p.stat.n.to_string();
         let x = num(p.x);
+        let mean = super::svg::value(p.stat.mean);
         doc.circle(
             axes.px((p.x, p.stat.mean)),
             f * 0.2,
@@ -544,6 +545,7 @@ fn render(panel: &Panel, style: &FigureStyle) -> String {
                 ("class", "mean-point"),
                 ("data-n", &n),
                 ("data-x", &x),
+                ("data-mean", &mean),
             ],
         );
     }

@@ -223,6 +223,27 @@ pub(crate) fn num(v: f64) -> String {
     }
 }
 
+/// A data value for a `data-*` attribute: six significant digits, no trailing zeros, no
+/// exponent for magnitudes from 1e-6 to 1e15 (`0` for non-finite input, which is never
+/// drawn).
+pub(crate) fn value(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return "0".to_owned();
+    }
+    let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 11) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if s == "-0" {
+        "0".to_owned()
+    } else {
+        s.to_owned()
+    }
+}
+
 /// A small SVG that says why a figure could not be drawn, so a writer still has a file.
 pub(crate) fn message_svg(title: &str, message: &str) -> String {
     let mut doc = SvgDoc::new(640.0, 120.0);
@@ -246,6 +267,18 @@ pub(crate) fn message_svg(title: &str, message: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn data_values_keep_six_significant_digits() {
+        assert_eq!(value(5.801234567), "5.80123");
+        assert_eq!(value(-1234.5678), "-1234.57");
+        assert_eq!(value(0.000123456789), "0.000123457");
+        assert_eq!(value(2.5), "2.5");
+        assert_eq!(value(1.5e9), "1500000000");
+        assert_eq!(value(f64::NAN), "0");
+        assert_eq!(value(-0.0), "0");
+        assert_eq!(value(-1e-300), "0");
+    }
 
     #[test]
     fn escapes_markup_and_drops_control_characters() {

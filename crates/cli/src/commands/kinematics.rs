@@ -185,8 +185,13 @@ fn write_out(
     std::fs::create_dir_all(&figures)?;
     let strikes: Vec<&kinematics::StrikeKinematics> =
         measured.iter().map(|m| &m.kinematics).collect();
-    let mut svgs = crate::figures::trace_svgs(&strikes, units);
-    svgs.extend(crate::figures::rotation_svg(&strikes));
+    let files: Vec<&str> = measured.iter().map(|m| m.file.as_str()).collect();
+    let groups = crate::figures::Groups {
+        labels: &files,
+        plural: "input files",
+    };
+    let mut svgs = crate::figures::trace_svgs(&strikes, &groups, units);
+    svgs.extend(crate::figures::rotation_svg(&strikes, &groups));
     for (name, svg) in svgs {
         crate::atomic::write(figures.join(name), svg.as_bytes())?;
     }

@@ -17,10 +17,12 @@ use crate::writers::json::JsonSink;
 use crate::writers::table::TableSink;
 use crate::writers::{OutputFormat, Sink};
 
-/// Specimens per set kept for figures (the rest are streamed past).
+/// Linkage drawings per set: at most this many specimens, spread evenly across the set's
+/// groups (species and grouping columns), get one; the profiles summarize every specimen.
 pub const FIGURE_SPECIMENS: usize = 50;
 
-/// Reports kept for the figures of one set.
+/// Reports kept for the figures of one set: every simulated specimen's (the profiles
+/// summarize all of them; [`FIGURE_SPECIMENS`] of them get a linkage drawing).
 #[derive(Debug)]
 pub struct FigureSet {
     /// Set label.
@@ -29,8 +31,10 @@ pub struct FigureSet {
     pub set: usize,
     /// The set's name stem in file names, unique within the run.
     pub stem: String,
-    /// The first specimens' ids and reports.
+    /// Every simulated specimen's id and report, in input order.
     pub reports: Vec<(String, Report)>,
+    /// Each report's group: its species and grouping-column values.
+    pub groups: Vec<String>,
 }
 
 /// The files of `--out DIR`.
@@ -127,6 +131,7 @@ impl Sink for OutDir {
             set: index,
             stem: self.stems.get(index).cloned().unwrap_or_default(),
             reports: Vec::new(),
+            groups: Vec::new(),
         });
         for t in &mut self.tables {
             t.begin_set(set)?;
@@ -137,11 +142,14 @@ impl Sink for OutDir {
     fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
         if let Some(fig) = self.figures.last_mut() {
             for o in outcomes {
-                if fig.reports.len() >= FIGURE_SPECIMENS {
-                    break;
-                }
                 if let Ok(r) = &o.result {
                     fig.reports.push((o.id.clone(), r.clone()));
+                    let mut group = o.species(set).unwrap_or("").to_owned();
+                    for g in &o.groups {
+                        group.push('\u{1f}');
+                        group.push_str(g);
+                    }
+                    fig.groups.push(group);
                 }
             }
         }
@@ -166,8 +174,9 @@ impl Sink for OutDir {
     }
 }
 
-/// Writes the figures of `--out DIR` (profiles per set, a linkage drawing per kept specimen),
-/// each under a name no other figure of the run has.
+/// Writes the figures of `--out DIR` (profiles per set from all its specimens, a linkage
+/// drawing for [`FIGURE_SPECIMENS`] of them spread across its groups), each under a name no
+/// other figure of the run has.
 pub fn write_figures(
     dir: &Path,
     sets: &[PreparedSet],
@@ -193,7 +202,8 @@ pub fn write_figures(
             let name = names.claim(name.trim_end_matches(".svg"), ".svg");
             crate::atomic::write(dir.join(name), svg.as_bytes())?;
         }
-        for (id, report) in &fig.reports {
+        let drawn = crate::figures::evenly_across_groups(&fig.groups, FIGURE_SPECIMENS);
+        for (id, report) in drawn.iter().filter_map(|&i| fig.reports.get(i)) {
             let title = format!("specimen {id}, set {stem} ({})", set.mechanism().id());
             let figure = crate::figures::linkage_svg(report, &title, species, units, style);
             if let Some(svg) = figure {
