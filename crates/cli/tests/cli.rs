@@ -851,6 +851,154 @@ output_pivot = [4.000, 0.000]
         assert!(drawings.iter().any(|&i| i > 500), "{drawings:?}");
     }
 
+    /// Every `<text>` box of a figure, sized as the layout sizes text (the element's or its
+    /// nearest ancestor's font size, `text_width`, the anchor; rotated -90° on its end).
+    fn text_boxes(doc: &Document) -> Vec<(String, Rect)> {
+        doc.descendants()
+            .filter(|n| n.has_tag_name("text") && n.attribute("x").is_some())
+            .map(|n| {
+                let font: f64 = n
+                    .ancestors()
+                    .find_map(|a| a.attribute("font-size"))
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(16.0);
+                let text = text_of(&n);
+                let w = jawlink::figures::text_width(&text, font);
+                let (x, y) = (num(&n, "x"), num(&n, "y"));
+                let anchor = n.attribute("text-anchor").unwrap_or("start");
+                let b = if n
+                    .attribute("transform")
+                    .is_some_and(|t| t.contains("rotate(-90"))
+                {
+                    let (lo, hi) = match anchor {
+                        "end" => (y, y + w),
+                        "middle" => (y - w / 2.0, y + w / 2.0),
+                        _ => (y - w, y),
+                    };
+                    (x - font, lo, x + font * 0.25, hi)
+                } else {
+                    let left = match anchor {
+                        "end" => x - w,
+                        "middle" => x - w / 2.0,
+                        _ => x,
+                    };
+                    (left, y - font, left + w, y + font * 0.25)
+                };
+                (text, b)
+            })
+            .collect()
+    }
+
+    /// Every figure the commands write on the bundled data with `extra` arguments.
+    fn every_figure(extra: &[&str]) -> Vec<(String, String)> {
+        let dir = tempfile::tempdir().unwrap();
+        let decoupling = fixtures("fixtures/decoupling", ".toml");
+        let specimens = fixtures("fixtures/specimens", ".toml");
+        let runs: Vec<Vec<&str>> = vec![
+            [vec!["run"], specimens.iter().map(String::as_str).collect()].concat(),
+            [
+                vec!["survey"],
+                specimens.iter().map(String::as_str).collect(),
+            ]
+            .concat(),
+            [
+                vec!["decouple"],
+                decoupling.iter().map(String::as_str).collect(),
+                vec![
+                    "--tree",
+                    "fixtures/decoupling/tree.nwk",
+                    "--covariates",
+                    "fixtures/decoupling/covariates.csv",
+                ],
+            ]
+            .concat(),
+        ];
+        let mut out = Vec::new();
+        for (i, args) in runs.iter().enumerate() {
+            let to = dir.path().join(i.to_string());
+            let ok = jawlink()
+                .args(args)
+                .args(extra)
+                .arg("--out")
+                .arg(&to)
+                .output()
+                .unwrap()
+                .status
+                .success();
+            assert!(ok, "{args:?}");
+            for d in [to.clone(), to.join("figures")] {
+                let Ok(entries) = std::fs::read_dir(&d) else {
+                    continue;
+                };
+                for e in entries {
+                    let p = e.unwrap().path();
+                    if p.extension().is_some_and(|x| x == "svg") {
+                        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                        out.push((name, std::fs::read_to_string(&p).unwrap()));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Issue 23 item 5: no text leaves the canvas (nothing is clipped) in any figure of
+    /// run, survey and decouple, and every linkage axis has three labelled ticks, at the
+    /// default size, 175 mm and 85 mm (at 85 mm the drawings used to get two).
+    #[test]
+    fn no_figure_text_leaves_the_canvas_and_linkage_axes_have_three_ticks() {
+        for extra in [
+            &[][..],
+            &["--figure-width", "175mm"][..],
+            &["--figure-width", "85mm", "--font-size", "7"][..],
+        ] {
+            let figures = every_figure(extra);
+            assert!(figures.len() > 100, "{}", figures.len());
+            let kinds = [
+                "linkage-",
+                "profiles-",
+                "survey",
+                "species-means",
+                "difference-vs-",
+            ];
+            for kind in kinds {
+                assert!(figures.iter().any(|(n, _)| n.starts_with(kind)), "{kind}");
+            }
+            let mut clipped = Vec::new();
+            for (name, svg) in &figures {
+                let doc = Document::parse(svg).unwrap();
+                let v: Vec<f64> = doc
+                    .root_element()
+                    .attribute("viewBox")
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|s| s.parse().unwrap())
+                    .collect();
+                if name.starts_with("linkage-") {
+                    for axis in ["tick x", "tick y"] {
+                        let n = doc
+                            .descendants()
+                            .filter(|n| n.attribute("class") == Some(axis))
+                            .count();
+                        if n < 3 {
+                            clipped.push(format!("{extra:?} {name}: {n} labelled {axis}"));
+                        }
+                    }
+                }
+                for (text, b) in text_boxes(&doc) {
+                    let inside = b.0 >= v[0] - 0.5
+                        && b.1 >= v[1] - 0.5
+                        && b.2 <= v[0] + v[2] + 0.5
+                        && b.3 <= v[1] + v[3] + 0.5;
+                    if !inside {
+                        clipped.push(format!("{extra:?} {name}: {text:?} {b:?} in {v:?}"));
+                    }
+                }
+            }
+            assert!(clipped.is_empty(), "{}", clipped.join("\n"));
+        }
+    }
+
     #[test]
     fn survey_labels_groups_by_what_they_are_with_n() {
         let dir = tempfile::tempdir().unwrap();

@@ -20,7 +20,7 @@ use super::style::{
     DASHES, FIXED_COLOURS, FigureStyle, SERIES_COLOURS, pick, text_width, wrap_runs,
 };
 use super::svg::{SvgDoc, drawable, num};
-use super::ticks::{nice_step, tick_label, ticks};
+use super::ticks::{finer, label_step, nice_step, on_step, tick_label, ticks};
 
 /// Longest side of the data, in pixels, at the natural size.
 const DATA_PX: f64 = 560.0;
@@ -58,6 +58,10 @@ struct Entry {
     dash: Option<&'static str>,
 }
 
+/// The least frame height in tick-label heights: three labels at most twice their least
+/// spacing (1.3 label heights) apart fit in any window this tall.
+const MIN_FRAME_TICK_ROWS: f64 = 8.0;
+
 /// Pixel layout: where the data goes and how big everything is.
 struct Layout {
     scale: f64,
@@ -67,8 +71,11 @@ struct Layout {
     width: f64,
     height: f64,
     font: f64,
-    /// Space between the data and the axes frame.
+    /// Space between the data and the axes frame, left and right.
     pad: f64,
+    /// Space between the data and the axes frame, top and bottom: `pad`, or more for a flat
+    /// linkage, so that the y axis has room for three tick labels.
+    pad_y: f64,
     /// Top left of the legend, and whether it stands under the frame (a narrow figure).
     legend_at: (f64, f64),
     legend_below: bool,
@@ -130,7 +137,10 @@ impl Layout {
             natural
         };
         let frame_w = (x_max - x_min).max(0.0) * scale + 2.0 * pad + label_px;
-        let frame_h = (y_max - y_min).max(0.0) * scale + 2.0 * pad;
+        // A flat linkage still gets a frame tall enough for three y tick labels.
+        let data_h = (y_max - y_min).max(0.0) * scale;
+        let frame_h = (data_h + 2.0 * pad).max(MIN_FRAME_TICK_ROWS * f * 0.9);
+        let pad_y = (frame_h - data_h) / 2.0;
         let frame = (left, top, frame_w, frame_h);
         let (legend_at, width, height) = if below {
             let at = (left, top + frame_h + bottom);
@@ -156,6 +166,7 @@ impl Layout {
             height,
             font: f,
             pad,
+            pad_y,
             legend_at,
             legend_below: below,
         }
@@ -166,7 +177,7 @@ impl Layout {
         let (fx, fy, _, _) = self.frame;
         (
             fx + self.pad + (p.x - self.x_min) * self.scale,
-            fy + self.pad + (self.y_max - p.y) * self.scale,
+            fy + self.pad_y + (self.y_max - p.y) * self.scale,
         )
     }
 
@@ -174,7 +185,7 @@ impl Layout {
     fn data_window(&self) -> (f64, f64, f64, f64) {
         let (_, _, fw, fh) = self.frame;
         let x_lo = self.x_min - self.pad / self.scale;
-        let y_hi = self.y_max + self.pad / self.scale;
+        let y_hi = self.y_max + self.pad_y / self.scale;
         (x_lo, x_lo + fw / self.scale, y_hi - fh / self.scale, y_hi)
     }
 }
@@ -486,34 +497,57 @@ fn draw_axes(doc: &mut SvgDoc, layout: &Layout, units: &str) {
     let (x_lo, x_hi, y_lo, y_hi) = layout.data_window();
     // One step for both axes keeps the grid square, which shows the equal aspect.
     let target = ((fw.max(fh)) / 90.0).clamp(3.0, 8.0) as usize;
-    // ... and the shorter axis still gets two ticks at least.
-    let shorter = (x_hi - x_lo).min(y_hi - y_lo);
-    let step = nice_step((x_hi - x_lo).max(y_hi - y_lo), target).min(nice_step(shorter, 2));
+    let mut step = nice_step((x_hi - x_lo).max(y_hi - y_lo), target);
+    // ... made finer until the shorter axis has three ticks (never past 200 on the longer).
+    let count = |s: f64| {
+        let (nx, ny) = (ticks(x_lo, x_hi, s).len(), ticks(y_lo, y_hi, s).len());
+        (nx.min(ny), nx.max(ny))
+    };
+    for _ in 0..40 {
+        let next = finer(step);
+        if count(step).0 >= 3 || count(next).1 >= 200 {
+            break;
+        }
+        step = next;
+    }
     let tick_font = f * 0.9;
+    // Where ticks are too close for their labels, only every 2nd, 5th, 10th... is labelled.
+    let step_px = (layout.px(Point::new(step, 0.0)).0 - layout.px(Point::new(0.0, 0.0)).0).abs();
+    let (x_ticks, y_ticks) = (ticks(x_lo, x_hi, step), ticks(y_lo, y_hi, step));
+    let widest = x_ticks
+        .iter()
+        .map(|v| text_width(&tick_label(*v, step), tick_font))
+        .fold(0.0, f64::max);
+    let x_label_step = label_step(step, step_px, widest + tick_font * 0.8, &x_ticks);
+    let y_label_step = label_step(step, step_px, tick_font * 1.3, &y_ticks);
     doc.open_group(&[
         ("class", "axes"),
         ("font-size", &num(tick_font)),
         ("fill", "#222"),
     ]);
-    for x in ticks(x_lo, x_hi, step) {
+    for x in x_ticks {
         let (px, _) = layout.px(Point::new(x, 0.0));
         doc.line((px, fy), (px, fy + fh), &[("stroke", "#ebebeb")]);
         doc.line((px, fy + fh), (px, fy + fh + 4.0), &[("stroke", "#222")]);
-        doc.text(
-            (px, fy + fh + 4.0 + tick_font * 1.05),
-            &tick_label(x, step),
-            &[("text-anchor", "middle"), ("class", "tick x")],
-        );
+        if on_step(x, x_label_step) {
+            doc.text(
+                (px, fy + fh + 4.0 + tick_font * 1.05),
+                &tick_label(x, step),
+                &[("text-anchor", "middle"), ("class", "tick x")],
+            );
+        }
     }
-    for y in ticks(y_lo, y_hi, step) {
+    for y in y_ticks {
         let (_, py) = layout.px(Point::new(0.0, y));
         doc.line((fx, py), (fx + fw, py), &[("stroke", "#ebebeb")]);
         doc.line((fx - 4.0, py), (fx, py), &[("stroke", "#222")]);
-        doc.text(
-            (fx - 7.0, py + tick_font * 0.35),
-            &tick_label(y, step),
-            &[("text-anchor", "end"), ("class", "tick y")],
-        );
+        if on_step(y, y_label_step) {
+            doc.text(
+                (fx - 7.0, py + tick_font * 0.35),
+                &tick_label(y, step),
+                &[("text-anchor", "end"), ("class", "tick y")],
+            );
+        }
     }
     doc.rect((fx, fy), (fw, fh), &[("fill", "none"), ("stroke", "#222")]);
     let unit = units.trim();
@@ -1146,6 +1180,93 @@ mod tests {
         let t = texts(&parse(&svg));
         assert!(t.contains(&"joint".to_owned()) && !t.contains(&"landmark".to_owned()));
         assert!(!texts(&doc).iter().any(|t| t.ends_with('\'')));
+    }
+
+    /// The report's drawing with x scaled by `sx` and y by `sy`.
+    fn stretched(sx: f64, sy: f64) -> Report {
+        let scale = |f: Frame| Frame {
+            segments: f
+                .segments
+                .into_iter()
+                .map(|s| Segment {
+                    from: Point::new(s.from.x * sx, s.from.y * sy),
+                    to: Point::new(s.to.x * sx, s.to.y * sy),
+                    ..s
+                })
+                .collect(),
+            points: f
+                .points
+                .into_iter()
+                .map(|p| DrawnPoint {
+                    at: Point::new(p.at.x * sx, p.at.y * sy),
+                    ..p
+                })
+                .collect(),
+        };
+        Report {
+            drawing: Some(Drawing {
+                initial: scale(frame(0.0)),
+                last: scale(frame(0.8)),
+            }),
+            ..Report::default()
+        }
+    }
+
+    /// Issue 23 item 5: every axis gets at least three labelled ticks, tick labels of an
+    /// axis never overlap and no text leaves the canvas, whatever the linkage's shape, at
+    /// the natural width, 175 mm and 85 mm. (At 85 mm an axis used to get two ticks.)
+    #[test]
+    fn every_axis_has_three_ticks_and_tick_labels_keep_apart() {
+        let widths = [None, Some("175mm"), Some("85mm")];
+        for (sx, sy) in [
+            (1.0, 1.0),
+            (1.0, 0.12),
+            (1.0, 0.05),
+            (0.1, 1.0),
+            (40.0, 3.0),
+        ] {
+            for width in widths {
+                let style = FigureStyle {
+                    width: width.map(|w| crate::parse_length(w).unwrap()),
+                    height: None,
+                    font_pt: 7.0,
+                };
+                let svg = linkage_svg(&stretched(sx, sy), "shape", None, "mm", &style).unwrap();
+                let doc = parse(&svg);
+                let out = crate::test_support::outside_canvas(&doc);
+                assert!(out.is_empty(), "{sx}×{sy} {width:?}: clipped {out:?}");
+                for axis in ["tick x", "tick y"] {
+                    let ticks = elements(&doc, "text", |n| n.attribute("class") == Some(axis));
+                    assert!(
+                        ticks.len() >= 3,
+                        "{sx}×{sy} {width:?} {axis}: {}",
+                        ticks.len()
+                    );
+                    let font: f64 = ticks[0]
+                        .ancestors()
+                        .find_map(|a| a.attribute("font-size"))
+                        .and_then(|v| v.parse().ok())
+                        .unwrap();
+                    let boxes: Vec<Rect> = ticks
+                        .iter()
+                        .map(|n| {
+                            let anchor = n.attribute("text-anchor").unwrap_or("start");
+                            let w = text_width(n.text().unwrap_or(""), font);
+                            crate::labels::text_box(attr(n, "x"), attr(n, "y"), anchor, w, font)
+                        })
+                        .collect();
+                    for (i, a) in boxes.iter().enumerate() {
+                        for b in &boxes[i + 1..] {
+                            assert_eq!(
+                                crate::labels::overlap(*a, *b),
+                                0.0,
+                                "{sx}×{sy} {width:?} {axis}: {a:?} {b:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

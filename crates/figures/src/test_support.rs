@@ -91,3 +91,52 @@ pub(crate) fn label_boxes(doc: &Document) -> Vec<super::labels::Rect> {
         })
         .collect()
 }
+
+/// Every `<text>` with its text and box, sized as the layout sizes text: the font size of
+/// the element or its nearest ancestor (SVG's 16 px when none), [`super::style::text_width`]
+/// for the width, the anchor; a `rotate(-90 …)` text stands on its end.
+pub(crate) fn text_boxes(doc: &Document) -> Vec<(String, super::labels::Rect)> {
+    elements(doc, "text", |n| n.attribute("x").is_some())
+        .iter()
+        .map(|n| {
+            let font: f64 = n
+                .ancestors()
+                .find_map(|a| a.attribute("font-size"))
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(16.0);
+            let text: String = n
+                .descendants()
+                .filter(|d| d.is_text())
+                .filter_map(|d| d.text())
+                .collect();
+            let anchor = n.attribute("text-anchor").unwrap_or("start");
+            let w = super::style::text_width(&text, font);
+            let (x, y) = (attr(n, "x"), attr(n, "y"));
+            let b = if n
+                .attribute("transform")
+                .is_some_and(|t| t.contains("rotate(-90"))
+            {
+                let (lo, hi) = match anchor {
+                    "end" => (y, y + w),
+                    "middle" => (y - w / 2.0, y + w / 2.0),
+                    _ => (y - w, y),
+                };
+                (x - font, lo, x + font * 0.25, hi)
+            } else {
+                super::labels::text_box(x, y, anchor, w, font)
+            };
+            (text, b)
+        })
+        .collect()
+}
+
+/// Texts whose box leaves the canvas (the viewBox), with their boxes.
+pub(crate) fn outside_canvas(doc: &Document) -> Vec<(String, super::labels::Rect)> {
+    let (x0, y0, w, h) = view_box(doc);
+    text_boxes(doc)
+        .into_iter()
+        .filter(|(_, b)| {
+            b.0 < x0 - 0.5 || b.1 < y0 - 0.5 || b.2 > x0 + w + 0.5 || b.3 > y0 + h + 0.5
+        })
+        .collect()
+}
