@@ -851,6 +851,67 @@ output_pivot = [4.000, 0.000]
         assert!(drawings.iter().any(|&i| i > 500), "{drawings:?}");
     }
 
+    /// Issue 23 item 5: one casing rule for every figure file name (lower case, other
+    /// characters `-`): profiles were lower-cased while linkage drawings kept the input's
+    /// case. Ids that differ only in case still get files of their own.
+    #[test]
+    fn every_figure_file_name_is_lower_case_and_ids_differing_in_case_stay_apart() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("Lakes Mixed.csv");
+        std::fs::write(
+            &input,
+            "specimen,species,fixed_length,lower_jaw_length,maxilla_length,nasal_length,input_angle_deg\n\
+             L1,Cheilinus chlorourus,1.2355,1.2238,0.6000,1.1819,49.635\n\
+             l1,Cheilinus chlorourus,1.3537,1.3790,0.6371,1.3112,50.411\n\
+             F.2,Cheilinus chlorourus,1.1120,1.0950,0.5491,1.0279,48.525\n",
+        )
+        .unwrap();
+        let mut names = Vec::new();
+        for command in ["run", "check"] {
+            let out = dir.path().join(command);
+            let ok = jawlink()
+                .arg(command)
+                .arg(&input)
+                .args(["-m", "oral", "--units", "cm", "--out"])
+                .arg(&out)
+                .output()
+                .unwrap()
+                .status
+                .success();
+            assert!(ok, "{command}");
+            for d in [out.clone(), out.join("figures")] {
+                let Ok(entries) = std::fs::read_dir(&d) else {
+                    continue;
+                };
+                for e in entries {
+                    let name = e.unwrap().file_name().into_string().unwrap();
+                    if name.ends_with(".svg") {
+                        names.push(name);
+                    }
+                }
+            }
+        }
+        names.sort();
+        for want in [
+            "linkage-lakes_mixed-l1.svg",
+            "linkage-lakes_mixed-l1-2.svg",
+            "linkage-lakes_mixed-f-2.svg",
+            "check-lakes_mixed-l1.svg",
+            "check-lakes_mixed-l1-2.svg",
+            "profiles-lakes_mixed-maxillary_kt_instantaneous.svg",
+        ] {
+            assert!(names.iter().any(|n| n == want), "{want} not in {names:?}");
+        }
+        for n in &names {
+            assert_eq!(*n, n.to_lowercase(), "{names:?}");
+            assert!(
+                n.chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || "-_.".contains(c)),
+                "{n}"
+            );
+        }
+    }
+
     /// Every `<text>` box of a figure, sized as the layout sizes text (the element's or its
     /// nearest ancestor's font size, `text_width`, the anchor; rotated -90° on its end).
     fn text_boxes(doc: &Document) -> Vec<(String, Rect)> {

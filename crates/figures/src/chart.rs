@@ -420,10 +420,21 @@ pub(crate) fn extent(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)
         })
 }
 
-/// A file-name-safe form of a label: lower-case ASCII letters, digits, `-` and `_`.
-pub(crate) fn slug(label: &str) -> String {
+/// A figure's file name part from any text, by the one rule for every figure file name:
+/// ASCII letters lower-cased, digits and `_` kept, every run of other characters one `-`,
+/// no `-` at either end; `empty` when nothing is left. Lower case everywhere, so that names
+/// differing only in case (`L1`, `l1`) are told apart by the writer's numbering on every file
+/// system, including the case-insensitive ones of macOS and Windows.
+///
+/// ```
+/// use jawlink_figures::file_slug;
+/// assert_eq!(file_slug("linkage-Lakes-F1.2", "x"), "linkage-lakes-f1-2");
+/// assert_eq!(file_slug("Cichla ocellaris / set 2", "x"), "cichla-ocellaris-set-2");
+/// assert_eq!(file_slug("../", "set"), "set");
+/// ```
+pub fn file_slug(text: &str, empty: &str) -> String {
     let mut out = String::new();
-    for c in label.chars() {
+    for c in text.chars() {
         if c.is_ascii_alphanumeric() || c == '_' {
             out.push(c.to_ascii_lowercase());
         } else if !out.ends_with('-') {
@@ -432,10 +443,15 @@ pub(crate) fn slug(label: &str) -> String {
     }
     let trimmed = out.trim_matches('-');
     if trimmed.is_empty() {
-        "set".to_owned()
+        empty.to_owned()
     } else {
         trimmed.to_owned()
     }
+}
+
+/// [`file_slug`] of a set label or key (`set` when nothing is left).
+pub(crate) fn slug(label: &str) -> String {
+    file_slug(label, "set")
 }
 
 #[cfg(test)]

@@ -31,11 +31,15 @@
 //! - [`linkage_svg`]: the linkage at the start and end of the motion (the paper's Figures 3B
 //!   and 4), hand-written SVG on equal-aspect axes.
 //! - [`profile_svgs`]: mean ± SD motion profiles of a specimen set, one file per step
-//!   quantity, named `profiles-<set>-<key>.svg` (set and key lower-cased, runs of other
-//!   characters than letters, digits and `_` made `-`; a name already taken gets `-2`, `-3`).
+//!   quantity, named `profiles-<set>-<key>.svg` (a name already taken gets `-2`, `-3`).
 //! - [`survey_svg`]: KT by species and mechanism.
 //! - [`trace_svgs`], [`rotation_svg`]: `jawlink kinematics`' series against frame, and the KT
-//!   link's rotation against the input's, one line per strike.
+//!   link's rotation against the input's, one line per strike (at most [`MAX_STRIKES`],
+//!   spread across groups by [`evenly_across_groups`], which also picks the specimens a run
+//!   draws).
+//!
+//! Every figure file name follows one rule, [`file_slug`]: lower case, ASCII letters, digits
+//! and `_`, every other run of characters one `-`.
 //! - [`species_means_svg`] and [`difference_svg`]: the decoupling figures of `jawlink decouple`
 //!   (species means of two quantities; the species difference against a covariate).
 //!
@@ -60,6 +64,7 @@ mod survey;
 mod svg;
 mod ticks;
 
+pub use chart::file_slug;
 pub use decoupling::{
     DifferencePoint, FittedLine, LeftOut, SpeciesMeans, difference_svg, species_means_svg,
 };

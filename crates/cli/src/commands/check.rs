@@ -11,7 +11,7 @@ use linkage_core::report::{Frame, Report, SegmentKind};
 
 use super::{Context, Status};
 use crate::cli::CheckArgs;
-use crate::naming::{UniqueNames, slug};
+use crate::naming::UniqueNames;
 use crate::pipeline;
 use crate::validation::PreparedSet;
 
@@ -96,7 +96,8 @@ fn write_svg(
     let species = set.header.species.as_deref();
     let figure = crate::figures::linkage_svg(&initial_only(report), &title, species, units, style);
     if let Some(svg) = figure {
-        let name = names.claim(&format!("check-{stem}-{}", slug(id)), ".svg");
+        let name = crate::figures::file_slug(&format!("check-{stem}-{id}"), "check");
+        let name = names.claim(&name, ".svg");
         crate::atomic::write(dir.join(name), svg.as_bytes())?;
     }
     Ok(())

@@ -207,7 +207,8 @@ pub fn write_figures(
             let title = format!("specimen {id}, set {stem} ({})", set.mechanism().id());
             let figure = crate::figures::linkage_svg(report, &title, species, units, style);
             if let Some(svg) = figure {
-                let name = names.claim(&format!("linkage-{stem}-{}", slug(id)), ".svg");
+                let name = crate::figures::file_slug(&format!("linkage-{stem}-{id}"), "linkage");
+                let name = names.claim(&name, ".svg");
                 crate::atomic::write(dir.join(name), svg.as_bytes())?;
             }
         }
