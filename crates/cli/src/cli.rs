@@ -152,20 +152,20 @@ pub struct SurveyArgs {
 pub struct FigureArgs {
     /// Figure width, printed at that size: a number with mm, cm, in, pt or px, a bare
     /// number is mm (85 for a journal's single column, 175 for a double one).
-    #[arg(long, value_name = "LENGTH", value_parser = crate::figures::parse_length)]
-    pub figure_width: Option<crate::figures::Length>,
+    #[arg(long, value_name = "LENGTH", value_parser = figures::parse_length)]
+    pub figure_width: Option<figures::Length>,
     /// Figure height, as the width (default: from the width and the figure's shape).
-    #[arg(long, value_name = "LENGTH", value_parser = crate::figures::parse_length)]
-    pub figure_height: Option<crate::figures::Length>,
+    #[arg(long, value_name = "LENGTH", value_parser = figures::parse_length)]
+    pub figure_height: Option<figures::Length>,
     /// Body text size in points at the printed size (titles 1.2×, ticks 0.9×).
-    #[arg(long, value_name = "PT", default_value_t = crate::figures::DEFAULT_FONT_PT)]
+    #[arg(long, value_name = "PT", default_value_t = figures::DEFAULT_FONT_PT)]
     pub font_size: f64,
 }
 
 impl FigureArgs {
     /// The figures' style.
-    pub fn style(&self) -> crate::figures::FigureStyle {
-        crate::figures::FigureStyle {
+    pub fn style(&self) -> figures::FigureStyle {
+        figures::FigureStyle {
             width: self.figure_width.clone(),
             height: self.figure_height.clone(),
             font_pt: self.font_size,

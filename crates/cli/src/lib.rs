@@ -12,7 +12,6 @@ pub mod atomic;
 pub mod cli;
 pub mod commands;
 pub mod diagnostics;
-pub mod figures;
 pub mod naming;
 pub mod params;
 pub mod pipeline;

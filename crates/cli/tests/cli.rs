@@ -484,7 +484,7 @@ mod figures {
             .find_map(|a| a.attribute("font-size"))
             .and_then(|v| v.parse().ok())
             .unwrap();
-        let w = jawlink::figures::text_width(&text_of(n), font);
+        let w = ::figures::text_width(&text_of(n), font);
         let (x, y) = (num(n, "x"), num(n, "y"));
         let left = match n.attribute("text-anchor") {
             Some("end") => x - w,
@@ -747,6 +747,318 @@ output_pivot = [4.000, 0.000]
             .filter(|n| n.attribute("data-band").is_some())
             .count();
         assert_eq!(bands, 1);
+    }
+
+    /// Issue 23 item 1: 700 fish from three lakes, 600 of the first lake first. The old
+    /// figures kept the first 50 specimens: a mean over one lake and drawings of one lake.
+    /// Now the profile's mean at every driver value is the mean of all 700 (as steps.csv
+    /// gives it), and the 50 linkage drawings come from every lake, spread through each.
+    #[test]
+    fn profiles_summarize_every_specimen_and_drawings_span_every_lake() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut table = String::from(
+            "specimen,species,lake,fixed_length,lower_jaw_length,maxilla_length,nasal_length,input_angle_deg\n",
+        );
+        for i in 0..700 {
+            let (lake, base) = match i {
+                0..600 => ("Apo", [1.2355, 1.2238, 0.6000, 1.1819, 49.635]),
+                600..680 => ("Bato", [1.1120, 1.0950, 0.7491, 1.0279, 44.525]),
+                _ => ("Cua", [1.3537, 1.3790, 0.6371, 1.3112, 50.411]),
+            };
+            let j = f64::from((i * 37) % 11 - 5) / 500.0;
+            let cells: Vec<String> = base
+                .iter()
+                .enumerate()
+                .map(|(k, b)| {
+                    let v = if k < 4 { b * (1.0 + j) } else { b + 50.0 * j };
+                    format!("{v:.4}")
+                })
+                .collect();
+            table.push_str(&format!(
+                "f{i},Cheilinus chlorourus,{lake},{}\n",
+                cells.join(",")
+            ));
+        }
+        let input = dir.path().join("lakes.csv");
+        std::fs::write(&input, table).unwrap();
+        let out = dir.path().join("out");
+        let ok = jawlink()
+            .arg("run")
+            .arg(&input)
+            .args(["-m", "oral", "--units", "cm", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+            .status
+            .success();
+        assert!(ok);
+        // Every specimen's value at step 0 (input rotation 0) from steps.csv.
+        let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+        let mut lines = steps.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (step, kt) = (col("step"), col("maxillary_kt_instantaneous"));
+        let first: Vec<f64> = lines
+            .map(|l| l.split(',').collect::<Vec<&str>>())
+            .filter(|c| c[step] == "0")
+            .map(|c| c[kt].parse().unwrap())
+            .collect();
+        assert_eq!(first.len(), 700);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (all, first_50) = (mean(&first), mean(&first[..50]));
+        assert!((all - first_50).abs() > 0.01, "{all} {first_50}");
+
+        let svg = std::fs::read_to_string(
+            out.join("figures/profiles-lakes-maxillary_kt_instantaneous.svg"),
+        )
+        .unwrap();
+        let doc = Document::parse(&svg).unwrap();
+        let at_zero = doc
+            .descendants()
+            .find(|n| n.attribute("class") == Some("mean-point") && num(n, "data-x") == 0.0)
+            .unwrap();
+        assert_eq!(num(&at_zero, "data-n"), 700.0);
+        let drawn = num(&at_zero, "data-mean");
+        assert!((drawn - all).abs() <= 1e-5 * all.abs(), "{drawn} {all}");
+        let texts = svg_texts(&svg);
+        assert!(texts.iter().any(|t| t == "mean (n = 700)"), "{texts:?}");
+        assert!(
+            texts.iter().any(|t| t.ends_with("700 specimens")),
+            "{texts:?}"
+        );
+
+        let drawings: Vec<usize> = std::fs::read_dir(out.join("figures"))
+            .unwrap()
+            .filter_map(|e| {
+                let name = e.unwrap().file_name().into_string().unwrap();
+                name.strip_prefix("linkage-lakes-f")?
+                    .strip_suffix(".svg")?
+                    .parse()
+                    .ok()
+            })
+            .collect();
+        assert_eq!(drawings.len(), 50);
+        let lake = |i: usize| match i {
+            0..600 => 0,
+            600..680 => 1,
+            _ => 2,
+        };
+        let mut per_lake = [0; 3];
+        for i in &drawings {
+            per_lake[lake(*i)] += 1;
+        }
+        assert!(per_lake.iter().all(|&n| n >= 16), "{per_lake:?}");
+        // Spread through the first lake, not its first rows.
+        assert!(drawings.iter().any(|&i| i > 500), "{drawings:?}");
+    }
+
+    /// Issue 23 item 5: one casing rule for every figure file name (lower case, other
+    /// characters `-`): profiles were lower-cased while linkage drawings kept the input's
+    /// case. Ids that differ only in case still get files of their own.
+    #[test]
+    fn every_figure_file_name_is_lower_case_and_ids_differing_in_case_stay_apart() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("Lakes Mixed.csv");
+        std::fs::write(
+            &input,
+            "specimen,species,fixed_length,lower_jaw_length,maxilla_length,nasal_length,input_angle_deg\n\
+             L1,Cheilinus chlorourus,1.2355,1.2238,0.6000,1.1819,49.635\n\
+             l1,Cheilinus chlorourus,1.3537,1.3790,0.6371,1.3112,50.411\n\
+             F.2,Cheilinus chlorourus,1.1120,1.0950,0.5491,1.0279,48.525\n",
+        )
+        .unwrap();
+        let mut names = Vec::new();
+        for command in ["run", "check"] {
+            let out = dir.path().join(command);
+            let ok = jawlink()
+                .arg(command)
+                .arg(&input)
+                .args(["-m", "oral", "--units", "cm", "--out"])
+                .arg(&out)
+                .output()
+                .unwrap()
+                .status
+                .success();
+            assert!(ok, "{command}");
+            for d in [out.clone(), out.join("figures")] {
+                let Ok(entries) = std::fs::read_dir(&d) else {
+                    continue;
+                };
+                for e in entries {
+                    let name = e.unwrap().file_name().into_string().unwrap();
+                    if name.ends_with(".svg") {
+                        names.push(name);
+                    }
+                }
+            }
+        }
+        names.sort();
+        for want in [
+            "linkage-lakes_mixed-l1.svg",
+            "linkage-lakes_mixed-l1-2.svg",
+            "linkage-lakes_mixed-f-2.svg",
+            "check-lakes_mixed-l1.svg",
+            "check-lakes_mixed-l1-2.svg",
+            "profiles-lakes_mixed-maxillary_kt_instantaneous.svg",
+        ] {
+            assert!(names.iter().any(|n| n == want), "{want} not in {names:?}");
+        }
+        for n in &names {
+            assert_eq!(*n, n.to_lowercase(), "{names:?}");
+            assert!(
+                n.chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || "-_.".contains(c)),
+                "{n}"
+            );
+        }
+    }
+
+    /// Every `<text>` box of a figure, sized as the layout sizes text (the element's or its
+    /// nearest ancestor's font size, `text_width`, the anchor; rotated -90° on its end).
+    fn text_boxes(doc: &Document) -> Vec<(String, Rect)> {
+        doc.descendants()
+            .filter(|n| n.has_tag_name("text") && n.attribute("x").is_some())
+            .map(|n| {
+                let font: f64 = n
+                    .ancestors()
+                    .find_map(|a| a.attribute("font-size"))
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(16.0);
+                let text = text_of(&n);
+                let w = ::figures::text_width(&text, font);
+                let (x, y) = (num(&n, "x"), num(&n, "y"));
+                let anchor = n.attribute("text-anchor").unwrap_or("start");
+                let b = if n
+                    .attribute("transform")
+                    .is_some_and(|t| t.contains("rotate(-90"))
+                {
+                    let (lo, hi) = match anchor {
+                        "end" => (y, y + w),
+                        "middle" => (y - w / 2.0, y + w / 2.0),
+                        _ => (y - w, y),
+                    };
+                    (x - font, lo, x + font * 0.25, hi)
+                } else {
+                    let left = match anchor {
+                        "end" => x - w,
+                        "middle" => x - w / 2.0,
+                        _ => x,
+                    };
+                    (left, y - font, left + w, y + font * 0.25)
+                };
+                (text, b)
+            })
+            .collect()
+    }
+
+    /// Every figure the commands write on the bundled data with `extra` arguments.
+    fn every_figure(extra: &[&str]) -> Vec<(String, String)> {
+        let dir = tempfile::tempdir().unwrap();
+        let decoupling = fixtures("fixtures/decoupling", ".toml");
+        let specimens = fixtures("fixtures/specimens", ".toml");
+        let runs: Vec<Vec<&str>> = vec![
+            [vec!["run"], specimens.iter().map(String::as_str).collect()].concat(),
+            [
+                vec!["survey"],
+                specimens.iter().map(String::as_str).collect(),
+            ]
+            .concat(),
+            [
+                vec!["decouple"],
+                decoupling.iter().map(String::as_str).collect(),
+                vec![
+                    "--tree",
+                    "fixtures/decoupling/tree.nwk",
+                    "--covariates",
+                    "fixtures/decoupling/covariates.csv",
+                ],
+            ]
+            .concat(),
+        ];
+        let mut out = Vec::new();
+        for (i, args) in runs.iter().enumerate() {
+            let to = dir.path().join(i.to_string());
+            let ok = jawlink()
+                .args(args)
+                .args(extra)
+                .arg("--out")
+                .arg(&to)
+                .output()
+                .unwrap()
+                .status
+                .success();
+            assert!(ok, "{args:?}");
+            for d in [to.clone(), to.join("figures")] {
+                let Ok(entries) = std::fs::read_dir(&d) else {
+                    continue;
+                };
+                for e in entries {
+                    let p = e.unwrap().path();
+                    if p.extension().is_some_and(|x| x == "svg") {
+                        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                        out.push((name, std::fs::read_to_string(&p).unwrap()));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Issue 23 item 5: no text leaves the canvas (nothing is clipped) in any figure of
+    /// run, survey and decouple, and every linkage axis has three labelled ticks, at the
+    /// default size, 175 mm and 85 mm (at 85 mm the drawings used to get two).
+    #[test]
+    fn no_figure_text_leaves_the_canvas_and_linkage_axes_have_three_ticks() {
+        for extra in [
+            &[][..],
+            &["--figure-width", "175mm"][..],
+            &["--figure-width", "85mm", "--font-size", "7"][..],
+        ] {
+            let figures = every_figure(extra);
+            assert!(figures.len() > 100, "{}", figures.len());
+            let kinds = [
+                "linkage-",
+                "profiles-",
+                "survey",
+                "species-means",
+                "difference-vs-",
+            ];
+            for kind in kinds {
+                assert!(figures.iter().any(|(n, _)| n.starts_with(kind)), "{kind}");
+            }
+            let mut clipped = Vec::new();
+            for (name, svg) in &figures {
+                let doc = Document::parse(svg).unwrap();
+                let v: Vec<f64> = doc
+                    .root_element()
+                    .attribute("viewBox")
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|s| s.parse().unwrap())
+                    .collect();
+                if name.starts_with("linkage-") {
+                    for axis in ["tick x", "tick y"] {
+                        let n = doc
+                            .descendants()
+                            .filter(|n| n.attribute("class") == Some(axis))
+                            .count();
+                        if n < 3 {
+                            clipped.push(format!("{extra:?} {name}: {n} labelled {axis}"));
+                        }
+                    }
+                }
+                for (text, b) in text_boxes(&doc) {
+                    let inside = b.0 >= v[0] - 0.5
+                        && b.1 >= v[1] - 0.5
+                        && b.2 <= v[0] + v[2] + 0.5
+                        && b.3 <= v[1] + v[3] + 0.5;
+                    if !inside {
+                        clipped.push(format!("{extra:?} {name}: {text:?} {b:?} in {v:?}"));
+                    }
+                }
+            }
+            assert!(clipped.is_empty(), "{}", clipped.join("\n"));
+        }
     }
 
     #[test]

@@ -14,12 +14,12 @@ use linkage_core::report::Report;
 use super::digitizations::Digitizations;
 use super::{Context, Status};
 use crate::cli::SurveyArgs;
-use crate::figures::{FigureStyle, SurveyPoint, survey_svg_styled};
 use crate::pipeline;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
 use crate::writers::table::format_value;
 use crate::writers::{OutputFormat, csv_field, number};
+use figures::{FigureStyle, SurveyPoint, survey_svg_styled};
 use formats::Failure;
 use formats::SpecimenStream;
 
@@ -350,7 +350,7 @@ pub(crate) fn strip_nulls(v: &mut serde_json::Value) {
 /// assert_eq!(axis_label(&Quantity::new("gape_deg", "deg", "gape angle", None)), "Gape angle (°)");
 /// ```
 pub fn axis_label(q: &Quantity) -> String {
-    crate::figures::quantity_axis_label(q, "")
+    figures::quantity_axis_label(q, "")
 }
 
 fn write_out(
