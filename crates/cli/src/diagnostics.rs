@@ -44,7 +44,8 @@ impl Renderer {
 
     /// Prints the failure on stderr.
     pub fn eprint(&self, failure: &Failure) {
-        eprint!("{}", self.render(failure));
+        // A closed stderr stops the messages, never the run.
+        let _ = std::io::Write::write_all(&mut std::io::stderr(), self.render(failure).as_bytes());
     }
 }
 

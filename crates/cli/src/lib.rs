@@ -8,6 +8,15 @@
 //! -> [`validation`] against a [`registry`] mechanism -> [`pipeline`] (simulate) ->
 //! [`writers`].
 
+/// `eprintln!` that never panics: with stderr closed (`jawlink run … 2>&1 | head`) the
+/// messages stop, never the run or the files it writes.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 pub mod atomic;
 pub mod cli;
 pub mod commands;

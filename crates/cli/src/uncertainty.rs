@@ -325,7 +325,7 @@ pub fn report_problems(ctx: &mut Context, set: &PreparedSet, outcomes: &[Outcome
                 .for_specimen(&o.id);
                 ctx.fail(&f);
             }
-            Some(Ok(u)) if u.n_failed > 0 => eprintln!("{}", warning(set.label(), &o.id, u)),
+            Some(Ok(u)) if u.n_failed > 0 => say!("{}", warning(set.label(), &o.id, u)),
             _ => {}
         }
     }

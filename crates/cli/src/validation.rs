@@ -384,7 +384,7 @@ fn warn_role_names(
     if named.is_empty() || warned.swap(true, std::sync::atomic::Ordering::Relaxed) {
         return;
     }
-    eprintln!(
+    say!(
         "warning: {}: lengths given by jawlink's engineering roles in mechanism `{}`: {}. \
          Published tables may name roles differently (labrid papers call the oral jaw's nasal the coupler \
          and its maxilla the output): give the anatomical names (`jawlink mechanisms`) to be sure",

@@ -186,6 +186,48 @@ fn bad_inputs_report_file_line_and_key() {
     }
 }
 
+/// `jawlink run … --out DIR 2>&1 | head`: a closed pipe on stdout and stderr stops the
+/// printing, never the run (no panic, exit 0) nor the files of `--out`.
+#[test]
+fn a_closed_pipe_stops_the_printing_never_the_writing() {
+    use std::process::Stdio;
+    for command in ["run", "survey", "check"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let mut child = jawlink()
+            .arg(command)
+            .args(fixtures("fixtures/specimens", ".toml"))
+            .arg("--out")
+            .arg(&out)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // The reader goes away before reading anything, as `head` does after its lines.
+        drop(child.stdout.take());
+        drop(child.stderr.take());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(0), "{command}");
+        let written: &[&str] = match command {
+            "run" => &[
+                "summary.csv",
+                "summary-long.csv",
+                "steps.csv",
+                "results.json",
+            ],
+            "survey" => &["survey.csv", "survey.svg"],
+            _ => &["check-oral-sciaenops-ocellatus-1.svg"],
+        };
+        for f in written {
+            let text = std::fs::read_to_string(out.join(f)).unwrap();
+            assert!(text.len() > 100, "{command}: {f}");
+        }
+        if command == "run" {
+            assert!(out.join("figures").is_dir(), "run: no figures");
+        }
+    }
+}
+
 #[test]
 fn usage_and_unreadable_files_exit_2() {
     let code = |args: &[&str]| jawlink().args(args).output().unwrap().status.code();

@@ -271,6 +271,9 @@ pub fn parse(source: &Arc<SourceFile>, opts: TpsOptions) -> Result<Parsed, Failu
         ));
     }
     let replicated = name_records(&mut out, opts.names, &mut notes);
+    if !opts.negative_missing {
+        notes.extend(missing_marker_note(&out));
+    }
     if replicated {
         for b in &mut out {
             b.raw.groups = vec![b.raw.replicate.clone().unwrap_or_default()];
@@ -384,6 +387,38 @@ fn name_records(blocks: &mut [Block], names: SpecimenNames, notes: &mut Vec<Stri
     repeated > 0
 }
 
+/// A note on landmarks at exactly (-1, -1), tpsDig's missing marker, read as data: which
+/// specimens and landmarks (the first five), and the option that reads them as missing.
+fn missing_marker_note(blocks: &[Block]) -> Option<String> {
+    let at: Vec<String> = blocks
+        .iter()
+        .flat_map(|b| {
+            b.raw
+                .landmarks
+                .iter()
+                .filter(|l| l.at == Some([-1.0, -1.0]))
+                .map(move |l| format!("specimen `{}` landmark {}", b.raw.id, l.key.value))
+        })
+        .collect();
+    let first = at.first()?;
+    let shown = if at.len() == 1 {
+        first.clone()
+    } else {
+        let more = at.len().saturating_sub(5);
+        let list = at.iter().take(5).cloned().collect::<Vec<_>>().join(", ");
+        if more > 0 {
+            format!("{list} and {more} more")
+        } else {
+            list
+        }
+    };
+    Some(format!(
+        "{} landmark{} at exactly (-1, -1), tpsDig's missing marker, read as coordinates ({shown}); `--negative-missing` reads them as missing",
+        at.len(),
+        if at.len() == 1 { "" } else { "s" }
+    ))
+}
+
 /// `#<record>`, or a longer form where the file itself gives that name.
 fn record_name(record: usize, taken: &std::collections::HashSet<&str>) -> String {
     let short = format!("#{record}");
@@ -471,6 +506,24 @@ mod tests {
         );
         let a = s[0].as_ref().unwrap();
         assert!(a.landmarks.iter().all(|l| l.at.is_none()));
+    }
+
+    #[test]
+    fn the_missing_marker_read_as_data_is_noted_with_specimen_and_landmark() {
+        let text = "LM=2\n-1 -1\n3 4\nID=a\nLM=2\n1 1\n-1 -1\nID=b\n";
+        let parsed = parse(&SourceFile::with_text("t.tps", text), TpsOptions::default()).unwrap();
+        assert_eq!(
+            parsed.notes,
+            [
+                "2 landmarks at exactly (-1, -1), tpsDig's missing marker, read as coordinates (specimen `a` landmark 1, specimen `b` landmark 2); `--negative-missing` reads them as missing"
+            ]
+        );
+        let opts = TpsOptions {
+            negative_missing: true,
+            ..TpsOptions::default()
+        };
+        let parsed = parse(&SourceFile::with_text("t.tps", text), opts).unwrap();
+        assert!(parsed.notes.is_empty());
     }
 
     #[test]

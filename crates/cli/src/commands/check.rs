@@ -116,7 +116,7 @@ pub fn run(ctx: &mut Context, args: &CheckArgs) -> Status {
     let sets = loaded.iter().map(|(s, _)| s);
     let stems = match args.out.as_ref().map(|_| crate::naming::set_stems(sets)) {
         Some(Err(e)) => {
-            eprintln!("error: --out: {e}");
+            say!("error: --out: {e}");
             ctx.status.fatal = true;
             return ctx.status;
         }
@@ -133,6 +133,7 @@ pub fn run(ctx: &mut Context, args: &CheckArgs) -> Status {
     let bar = pipeline::progress(loaded.iter().map(|(_, s)| s.as_ref()));
     let style = args.figure.style();
     let mut stdout = io::BufWriter::new(io::stdout().lock());
+    let mut stdout_ok = true;
     for (i, (set, stream)) in loaded.into_iter().enumerate() {
         let stem = stems.get(i).map_or("", String::as_str);
         let units = set.header.units.clone().unwrap_or_default();
@@ -160,8 +161,16 @@ pub fn run(ctx: &mut Context, args: &CheckArgs) -> Status {
                         o.id,
                         set.mechanism().id()
                     );
-                    stdout.write_all(head.as_bytes())?;
-                    stdout.write_all(segment_table(report, &units).as_bytes())?;
+                    if stdout_ok {
+                        let printed = stdout.write_all(head.as_bytes()).and_then(|()| {
+                            stdout.write_all(segment_table(report, &units).as_bytes())
+                        });
+                        if let Err(e) = printed {
+                            // A closed pipe stops the printing, never the figures.
+                            stdout_ok = false;
+                            ctx.output_error("writing stdout", &e);
+                        }
+                    }
                     if let Some(dir) = &args.out {
                         write_svg(dir, (&set, stem), (&o.id, report), &style, &mut names)?;
                     }

@@ -940,7 +940,7 @@ fn unmatched<'a>(species: impl Iterator<Item = &'a str>, known: &[String]) -> Ve
 /// Runs `jawlink decouple`.
 pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     let usage = |ctx: &mut Context, message: String| {
-        eprintln!("error: {message}");
+        say!("error: {message}");
         ctx.status.fatal = true;
         ctx.status
     };

@@ -111,14 +111,14 @@ fn header(set: &PreparedSet, args: &ImportArgs) -> String {
 pub fn run(ctx: &mut Context, args: &ImportArgs) -> Status {
     let several = args.input.files.len() > 1;
     if several && args.out_dir.is_none() {
-        eprintln!(
+        say!(
             "error: `jawlink import` of several files writes one set per file: give `--out-dir DIR`"
         );
         ctx.status.fatal = true;
         return ctx.status;
     }
     if args.out.is_some() && args.out_dir.is_some() {
-        eprintln!("error: give `--out FILE` (one input) or `--out-dir DIR`, not both");
+        say!("error: give `--out FILE` (one input) or `--out-dir DIR`, not both");
         ctx.status.fatal = true;
         return ctx.status;
     }
@@ -130,7 +130,7 @@ pub fn run(ctx: &mut Context, args: &ImportArgs) -> Status {
     }
     let loaded = ctx.load(&args.input);
     if loaded.len() > 1 && args.out_dir.is_none() {
-        eprintln!(
+        say!(
             "error: the landmark map makes {} sets of this input: give `--out-dir DIR`",
             loaded.len()
         );
@@ -140,7 +140,7 @@ pub fn run(ctx: &mut Context, args: &ImportArgs) -> Status {
     let stems = match crate::naming::set_stems(loaded.iter().map(|(s, _)| s)) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: --out-dir: {e}");
+            say!("error: --out-dir: {e}");
             ctx.status.fatal = true;
             return ctx.status;
         }
@@ -230,7 +230,7 @@ fn set_text(
         if !missing.is_empty() {
             let _ = writeln!(text, "# missing: {}", missing.join(", "));
             // Said on stderr too: a landmark the file marked missing is not silently dropped.
-            eprintln!(
+            say!(
                 "warning: {}: specimen `{}`: missing landmark{} {}",
                 set.label(),
                 raw.id,

@@ -138,7 +138,7 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             match r {
                 Ok(m) => {
                     for w in &m.kinematics.warnings {
-                        eprintln!("warning: {path}: strike `{}`: {w}", m.kinematics.id);
+                        say!("warning: {path}: strike `{}`: {w}", m.kinematics.id);
                     }
                     measured.push(m);
                 }

@@ -96,11 +96,13 @@ impl Context {
         self.status.note(f);
     }
 
-    /// Reports an output error (exit 2); a closed pipe is not reported.
+    /// Reports an output error (exit 2). A closed pipe (`jawlink run … | head`) is neither
+    /// reported nor an error: the reader had what it wanted, and the files are still written.
     pub fn output_error(&mut self, what: &str, e: &io::Error) {
-        if e.kind() != io::ErrorKind::BrokenPipe {
-            eprintln!("error: {what}: {e}");
+        if e.kind() == io::ErrorKind::BrokenPipe {
+            return;
         }
+        say!("error: {what}: {e}");
         self.status.fatal = true;
     }
 
@@ -159,7 +161,7 @@ impl Context {
                 }
             };
             for note in &input.notes {
-                eprintln!("note: {path}: {note}");
+                say!("note: {path}: {note}");
             }
             let (map, ids) = match (file_map, &input.header.map) {
                 (Some(m), _) => (

@@ -91,7 +91,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
             if !re.capture_names().any(|n| n == Some("specimen"))
                 || !re.capture_names().any(|n| n == Some("replicate")) =>
         {
-            eprintln!(
+            say!(
                 "error: `--replicate-pattern`: needs the named groups (?P<specimen>...) and (?P<replicate>...)"
             );
             ctx.status.fatal = true;
@@ -99,7 +99,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
         }
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: `--replicate-pattern`: {e}");
+            say!("error: `--replicate-pattern`: {e}");
             ctx.status.fatal = true;
             return ctx.status;
         }
@@ -170,7 +170,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
         })
         .collect();
     if results.iter().all(|r| r.replicated == 0) {
-        eprintln!(
+        say!(
             "error: no specimen was digitized twice: give a `replicate` column (CSV), repeated IDs (tpsDig), the same ids in several files, or `--replicate-pattern`"
         );
         ctx.status.failed = true;

@@ -228,7 +228,7 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
     let propagation = match crate::uncertainty::Propagation::from_args(&args.error) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
+            say!("error: {e}");
             ctx.status.fatal = true;
             return ctx.status;
         }
@@ -259,7 +259,7 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
     let stems = match args.out.as_ref().map(|_| set_stems(&sets)).transpose() {
         Ok(s) => s.unwrap_or_default(),
         Err(e) => {
-            eprintln!("error: --out: {e}");
+            say!("error: --out: {e}");
             ctx.status.fatal = true;
             return ctx.status;
         }

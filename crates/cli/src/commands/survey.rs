@@ -452,7 +452,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     let propagation = match crate::uncertainty::Propagation::from_args(&args.error) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
+            say!("error: {e}");
             ctx.status.fatal = true;
             return ctx.status;
         }
@@ -461,7 +461,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     let loaded = ctx.load(&args.input);
     let mut errors: Vec<formats::Failure> = ctx.load_failures.clone();
     if let Some(unknown) = unknown_key(&args.keys, loaded.iter().map(|(set, _)| set)) {
-        eprintln!("error: {unknown}");
+        say!("error: {unknown}");
         ctx.status.fatal = true;
         return ctx.status;
     }
@@ -495,7 +495,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         survey.add(&species, set.mechanism().id(), &r.summary);
     }));
     for (a, b) in survey.species_differing_in_case() {
-        eprintln!(
+        say!(
             "warning: species `{a}` and `{b}` differ only in case: they are surveyed apart; write one name"
         );
     }
