@@ -200,10 +200,15 @@ pub struct DecoupleArgs {
     /// Also fit PGLS with Pagel's λ by maximum likelihood (needs --tree).
     #[arg(long)]
     pub lambda: bool,
-    /// Seed of the bootstrap.
+    /// Per-species intervals: `t` (Welch t of the difference, paired t of the paired
+    /// difference; nominal coverage at any n) or `bootstrap` (percentile bootstrap, which
+    /// covers too little at the 3-10 specimens of a survey; for comparison).
+    #[arg(long, value_enum, default_value_t = IntervalArg::T)]
+    pub interval: IntervalArg,
+    /// Seed of the bootstrap (with `--interval bootstrap`).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Bootstrap resamples per species.
+    /// Bootstrap resamples per species (with `--interval bootstrap`).
     #[arg(long, value_name = "N", default_value_t = 2000)]
     pub bootstrap: usize,
     /// Format of stdout.
@@ -216,6 +221,24 @@ pub struct DecoupleArgs {
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,
+}
+
+/// How `decouple` makes its per-species intervals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IntervalArg {
+    /// Welch t and paired t intervals.
+    T,
+    /// Percentile bootstrap intervals.
+    Bootstrap,
+}
+
+impl From<IntervalArg> for comparative::decoupling::IntervalMethod {
+    fn from(a: IntervalArg) -> Self {
+        match a {
+            IntervalArg::T => Self::T,
+            IntervalArg::Bootstrap => Self::Bootstrap,
+        }
+    }
 }
 
 /// `jawlink kinematics`.

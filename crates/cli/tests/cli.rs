@@ -986,7 +986,7 @@ output_pivot = [4.000, 0.000]
         assert!(
             texts
                 .iter()
-                .any(|t| t == "species difference, 95 % bootstrap CI"),
+                .any(|t| t == "species difference, 95 % Welch t CI"),
             "{texts:?}"
         );
         // Every species' CI bar spans the interval decouple.json gives.
@@ -1606,17 +1606,81 @@ mod decouple {
         }
         let csv = std::fs::read_to_string(dir.path().join("species.csv")).unwrap();
         assert_eq!(csv.lines().count(), 7);
-        assert!(csv.starts_with("species,a,b,a_n,a_mean"));
+        assert!(csv.starts_with(
+            "species,a,b,a_n,a_mean,a_sd,b_n,b_mean,b_sd,difference,difference_ci_low,difference_ci_high,hedges_g,overlap,superiority,paired_n,paired_mean,paired_sd,paired_ci_low,paired_ci_high,interval_method,t,df,p_value,p_holm,p_bh,paired_interval_method,paired_t,paired_df,paired_p_value,paired_p_holm,paired_p_bh\n"
+        ));
+        assert!(
+            csv.lines()
+                .skip(1)
+                .all(|l| l.contains(",welch_t,") && l.contains(",paired_t,"))
+        );
     }
 
     #[test]
-    fn the_seed_decides_the_intervals() {
-        let ci = |seed: &str| {
-            let v = json(decouple().args(["--seed", seed]));
+    fn the_seed_decides_the_bootstrap_intervals_only() {
+        let ci = |args: &[&str]| {
+            let v = json(decouple().args(args));
             v["species"][0]["difference_ci_low"].as_f64().unwrap()
         };
-        assert_eq!(ci("7"), ci("7"));
-        assert_ne!(ci("7"), ci("8"));
+        let boot = |seed| ci(&["--interval", "bootstrap", "--seed", seed]);
+        assert_eq!(boot("7"), boot("7"));
+        assert_ne!(boot("7"), boot("8"));
+        // The default t interval has no randomness.
+        assert_eq!(ci(&["--seed", "7"]), ci(&["--seed", "8"]));
+        assert_ne!(ci(&["--seed", "7"]), boot("7"));
+    }
+
+    /// The default intervals are Welch's and the paired t's, said in the output, and each
+    /// species' p values agree with its interval and are Holm- and BH-adjusted together.
+    #[test]
+    fn intervals_are_t_with_tests_adjusted_across_species() {
+        let v = json(decouple().args(["--covariates", COVARIATES]));
+        assert_eq!(
+            (v["interval_method"].as_str(), v["level"].as_f64()),
+            (Some("t"), Some(0.95))
+        );
+        let species = v["species"].as_array().unwrap();
+        let f = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("{k} {s}"));
+        for (family, pick) in [("welch_t", None), ("paired_t", Some("paired"))] {
+            let rows: Vec<&serde_json::Value> =
+                species.iter().map(|s| pick.map_or(s, |k| &s[k])).collect();
+            let (lo, hi) = match pick {
+                None => ("difference_ci_low", "difference_ci_high"),
+                Some(_) => ("ci_low", "ci_high"),
+            };
+            let p: Vec<f64> = rows.iter().map(|s| f(s, "p_value")).collect();
+            let m = p.len() as f64;
+            let mut order: Vec<usize> = (0..p.len()).collect();
+            order.sort_by(|&i, &j| p[i].total_cmp(&p[j]));
+            // Holm by hand: running maximum of (m − rank)·p over the sorted p values.
+            let mut running: f64 = 0.0;
+            for (rank, &i) in order.iter().enumerate() {
+                running = running.max(((m - rank as f64) * p[i]).min(1.0));
+                assert!((f(rows[i], "p_holm") - running).abs() < 1e-12, "{family}");
+            }
+            for s in &rows {
+                assert_eq!(s["interval_method"], family);
+                // p < 0.05 exactly where the 95 % interval leaves out 0.
+                let excludes = f(s, lo) > 0.0 || f(s, hi) < 0.0;
+                assert_eq!(f(s, "p_value") < 0.05, excludes, "{family} {s}");
+                assert!(f(s, "p_value") <= f(s, "p_bh") && f(s, "p_bh") <= f(s, "p_holm"));
+            }
+        }
+        // The paired t: df n − 1 and t = mean/(sd/√n) from the species' own numbers.
+        for s in species {
+            let pr = &s["paired"];
+            let n = f(pr, "n");
+            assert_eq!(f(pr, "df"), n - 1.0);
+            let t = f(pr, "mean") / (f(pr, "sd") / n.sqrt());
+            assert!((f(pr, "t") - t).abs() < 1e-9 * t.abs(), "{s}");
+        }
+        // The table says which intervals and tests it shows.
+        let out = decouple().output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.starts_with(
+            "functional decoupling: a = oral:maxillary_kt, b = pharyngeal:kt; difference a − b with its 95% Welch t CI (paired: paired t CI)\n"
+        ), "{text}");
+        assert!(text.contains("p_holm: Holm-adjusted over the 6 species tested"));
     }
 
     /// Stderr and the exit code of `decouple` with a tree (and covariates) written here.

@@ -1,11 +1,15 @@
 //! Per-species comparison of two quantities (oral against pharyngeal KT): sample summaries,
-//! the difference of means with a seeded bootstrap interval, Hedges' (1981) g, the normal
-//! overlapping coefficient (Inman & Bradley 1989) and the probability of superiority
-//! (Vargha & Delaney 2000), and the paired difference where specimens carry both.
+//! the difference of means with its Welch t test and interval (or a seeded percentile
+//! bootstrap interval on request), Hedges' (1981) g, the normal overlapping coefficient
+//! (Inman & Bradley 1989) and the probability of superiority (Vargha & Delaney 2000), the
+//! paired difference with its paired t test where specimens carry both, and the tests'
+//! p values adjusted across species (Holm; Benjamini & Hochberg).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::multiple::{benjamini_hochberg, holm};
+use crate::ttest::{self, TTest};
 use crate::uncertainty::quantile;
 use statrs::distribution::{ContinuousCDF, Normal};
 use statrs::function::gamma::ln_gamma;
@@ -33,13 +37,70 @@ impl Summary {
     }
 }
 
-/// A percentile bootstrap interval.
+/// A confidence interval (t or percentile bootstrap, [`IntervalMethod`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Interval {
-    /// Lower bound (the 2.5th percentile for 95 %).
+    /// Lower bound.
     pub low: f64,
     /// Upper bound.
     pub high: f64,
+}
+
+/// How the per-species intervals are made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IntervalMethod {
+    /// Welch's t interval of the difference and the paired t interval of the paired
+    /// difference ([`ttest`]): nominal coverage for normal data at any n.
+    #[default]
+    T,
+    /// Percentile bootstrap intervals ([`Bootstrap`]): they cover too little below about
+    /// 20 values a sample (78 % for a nominal 95 % at n = 3), kept for comparison.
+    Bootstrap,
+}
+
+impl IntervalMethod {
+    /// The key of the difference's interval: `welch_t` or `percentile_bootstrap`.
+    pub fn difference_key(self) -> &'static str {
+        match self {
+            Self::T => "welch_t",
+            Self::Bootstrap => "percentile_bootstrap",
+        }
+    }
+
+    /// The key of the paired difference's interval: `paired_t` or `percentile_bootstrap`.
+    pub fn paired_key(self) -> &'static str {
+        match self {
+            Self::T => "paired_t",
+            Self::Bootstrap => "percentile_bootstrap",
+        }
+    }
+}
+
+/// A t test of one species' difference, with its p value adjusted across species.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Test {
+    /// t statistic.
+    pub t: f64,
+    /// Degrees of freedom (Welch–Satterthwaite's for the unpaired difference).
+    pub df: f64,
+    /// Two-sided p value of a zero difference.
+    pub p: f64,
+    /// Holm's adjustment of `p` over the species tested ([`adjust_across_species`]).
+    pub p_holm: Option<f64>,
+    /// Benjamini–Hochberg's adjustment of `p` over the species tested.
+    pub p_bh: Option<f64>,
+}
+
+impl From<&TTest> for Test {
+    fn from(t: &TTest) -> Self {
+        Self {
+            t: t.t,
+            df: t.df,
+            p: t.p,
+            p_holm: None,
+            p_bh: None,
+        }
+    }
 }
 
 /// Settings of the bootstrap.
@@ -50,7 +111,7 @@ pub struct Bootstrap {
     /// Seed; each species' stream is derived from it and the species name, so a species'
     /// interval does not depend on which other species are analysed.
     pub seed: u64,
-    /// Coverage of the interval (0.95).
+    /// Coverage of the interval (0.95), for the t intervals as well.
     pub level: f64,
 }
 
@@ -144,8 +205,11 @@ pub fn superiority(a: &[f64], b: &[f64]) -> Option<f64> {
 pub struct Paired {
     /// n, mean and SD of the differences.
     pub summary: Summary,
-    /// Bootstrap interval of the mean difference (pairs resampled), from two pairs.
+    /// Interval of the mean difference, from two pairs: paired t, or a bootstrap with the
+    /// pairs resampled.
     pub interval: Option<Interval>,
+    /// Paired t test (from two pairs whose differences vary).
+    pub test: Option<Test>,
 }
 
 /// One species' comparison of quantity a against quantity b.
@@ -157,9 +221,13 @@ pub struct Comparison {
     pub b: Summary,
     /// mean a − mean b.
     pub difference: Option<f64>,
-    /// Bootstrap interval of the difference (each sample resampled on its own), when both
-    /// samples have two values or more.
+    /// How the intervals were made.
+    pub method: IntervalMethod,
+    /// Interval of the difference, when both samples have two values or more: Welch's t,
+    /// or a bootstrap with each sample resampled on its own.
     pub interval: Option<Interval>,
+    /// Welch's t test of the difference.
+    pub test: Option<Test>,
     /// Hedges' g ([`hedges_g`]).
     pub hedges_g: Option<f64>,
     /// Overlap of the two distributions: [`normal_overlap`] of Hedges' g.
@@ -171,46 +239,92 @@ pub struct Comparison {
 }
 
 /// Compares samples `a` and `b` of one species; `pairs` are (a, b) of the specimens that
-/// carry both.
+/// carry both. The tests' p values are adjusted later, over all species
+/// ([`adjust_across_species`]).
 pub fn compare(
     species: &str,
     a: &[f64],
     b: &[f64],
     pairs: &[(f64, f64)],
+    method: IntervalMethod,
     boot: &Bootstrap,
 ) -> Comparison {
     let (sa, sb) = (Summary::of(a), Summary::of(b));
     let difference = sa.mean.zip(sb.mean).map(|(x, y)| x - y);
-    let interval = (a.len() >= 2 && b.len() >= 2)
-        .then(|| {
-            let mut rng = boot.rng(species, 0);
-            boot.interval(|| resampled_mean(a, &mut rng) - resampled_mean(b, &mut rng))
-        })
-        .flatten();
+    let welch = ttest::welch(&sa, &sb, boot.level);
+    let interval = match method {
+        IntervalMethod::T => welch.map(|t| Interval {
+            low: t.low,
+            high: t.high,
+        }),
+        IntervalMethod::Bootstrap => (a.len() >= 2 && b.len() >= 2)
+            .then(|| {
+                let mut rng = boot.rng(species, 0);
+                boot.interval(|| resampled_mean(a, &mut rng) - resampled_mean(b, &mut rng))
+            })
+            .flatten(),
+    };
     let g = hedges_g(&sa, &sb);
     let paired = (!pairs.is_empty()).then(|| {
         let d: Vec<f64> = pairs.iter().map(|(x, y)| x - y).collect();
-        let interval = (d.len() >= 2)
-            .then(|| {
-                let mut rng = boot.rng(species, 1);
-                boot.interval(|| resampled_mean(&d, &mut rng))
-            })
-            .flatten();
+        let summary = Summary::of(&d);
+        let test = ttest::paired(&summary, boot.level);
+        let interval = match method {
+            IntervalMethod::T => test.map(|t| Interval {
+                low: t.low,
+                high: t.high,
+            }),
+            IntervalMethod::Bootstrap => (d.len() >= 2)
+                .then(|| {
+                    let mut rng = boot.rng(species, 1);
+                    boot.interval(|| resampled_mean(&d, &mut rng))
+                })
+                .flatten(),
+        };
         Paired {
-            summary: Summary::of(&d),
+            summary,
             interval,
+            test: test.as_ref().map(Test::from),
         }
     });
     Comparison {
         a: sa,
         b: sb,
         difference,
+        method,
         interval,
+        test: welch.as_ref().map(Test::from),
         hedges_g: g,
         overlap: g.map(normal_overlap),
         superiority: superiority(a, b),
         paired,
     }
+}
+
+/// Fills the Holm and Benjamini–Hochberg adjustments of every species' tests: the family is
+/// the species with a Welch test (for [`Comparison::test`]) and, apart, the species with a
+/// paired test (for [`Paired::test`]).
+pub fn adjust_across_species(comparisons: &mut [Comparison]) {
+    fn adjust<'a>(tests: Vec<&'a mut Test>) {
+        let p: Vec<f64> = tests.iter().map(|t| t.p).collect();
+        let (h, b) = (holm(&p), benjamini_hochberg(&p));
+        for ((t, h), b) in tests.into_iter().zip(h).zip(b) {
+            t.p_holm = Some(h);
+            t.p_bh = Some(b);
+        }
+    }
+    adjust(
+        comparisons
+            .iter_mut()
+            .filter_map(|c| c.test.as_mut())
+            .collect(),
+    );
+    adjust(
+        comparisons
+            .iter_mut()
+            .filter_map(|c| c.paired.as_mut().and_then(|p| p.test.as_mut()))
+            .collect(),
+    );
 }
 
 #[cfg(test)]
@@ -262,21 +376,96 @@ mod tests {
         let a = [0.9, 1.0, 1.1, 1.2, 0.95];
         let b = [0.5, 0.55, 0.45, 0.6];
         let boot = Bootstrap::default();
-        let c = compare("Aus bus", &a, &b, &[(0.9, 0.5), (1.0, 0.55)], &boot);
-        let again = compare("Aus bus", &a, &b, &[(0.9, 0.5), (1.0, 0.55)], &boot);
+        let pairs = [(0.9, 0.5), (1.0, 0.55)];
+        let by = IntervalMethod::Bootstrap;
+        let c = compare("Aus bus", &a, &b, &pairs, by, &boot);
+        let again = compare("Aus bus", &a, &b, &pairs, by, &boot);
         assert_eq!(c, again);
         let i = c.interval.unwrap();
         let d = c.difference.unwrap();
         assert!(i.low < d && d < i.high, "{i:?} {d}");
-        let other = compare("Aus bus", &a, &b, &[], &Bootstrap { seed: 2, ..boot });
+        let other = compare("Aus bus", &a, &b, &[], by, &Bootstrap { seed: 2, ..boot });
         assert_ne!(other.interval, c.interval);
         let p = c.paired.unwrap();
         assert_eq!(p.summary.n, 2);
         assert_relative_eq!(p.summary.mean.unwrap(), 0.425, epsilon = 1e-12);
         assert!(
-            compare("x", &[1.0], &[2.0, 3.0], &[], &boot)
+            compare("x", &[1.0], &[2.0, 3.0], &[], by, &boot)
                 .interval
                 .is_none()
         );
+        // The test is Welch's whichever interval is asked for.
+        let t = compare("Aus bus", &a, &b, &pairs, IntervalMethod::T, &boot);
+        assert_eq!(t.test, c.test);
+        assert_ne!(t.interval, c.interval);
+    }
+
+    #[test]
+    fn t_intervals_are_the_t_tests() {
+        let a = [0.9, 1.0, 1.1, 1.2, 0.95];
+        let b = [0.5, 0.55, 0.45, 0.6];
+        let pairs = [(0.9, 0.5), (1.0, 0.55), (1.1, 0.45)];
+        let c = compare(
+            "Aus bus",
+            &a,
+            &b,
+            &pairs,
+            IntervalMethod::T,
+            &Bootstrap::default(),
+        );
+        let w = ttest::welch(&Summary::of(&a), &Summary::of(&b), 0.95).unwrap();
+        assert_eq!(
+            c.interval,
+            Some(Interval {
+                low: w.low,
+                high: w.high
+            })
+        );
+        assert_eq!((c.test.unwrap().t, c.test.unwrap().p), (w.t, w.p));
+        let p = c.paired.as_ref().unwrap();
+        let diffs: Vec<f64> = pairs.iter().map(|(x, y)| x - y).collect();
+        let d = ttest::paired(&Summary::of(&diffs), 0.95).unwrap();
+        assert_eq!(
+            p.interval,
+            Some(Interval {
+                low: d.low,
+                high: d.high
+            })
+        );
+        assert_eq!(p.test.unwrap().df, 2.0);
+        // A bootstrap level changes the t interval too.
+        let wide = compare(
+            "Aus bus",
+            &a,
+            &b,
+            &pairs,
+            IntervalMethod::T,
+            &Bootstrap {
+                level: 0.99,
+                ..Bootstrap::default()
+            },
+        );
+        assert!(wide.interval.unwrap().low < w.low);
+        // Adjustment fills Holm and BH per family (two species: Holm doubles the smaller p).
+        let other = compare(
+            "Cus dus",
+            &b,
+            &a,
+            &[],
+            IntervalMethod::T,
+            &Bootstrap::default(),
+        );
+        let mut all = vec![c, other];
+        adjust_across_species(&mut all);
+        let (p0, p1) = (all[0].test.unwrap().p, all[1].test.unwrap().p);
+        assert_relative_eq!(
+            all[0].test.unwrap().p_holm.unwrap(),
+            (2.0 * p0.min(p1)).min(1.0)
+        );
+        assert_eq!(all[1].test.unwrap().p_holm, all[0].test.unwrap().p_holm);
+        // One species has pairs: its paired test is a family of one, unadjusted.
+        let pt = all[0].paired.as_ref().unwrap().test.unwrap();
+        assert_eq!((pt.p_holm, pt.p_bh), (Some(pt.p), Some(pt.p)));
+        assert!(all[1].paired.is_none());
     }
 }

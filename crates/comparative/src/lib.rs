@@ -2,8 +2,10 @@
 //! `Specimen` and `Report` only, never a particular linkage, and do no I/O.
 
 pub mod decoupling;
+pub mod multiple;
 pub mod regression;
 pub mod repeatability;
 pub mod sensitivity;
 pub mod tree;
+pub mod ttest;
 pub mod uncertainty;

@@ -215,3 +215,113 @@ mod tree {
         ));
     }
 }
+
+/// The per-species intervals of `decouple` hold their coverage at the sample sizes of real
+/// surveys (issue 22): normal data with no true difference, a seeded simulation.
+mod coverage {
+    use comparative::decoupling::{
+        Bootstrap, Comparison, IntervalMethod, adjust_across_species, compare,
+    };
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, Normal};
+
+    /// Simulated species with no true difference: independent samples a ~ N(10, 1) and
+    /// b ~ N(10, 1.5) of n specimens each (for the unpaired interval, which assumes
+    /// independent samples), and n other specimens carrying both, a = u + e_a and
+    /// b = u + e_b with u ~ N(10, 1), e_a ~ N(0, 0.5), e_b ~ N(0, 1) (correlated pairs, for
+    /// the paired interval).
+    fn species(n: usize, count: usize, method: IntervalMethod, seed: u64) -> Vec<Comparison> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let normal = |mean, sd| Normal::new(mean, sd).unwrap();
+        let (a, b) = (normal(10.0, 1.0), normal(10.0, 1.5));
+        let (u, ea, eb) = (normal(10.0, 1.0), normal(0.0, 0.5), normal(0.0, 1.0));
+        let boot = Bootstrap {
+            replicates: 1000,
+            ..Bootstrap::default()
+        };
+        (0..count)
+            .map(|i| {
+                let xs: Vec<f64> = (0..n).map(|_| a.sample(&mut rng)).collect();
+                let ys: Vec<f64> = (0..n).map(|_| b.sample(&mut rng)).collect();
+                let pairs: Vec<(f64, f64)> = (0..n)
+                    .map(|_| {
+                        let s: f64 = u.sample(&mut rng);
+                        (s + ea.sample(&mut rng), s + eb.sample(&mut rng))
+                    })
+                    .collect();
+                compare(&format!("sp{i}"), &xs, &ys, &pairs, method, &boot)
+            })
+            .collect()
+    }
+
+    /// Share of intervals that contain the true difference 0: (unpaired, paired).
+    fn coverage(species: &[Comparison]) -> (f64, f64) {
+        let share = |hits: usize| hits as f64 / species.len() as f64;
+        let unpaired = species
+            .iter()
+            .filter(|c| c.interval.is_some_and(|i| i.low <= 0.0 && 0.0 <= i.high))
+            .count();
+        let paired = species
+            .iter()
+            .filter_map(|c| c.paired.as_ref()?.interval)
+            .filter(|i| i.low <= 0.0 && 0.0 <= i.high)
+            .count();
+        (share(unpaired), share(paired))
+    }
+
+    #[test]
+    fn t_intervals_cover_95_percent_at_3_5_and_10_specimens() {
+        for (n, seed) in [(3, 3), (5, 5), (10, 10)] {
+            let sims = species(n, 2000, IntervalMethod::T, seed);
+            assert!(sims.iter().all(|c| c.interval.is_some()));
+            let (unpaired, paired) = coverage(&sims);
+            for (what, c) in [("welch", unpaired), ("paired", paired)] {
+                assert!(
+                    (c - 0.95).abs() <= 0.02,
+                    "n = {n}: {what} interval covers {:.1} %",
+                    100.0 * c
+                );
+            }
+            // The test agrees with its interval: p < 0.05 exactly where 0 is outside.
+            for c in &sims {
+                let (i, t) = (c.interval.unwrap(), c.test.unwrap());
+                assert_eq!(t.p < 0.05, !(i.low <= 0.0 && 0.0 <= i.high), "{c:?}");
+            }
+        }
+    }
+
+    /// What the t intervals replaced: at 3 specimens the percentile bootstrap covers far
+    /// less than 95 % (issue 22 measured 78 % and 74 %).
+    #[test]
+    fn percentile_bootstrap_under_covers_at_3_specimens() {
+        let (unpaired, paired) = coverage(&species(3, 1000, IntervalMethod::Bootstrap, 3));
+        assert!(unpaired < 0.88, "{unpaired}");
+        assert!(paired < 0.88, "{paired}");
+    }
+
+    /// With no true difference anywhere, Holm keeps the chance of any rejection among 200
+    /// species near 5 % at most, where raw p values reject about 10 species.
+    #[test]
+    fn adjustment_controls_false_rejections_across_species() {
+        let mut sims = species(5, 200, IntervalMethod::T, 42);
+        adjust_across_species(&mut sims);
+        let raw = sims.iter().filter(|c| c.test.unwrap().p < 0.05).count();
+        assert!((3..=20).contains(&raw), "{raw}");
+        let holm = sims
+            .iter()
+            .filter(|c| c.test.unwrap().p_holm.unwrap() < 0.05)
+            .count();
+        let bh = sims
+            .iter()
+            .filter(|c| c.test.unwrap().p_bh.unwrap() < 0.05)
+            .count();
+        assert!(holm <= bh && bh < raw, "holm {holm} bh {bh} raw {raw}");
+        for c in &sims {
+            let t = c.test.unwrap();
+            assert!(t.p <= t.p_bh.unwrap() && t.p_bh.unwrap() <= t.p_holm.unwrap());
+            let p = c.paired.as_ref().unwrap().test.unwrap();
+            assert!(p.p_holm.unwrap() >= p.p);
+        }
+    }
+}

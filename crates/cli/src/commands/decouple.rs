@@ -1,7 +1,7 @@
 //! `jawlink decouple`: the oral-pharyngeal functional decoupling test across species. Two
 //! summary quantities (`MECHANISM:KEY`, default oral `maxillary_kt` against pharyngeal `kt`)
-//! are compared within each species (difference with a bootstrap interval, Hedges' g,
-//! overlap, paired difference), then across species against each other and against species
+//! are compared within each species (difference with a Welch t test and interval, Hedges' g,
+//! overlap, paired difference with a paired t test; p values adjusted across species), then across species against each other and against species
 //! covariates by OLS, independent contrasts and PGLS on a phylogeny. The statistics are in
 //! the `comparative` crate; this module reads the covariates and tree and writes the results.
 
@@ -11,7 +11,9 @@ use std::io::{self, Write};
 use std::path::Path;
 use std::sync::Arc;
 
-use comparative::decoupling::{Bootstrap, Comparison, compare};
+use comparative::decoupling::{
+    Bootstrap, Comparison, IntervalMethod, Test, adjust_across_species, compare,
+};
 use comparative::regression::{self, Fit, Method};
 use comparative::tree::{Tree, TreeError, match_name};
 use serde_json::json;
@@ -344,7 +346,9 @@ pub struct Decoupling {
     pub a: QuantityRef,
     /// Quantity b.
     pub b: QuantityRef,
-    /// Bootstrap settings.
+    /// How the per-species intervals were made.
+    pub method: IntervalMethod,
+    /// Bootstrap settings (the level applies to the t intervals too).
     pub bootstrap: Bootstrap,
     /// Per species, in name order.
     pub species: Vec<SpeciesResult>,
@@ -431,23 +435,33 @@ fn analyse(
     covariates: Option<&Covariates>,
     tree: Option<&Tree>,
     lambda: bool,
-    bootstrap: Bootstrap,
+    (method, bootstrap): (IntervalMethod, Bootstrap),
 ) -> Decoupling {
     let names = covariates.map(|c| c.names.clone()).unwrap_or_default();
-    let species: Vec<SpeciesResult> = data
-        .iter()
-        .map(|(key, d)| SpeciesResult {
-            species: d.name.clone(),
-            covariates: covariates
-                .and_then(|c| c.rows.get(key))
-                .map_or_else(|| vec![None; names.len()], |(_, v)| v.clone()),
-            comparison: compare(
+    let mut comparisons: Vec<Comparison> = data
+        .values()
+        .map(|d| {
+            compare(
                 &d.name,
                 &SpeciesData::values(&d.a),
                 &SpeciesData::values(&d.b),
                 &d.pairs(),
+                method,
                 &bootstrap,
-            ),
+            )
+        })
+        .collect();
+    // The species are one family of tests: their p values are adjusted together.
+    adjust_across_species(&mut comparisons);
+    let species: Vec<SpeciesResult> = data
+        .iter()
+        .zip(comparisons)
+        .map(|((key, d), comparison)| SpeciesResult {
+            species: d.name.clone(),
+            covariates: covariates
+                .and_then(|c| c.rows.get(key))
+                .map_or_else(|| vec![None; names.len()], |(_, v)| v.clone()),
+            comparison,
         })
         .collect();
     let (a_name, b_name) = (a.to_string(), b.to_string());
@@ -501,6 +515,7 @@ fn analyse(
     Decoupling {
         a,
         b,
+        method,
         bootstrap,
         species,
         regressions,
@@ -519,10 +534,26 @@ fn opt(v: Option<f64>) -> String {
 pub fn table(d: &Decoupling) -> String {
     let mut s = String::new();
     let level = (d.bootstrap.level * 100.0).round();
+    let interval = match d.method {
+        IntervalMethod::T => format!("{level}% Welch t CI (paired: paired t CI)"),
+        IntervalMethod::Bootstrap => format!(
+            "{level}% percentile bootstrap CI ({} resamples, seed {})",
+            d.bootstrap.replicates, d.bootstrap.seed
+        ),
+    };
+    let tested = d
+        .species
+        .iter()
+        .filter(|r| r.comparison.test.is_some())
+        .count();
     let _ = writeln!(
         s,
-        "functional decoupling: a = {}, b = {}; difference a − b with its {level}% bootstrap CI ({} resamples, seed {})",
-        d.a, d.b, d.bootstrap.replicates, d.bootstrap.seed
+        "functional decoupling: a = {}, b = {}; difference a − b with its {interval}",
+        d.a, d.b
+    );
+    let _ = writeln!(
+        s,
+        "p: two-sided Welch t test of a zero difference (paired_p: paired t test); p_holm: Holm-adjusted over the {tested} species tested (BH in the CSV and JSON)"
     );
     let sw = d
         .species
@@ -533,7 +564,7 @@ pub fn table(d: &Decoupling) -> String {
         .max(7);
     let _ = writeln!(
         s,
-        "{:<sw$}  {:>3} {:>8} {:>8}  {:>3} {:>8} {:>8}  {:>10} {:>19}  {:>8} {:>8} {:>7}  {:>7} {:>10} {:>19}",
+        "{:<sw$}  {:>3} {:>8} {:>8}  {:>3} {:>8} {:>8}  {:>10} {:>19} {:>9} {:>9}  {:>8} {:>8} {:>7}  {:>7} {:>10} {:>19} {:>9} {:>9}",
         "species",
         "n_a",
         "mean_a",
@@ -543,12 +574,16 @@ pub fn table(d: &Decoupling) -> String {
         "sd_b",
         "difference",
         "ci",
+        "p",
+        "p_holm",
         "hedges_g",
         "overlap",
         "P(a>b)",
         "n_pairs",
         "paired",
-        "paired_ci"
+        "paired_ci",
+        "paired_p",
+        "paired_p_holm"
     );
     let ci = |i: Option<comparative::decoupling::Interval>| {
         i.map_or_else(
@@ -561,7 +596,7 @@ pub fn table(d: &Decoupling) -> String {
         let p = c.paired.as_ref();
         let _ = writeln!(
             s,
-            "{:<sw$}  {:>3} {:>8} {:>8}  {:>3} {:>8} {:>8}  {:>10} {:>19}  {:>8} {:>8} {:>7}  {:>7} {:>10} {:>19}",
+            "{:<sw$}  {:>3} {:>8} {:>8}  {:>3} {:>8} {:>8}  {:>10} {:>19} {:>9} {:>9}  {:>8} {:>8} {:>7}  {:>7} {:>10} {:>19} {:>9} {:>9}",
             r.species,
             c.a.n,
             opt(c.a.mean),
@@ -571,12 +606,16 @@ pub fn table(d: &Decoupling) -> String {
             opt(c.b.sd),
             opt(c.difference),
             ci(c.interval),
+            opt(c.test.map(|t| t.p)),
+            opt(c.test.and_then(|t| t.p_holm)),
             opt(c.hedges_g),
             opt(c.overlap),
             opt(c.superiority),
             p.map_or(0, |p| p.summary.n),
             opt(p.and_then(|p| p.summary.mean)),
             ci(p.and_then(|p| p.interval)),
+            opt(p.and_then(|p| p.test).map(|t| t.p)),
+            opt(p.and_then(|p| p.test).and_then(|t| t.p_holm)),
         );
     }
     let _ = writeln!(
@@ -659,9 +698,18 @@ fn cell(out: &mut Vec<u8>, v: Option<f64>) {
     }
 }
 
+/// t, df, p, Holm and BH cells of a test (empty when there is none).
+fn test_cells(out: &mut Vec<u8>, t: Option<Test>) {
+    cell(out, t.map(|t| t.t));
+    cell(out, t.map(|t| t.df));
+    cell(out, t.map(|t| t.p));
+    cell(out, t.and_then(|t| t.p_holm));
+    cell(out, t.and_then(|t| t.p_bh));
+}
+
 /// `species.csv`: one row per species.
 pub fn species_csv(d: &Decoupling) -> Vec<u8> {
-    let mut out = b"species,a,b,a_n,a_mean,a_sd,b_n,b_mean,b_sd,difference,difference_ci_low,difference_ci_high,hedges_g,overlap,superiority,paired_n,paired_mean,paired_sd,paired_ci_low,paired_ci_high\n".to_vec();
+    let mut out = b"species,a,b,a_n,a_mean,a_sd,b_n,b_mean,b_sd,difference,difference_ci_low,difference_ci_high,hedges_g,overlap,superiority,paired_n,paired_mean,paired_sd,paired_ci_low,paired_ci_high,interval_method,t,df,p_value,p_holm,p_bh,paired_interval_method,paired_t,paired_df,paired_p_value,paired_p_holm,paired_p_bh\n".to_vec();
     let (a, b) = (d.a.to_string(), d.b.to_string());
     for r in &d.species {
         let c = &r.comparison;
@@ -688,6 +736,23 @@ pub fn species_csv(d: &Decoupling) -> Vec<u8> {
         cell(&mut out, p.and_then(|p| p.summary.sd));
         cell(&mut out, p.and_then(|p| p.interval.map(|i| i.low)));
         cell(&mut out, p.and_then(|p| p.interval.map(|i| i.high)));
+        // The new columns go last, so that the earlier ones keep their places.
+        let method = |has: bool, key: &'static str| if has { key } else { "" };
+        let _ = write!(
+            out,
+            ",{}",
+            method(c.interval.is_some(), d.method.difference_key())
+        );
+        test_cells(&mut out, c.test);
+        let _ = write!(
+            out,
+            ",{}",
+            method(
+                p.is_some_and(|p| p.interval.is_some()),
+                d.method.paired_key()
+            )
+        );
+        test_cells(&mut out, p.and_then(|p| p.test));
         out.push(b'\n');
     }
     out
@@ -744,31 +809,47 @@ pub fn excluded_csv(d: &Decoupling) -> Vec<u8> {
     out
 }
 
-/// The results as JSON (`a`, `b`, `bootstrap`, `species`, `regressions`, `excluded`,
+/// The results as JSON (`a`, `b`, `interval_method`, `level`, `bootstrap`, `species`, `regressions`, `excluded`,
 /// `pruned_tips`, `errors`); absent values are left out.
 pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Value {
     let summary =
         |s: &comparative::decoupling::Summary| json!({"n": s.n, "mean": s.mean, "sd": s.sd});
+    let test = |t: Option<Test>| {
+        json!({
+            "t": t.map(|t| t.t), "df": t.map(|t| t.df), "p_value": t.map(|t| t.p),
+            "p_holm": t.and_then(|t| t.p_holm), "p_bh": t.and_then(|t| t.p_bh),
+        })
+    };
+    // A test's keys sit beside the interval's in the same object.
+    let with_test = |mut v: serde_json::Value, t: Option<Test>| {
+        if let (Some(o), serde_json::Value::Object(t)) = (v.as_object_mut(), test(t)) {
+            o.extend(t);
+        }
+        v
+    };
     let species: Vec<_> = d
         .species
         .iter()
         .map(|r| {
             let c = &r.comparison;
-            json!({
+            let species = json!({
                 "species": r.species,
                 "a": summary(&c.a),
                 "b": summary(&c.b),
                 "difference": c.difference,
                 "difference_ci_low": c.interval.map(|i| i.low),
                 "difference_ci_high": c.interval.map(|i| i.high),
+                "interval_method": c.interval.map(|_| d.method.difference_key()),
                 "hedges_g": c.hedges_g,
                 "overlap": c.overlap,
                 "superiority": c.superiority,
-                "paired": c.paired.as_ref().map(|p| json!({
+                "paired": c.paired.as_ref().map(|p| with_test(json!({
                     "n": p.summary.n, "mean": p.summary.mean, "sd": p.summary.sd,
                     "ci_low": p.interval.map(|i| i.low), "ci_high": p.interval.map(|i| i.high),
-                })),
-            })
+                    "interval_method": p.interval.map(|_| d.method.paired_key()),
+                }), p.test)),
+            });
+            with_test(species, c.test)
         })
         .collect();
     let regressions: Vec<_> = d
@@ -794,6 +875,11 @@ pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Valu
     let mut v = json!({
         "a": {"mechanism": d.a.mechanism, "key": d.a.key},
         "b": {"mechanism": d.b.mechanism, "key": d.b.key},
+        "interval_method": match d.method {
+            IntervalMethod::T => "t",
+            IntervalMethod::Bootstrap => "bootstrap",
+        },
+        "level": d.bootstrap.level,
         "bootstrap": {"replicates": d.bootstrap.replicates, "seed": d.bootstrap.seed, "level": d.bootstrap.level},
         "species": species,
         "regressions": regressions,
@@ -897,6 +983,10 @@ pub fn figures(d: &Decoupling, (a, b): (&str, &str), style: &FigureStyle) -> Vec
                 &difference,
                 &lines,
                 d.bootstrap.level,
+                match d.method {
+                    IntervalMethod::T => "Welch t",
+                    IntervalMethod::Bootstrap => "percentile bootstrap",
+                },
                 &excluded,
                 style,
             ),
@@ -1095,11 +1185,14 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         covariates.as_ref().map(|(_, c)| c),
         tree.as_ref().map(|(_, t)| t),
         args.lambda,
-        Bootstrap {
-            replicates: args.bootstrap,
-            seed: args.seed,
-            ..Bootstrap::default()
-        },
+        (
+            args.interval.into(),
+            Bootstrap {
+                replicates: args.bootstrap,
+                seed: args.seed,
+                ..Bootstrap::default()
+            },
+        ),
     );
     let errs: Vec<_> = errors
         .iter()

@@ -1,6 +1,6 @@
 //! The decoupling figures: species mean of one quantity against the other with ± SD bars
 //! and the line of equality, and the per-species difference against a covariate with its
-//! bootstrap interval and the fitted OLS and PGLS lines.
+//! confidence interval and the fitted OLS and PGLS lines.
 //!
 //! Both are hand-drawn on [`Axes`] in the figures' style. Species names stand beside their
 //! points, each at the nearest spot that covers no marker, bar, line or other name
@@ -40,7 +40,7 @@ pub struct DifferencePoint {
     pub x: f64,
     /// Difference a − b.
     pub y: f64,
-    /// Bootstrap interval of the difference (low, high), when there is one.
+    /// Confidence interval of the difference (low, high), when there is one.
     pub ci: Option<(f64, f64)>,
 }
 
@@ -691,8 +691,8 @@ pub fn species_means_svg(
     doc.finish()
 }
 
-/// The difference (a − b) of each species against a covariate, with bootstrap intervals
-/// (at `ci_level`, such as 0.95) as vertical bars, the fitted lines (each its own colour
+/// The difference (a − b) of each species against a covariate, with confidence intervals
+/// (at `ci_level`, such as 0.95, made by `ci_method`, such as "Welch t") as vertical bars, the fitted lines (each its own colour
 /// and dash) and the line of no difference; species without finite values are left out.
 pub fn difference_svg(
     points: &[DifferencePoint],
@@ -700,6 +700,7 @@ pub fn difference_svg(
     y_label: &str,
     lines: &[FittedLine],
     ci_level: f64,
+    ci_method: &str,
     left_out: &[LeftOut],
     style: &FigureStyle,
 ) -> String {
@@ -738,9 +739,9 @@ pub fn difference_svg(
     let (x, y) = (padded(x0, x1), padded(y0, y1));
     let zero = y.0 < 0.0 && 0.0 < y.1;
     let level = if ci_level.is_finite() && ci_level > 0.0 && ci_level < 1.0 {
-        format!("{} % bootstrap CI", num(ci_level * 100.0))
+        format!("{} % {ci_method} CI", num(ci_level * 100.0))
     } else {
-        "bootstrap CI".to_owned()
+        format!("{ci_method} CI")
     };
     let mut entries = vec![(
         Swatch::Marker {
@@ -780,7 +781,7 @@ pub fn difference_svg(
     if without > 0 {
         notes.push(vec![(
             format!(
-                "No interval for {}: a bootstrap interval needs two values of each quantity.",
+                "No interval for {}: an interval needs two values of each quantity.",
                 species_count(without)
             ),
             false,
@@ -1096,6 +1097,7 @@ mod tests {
             "Oral KT − pharyngeal KT",
             &lines(),
             0.95,
+            "Welch t",
             &left_out,
             &FigureStyle::default(),
         );
@@ -1125,7 +1127,7 @@ mod tests {
             "Bus cus",
             "Cus dus",
             "Diet breadth",
-            "species difference, 95 % bootstrap CI",
+            "species difference, 95 % Welch t CI",
         ] {
             assert!(t.iter().any(|s| s == label), "{label} missing in {t:?}");
         }
@@ -1136,7 +1138,7 @@ mod tests {
             "{t:?}"
         );
         labels_keep_clear(&doc);
-        let empty = difference_svg(&[], "x", "y", &[], 0.95, &[], &FigureStyle::default());
+        let empty = difference_svg(&[], "x", "y", &[], 0.95, "t", &[], &FigureStyle::default());
         assert!(texts(&parse(&empty)).contains(&"no values to plot".to_owned()));
     }
 
@@ -1148,6 +1150,7 @@ mod tests {
             "y",
             &lines(),
             0.95,
+            "t",
             &[],
             &FigureStyle::default(),
         );
@@ -1211,7 +1214,7 @@ mod tests {
         };
         for svg in [
             species_means_svg(&means(), "a", "b", &style),
-            difference_svg(&differences(), "x", "y", &lines(), 0.95, &[], &style),
+            difference_svg(&differences(), "x", "y", &lines(), 0.95, "t", &[], &style),
         ] {
             let doc = parse(&svg);
             assert_eq!(doc.root_element().attribute("width"), Some("85mm"));
@@ -1257,6 +1260,7 @@ mod tests {
             "y",
             &steep,
             f64::NAN,
+            "t",
             &[],
             &FigureStyle::default(),
         );
