@@ -1990,29 +1990,165 @@ mod uncertainty {
     /// Table 3 digitized `k` times with deterministic pseudo-random jitter of `amplitude`
     /// (zero: identical replicates), as a landmark CSV with a `replicate` column.
     fn replicate_csv(k: usize, amplitude: f64) -> String {
-        let mut out = String::from("specimen,replicate,landmark,x,y\n");
+        replicate_csv_of(k, amplitude, &[(None, |f| f)], 0x2545_f491_4f6c_dd1d)
+    }
+
+    /// `k` jittered digitizations of fish 1-6 for each (species, geometry) entry: specimen
+    /// `f` takes the landmarks of Table 3 fish `geometry(f)`, and a `species` column is
+    /// written when the species is given; `seed` starts the jitter.
+    fn replicate_csv_of(
+        k: usize,
+        amplitude: f64,
+        sets: &[(Option<&str>, fn(usize) -> usize)],
+        seed: u64,
+    ) -> String {
+        let species = sets.iter().any(|(s, _)| s.is_some());
+        let mut out = String::from(if species {
+            "specimen,replicate,landmark,x,y,species\n"
+        } else {
+            "specimen,replicate,landmark,x,y\n"
+        });
         let rows: Vec<Vec<String>> = jawlink_fixtures::GRUBICH_WESTNEAT_2006_LANDMARKS
             .lines()
             .skip(1)
             .map(|l| l.trim().split(',').map(str::to_owned).collect())
             .filter(|c: &Vec<String>| c.len() == 4)
             .collect();
-        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut state: u64 = seed;
         let mut jitter = || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             amplitude * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
         };
-        for fish in 1..=6 {
-            for r in 1..=k {
-                for c in rows.iter().filter(|c| c[0] == fish.to_string()) {
-                    let (x, y): (f64, f64) = (c[2].parse().unwrap(), c[3].parse().unwrap());
-                    out += &format!("{fish},{r},{},{},{}\n", c[1], x + jitter(), y + jitter());
+        for (name, geometry) in sets {
+            let tail = name.map_or_else(String::new, |n| format!(",{n}"));
+            for fish in 1..=6 {
+                for r in 1..=k {
+                    let g = geometry(fish).to_string();
+                    for c in rows.iter().filter(|c| c[0] == g) {
+                        let (x, y): (f64, f64) = (c[2].parse().unwrap(), c[3].parse().unwrap());
+                        out += &format!(
+                            "{fish},{r},{},{},{}{tail}\n",
+                            c[1],
+                            x + jitter(),
+                            y + jitter()
+                        );
+                    }
                 }
             }
         }
         out
+    }
+
+    /// The `pharyngeal,kt` rows of `repeatability -f csv` on `files` (with `extra`), each
+    /// split into cells, and stderr.
+    fn kt_rows(files: &[&std::path::Path], extra: &[&str]) -> (Vec<Vec<String>>, String) {
+        let out = jawlink()
+            .arg("repeatability")
+            .args(files)
+            .args(["-m", "pharyngeal", "-f", "csv"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| l.starts_with("pharyngeal,kt,"))
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect();
+        (rows, String::from_utf8_lossy(&out.stderr).into_owned())
+    }
+
+    /// Issue 22: fish numbered 1-6 in two species (or two files) are 12 fish, not 6 digitized
+    /// twice as often; R is reported pooled and per species, each species' R that of its
+    /// fish alone.
+    #[test]
+    fn repeatability_keys_specimens_by_species_and_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, text: String| {
+            let path = dir.path().join(name);
+            std::fs::write(&path, text).unwrap();
+            path
+        };
+        // Species B's fish 1 has Table 3 fish 6's geometry, and so on: pooled by id, each
+        // "specimen" would mix two fish and R would collapse.
+        let reversed: fn(usize) -> usize = |f| 7 - f;
+        let same: fn(usize) -> usize = |f| f;
+        let both = write(
+            "both.csv",
+            replicate_csv_of(
+                2,
+                0.02,
+                &[(Some("Aus bus"), same), (Some("Bus cus"), reversed)],
+                7,
+            ),
+        );
+        let (rows, _) = kt_rows(&[&both], &[]);
+        // Pooled first (species empty), then one row per species.
+        assert_eq!(rows.len(), 3, "{rows:?}");
+        let cells = |r: &Vec<String>| (r[2].clone(), r[3].clone(), r[10].clone());
+        assert_eq!(cells(&rows[0]), ("12".into(), "2.0".into(), String::new()));
+        assert_eq!(
+            cells(&rows[1]),
+            ("6".into(), "2.0".into(), "Aus bus".into())
+        );
+        assert_eq!(
+            cells(&rows[2]),
+            ("6".into(), "2.0".into(), "Bus cus".into())
+        );
+        // Each species' R is that of a file with its rows alone.
+        let a_alone = write(
+            "a.csv",
+            replicate_csv_of(
+                2,
+                0.02,
+                &[(Some("Aus bus"), same), (Some("Bus cus"), reversed)],
+                7,
+            )
+            .lines()
+            .filter(|l| !l.ends_with(",Bus cus"))
+            .map(|l| format!("{l}\n"))
+            .collect(),
+        );
+        let (alone, _) = kt_rows(&[&a_alone], &[]);
+        assert_eq!(alone.len(), 1, "one species: the pooled row only");
+        assert_eq!(alone[0][..10], rows[1][..10]);
+        let r: f64 = rows[1][4].parse().unwrap();
+        assert!(
+            r > 0.9,
+            "R of six fish digitized twice with small jitter: {r}"
+        );
+
+        // Two files without species: ids are per file, 12 fish again, with a note.
+        let first = write("first.csv", replicate_csv_of(2, 0.02, &[(None, same)], 7));
+        let second = write(
+            "second.csv",
+            replicate_csv_of(2, 0.02, &[(None, reversed)], 9),
+        );
+        let (rows, stderr) = kt_rows(&[&first, &second], &[]);
+        assert_eq!(rows.len(), 1);
+        assert_eq!((rows[0][2].as_str(), rows[0][3].as_str()), ("12", "2.0"));
+        assert!(
+            stderr.contains("6 specimen id(s) recur in several files")
+                && stderr.contains("--files-are-sessions"),
+            "{stderr}"
+        );
+        // Read as sessions of the same fish, the ids match across the files: 6 specimens of
+        // 4 digitizations, each mixing two fish here, so R drops.
+        let (sessions, stderr) = kt_rows(&[&first, &second], &["--files-are-sessions"]);
+        assert_eq!(
+            (sessions[0][2].as_str(), sessions[0][3].as_str()),
+            ("6", "4.0")
+        );
+        assert!(!stderr.contains("recur"), "{stderr}");
+        let pooled: f64 = sessions[0][4].parse().unwrap();
+        assert!(pooled < r - 0.3, "{pooled} against {r}");
     }
 
     /// Repeated digitizations are one specimen each in a survey (n counts fish, not
@@ -2099,7 +2235,7 @@ mod uncertainty {
         );
         let keys = std::fs::read_to_string(out_dir.join("repeatability.csv")).unwrap();
         assert!(keys.starts_with(
-            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note\n"
+            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n"
         ));
         let kt: Vec<&str> = keys
             .lines()

@@ -2,10 +2,12 @@
 //! and the digitization SD of every landmark, from specimens digitized more than once (the
 //! statistics are `comparative::repeatability`; docs/uncertainty.md).
 //!
-//! Digitizations of one specimen are the inputs' specimens with the same mechanism and id:
-//! rows with a `replicate` column in a landmark CSV, repeated `ID=` lines in a tpsDig file,
-//! the same id in several files (one file per digitizing session), or ids split by
-//! `--replicate-pattern`.
+//! Digitizations of one specimen are the inputs' specimens with the same mechanism, species,
+//! file and id: rows with a `replicate` column in a landmark CSV, repeated `ID=` lines in a
+//! tpsDig file, or ids split by `--replicate-pattern`. Ids are per file (every bundled set
+//! numbers its fish 1, 2, 3), so the same id in two files is two fish unless
+//! `--files-are-sessions` says the files are digitizing sessions of the same fish. R is
+//! reported pooled over the species and, where there are several, per species.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -20,6 +22,7 @@ use rayon::prelude::*;
 use regex::Regex;
 use serde_json::json;
 
+use super::survey::NO_SPECIES;
 use super::{Context, Status};
 use crate::cli::InputArgs;
 use crate::validation;
@@ -44,6 +47,10 @@ pub struct RepeatabilityArgs {
     /// replicate 2 of `fish3`); ids it does not match are kept whole.
     #[arg(long, value_name = "REGEX")]
     pub replicate_pattern: Option<String>,
+    /// The input files are digitizing sessions of the same specimens: the same species and
+    /// id in several files is one specimen (by default ids are per file).
+    #[arg(long)]
+    pub files_are_sessions: bool,
 }
 
 /// One digitization of a specimen that ran.
@@ -53,21 +60,57 @@ struct Digitization {
     report: Report,
 }
 
-/// One mechanism's specimens (id and digitizations), in first-seen order.
-type Specimens = Vec<(String, Vec<Digitization>)>;
+/// Which specimen a digitization is of: ids are unique only within a species and a file.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+struct SpecimenKey {
+    /// Species (the specimen's, else its set's, else [`NO_SPECIES`]).
+    species: String,
+    /// The file, unless the files are sessions of the same specimens.
+    file: Option<String>,
+    /// Specimen id (after `--replicate-pattern`).
+    id: String,
+}
 
-/// The repeatability of one mechanism's specimens.
+/// One mechanism's specimens (key and digitizations), in first-seen order.
+type Specimens = Vec<(SpecimenKey, Vec<Digitization>)>;
+
+/// The repeatability of a group of specimens (a mechanism's, or one species' of them).
 #[derive(Debug)]
-pub struct MechanismRepeatability {
-    /// Mechanism id.
-    pub mechanism: String,
+pub struct GroupRepeatability {
     /// Specimens (with at least one digitization that ran).
     pub specimens: usize,
     /// Specimens digitized at least twice.
     pub replicated: usize,
     /// Per summary key.
     pub keys: Vec<KeyRepeatability>,
-    /// Per landmark.
+}
+
+impl GroupRepeatability {
+    fn of<'a>(specimens: impl Iterator<Item = &'a (SpecimenKey, Vec<Digitization>)>) -> Self {
+        let specimens: Vec<_> = specimens.collect();
+        let reports: Vec<Vec<&Report>> = specimens
+            .iter()
+            .map(|(_, ds)| ds.iter().map(|d| &d.report).collect())
+            .collect();
+        Self {
+            specimens: specimens.len(),
+            replicated: specimens.iter().filter(|(_, d)| d.len() >= 2).count(),
+            keys: repeatability::by_key(&reports),
+        }
+    }
+}
+
+/// The repeatability of one mechanism's specimens.
+#[derive(Debug)]
+pub struct MechanismRepeatability {
+    /// Mechanism id.
+    pub mechanism: String,
+    /// Every specimen of the mechanism, all species pooled: its among-specimen variance
+    /// includes the differences between species.
+    pub pooled: GroupRepeatability,
+    /// Per species (name order), when the specimens are of two species or more.
+    pub species: Vec<(String, GroupRepeatability)>,
+    /// Per landmark, pooled over every specimen.
     pub landmarks: Vec<LandmarkSd>,
 }
 
@@ -108,6 +151,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
     // mechanism -> specimen -> digitizations, both in first-seen order.
     let mut groups: Vec<(String, Specimens)> = Vec::new();
     for (set, stream) in loaded {
+        let file = (!args.files_are_sessions).then(|| set.header.source.name.clone());
         let raws: Vec<_> = stream.collect();
         let results: Vec<_> = raws
             .into_par_iter()
@@ -122,9 +166,20 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                     )
                     .for_specimen(&raw.id)
                 })?;
-                let specimen = match raw.replicate {
+                let id = match raw.replicate {
                     Some(_) => raw.id.clone(),
                     None => split_id(pattern.as_ref(), &raw.id),
+                };
+                let species = raw
+                    .species
+                    .as_deref()
+                    .or(set.header.species.as_deref())
+                    .map_or(NO_SPECIES, str::trim)
+                    .to_owned();
+                let specimen = SpecimenKey {
+                    species,
+                    file: file.clone(),
+                    id,
                 };
                 Ok((
                     specimen,
@@ -156,26 +211,49 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
     let results: Vec<MechanismRepeatability> = groups
         .iter()
         .map(|(mechanism, specimens)| {
-            let reports: Vec<Vec<&Report>> = specimens
-                .iter()
-                .map(|(_, ds)| ds.iter().map(|d| &d.report).collect())
-                .collect();
             let coordinates: Vec<Vec<BTreeMap<String, Point>>> = specimens
                 .iter()
                 .map(|(_, ds)| ds.iter().map(|d| d.landmarks.clone()).collect())
                 .collect();
+            let mut names: Vec<&str> = specimens.iter().map(|(k, _)| k.species.as_str()).collect();
+            names.sort_unstable();
+            names.dedup();
+            let species = if names.len() < 2 {
+                Vec::new()
+            } else {
+                names
+                    .iter()
+                    .map(|n| {
+                        let of = specimens.iter().filter(|(k, _)| k.species == *n);
+                        ((*n).to_owned(), GroupRepeatability::of(of))
+                    })
+                    .collect()
+            };
             MechanismRepeatability {
                 mechanism: mechanism.clone(),
-                specimens: specimens.len(),
-                replicated: specimens.iter().filter(|(_, d)| d.len() >= 2).count(),
-                keys: repeatability::by_key(&reports),
+                pooled: GroupRepeatability::of(specimens.iter()),
+                species,
                 landmarks: repeatability::landmark_sd(&coordinates),
             }
         })
         .collect();
-    if results.iter().all(|r| r.replicated == 0) {
+    let recurring = ids_in_several_files(&groups);
+    if !recurring.is_empty() {
+        let shown: Vec<&str> = recurring.iter().take(5).map(String::as_str).collect();
         eprintln!(
-            "error: no specimen was digitized twice: give a `replicate` column (CSV), repeated IDs (tpsDig), the same ids in several files, or `--replicate-pattern`"
+            "note: {} specimen id(s) recur in several files ({}{}): read as different specimens, since ids are per file; give --files-are-sessions if the files are digitizing sessions of the same specimens",
+            recurring.len(),
+            shown.join(", "),
+            if recurring.len() > shown.len() {
+                ", …"
+            } else {
+                ""
+            }
+        );
+    }
+    if results.iter().all(|r| r.pooled.replicated == 0) {
+        eprintln!(
+            "error: no specimen was digitized twice: give a `replicate` column (CSV), repeated IDs (tpsDig), `--replicate-pattern`, or `--files-are-sessions` for the same ids in several files"
         );
         ctx.status.failed = true;
     }
@@ -204,9 +282,32 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
     ctx.status
 }
 
-/// Columns of `repeatability.csv`.
+/// `mechanism: species id` of the specimens whose species and id recur in several files
+/// (read apart, as ids are per file), in first-seen order.
+fn ids_in_several_files(groups: &[(String, Specimens)]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (mechanism, specimens) in groups {
+        for (i, (k, _)) in specimens.iter().enumerate() {
+            let again = specimens[..i]
+                .iter()
+                .any(|(j, _)| j.species == k.species && j.id == k.id && j.file != k.file);
+            let label = if k.species == NO_SPECIES {
+                format!("{mechanism} `{}`", k.id)
+            } else {
+                format!("{mechanism} {} `{}`", k.species, k.id)
+            };
+            if again && !out.contains(&label) {
+                out.push(label);
+            }
+        }
+    }
+    out
+}
+
+/// Columns of `repeatability.csv` (`species` last, so that the others keep their places;
+/// empty on the pooled rows).
 pub const KEYS_HEADER: &str =
-    "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note\n";
+    "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n";
 
 /// Columns of `digitization-error.csv`.
 pub const LANDMARKS_HEADER: &str = "mechanism,landmark,sd,sd_x,sd_y,n_specimens,df\n";
@@ -226,25 +327,37 @@ fn anova_cells(out: &mut Vec<u8>, a: &Anova) {
     }
 }
 
-/// `repeatability.csv`: one row per mechanism and summary key.
+/// The groups of a mechanism: the pooled one (no species), then each species'.
+fn groups_of(
+    m: &MechanismRepeatability,
+) -> impl Iterator<Item = (Option<&str>, &GroupRepeatability)> {
+    std::iter::once((None, &m.pooled)).chain(m.species.iter().map(|(s, g)| (Some(s.as_str()), g)))
+}
+
+/// `repeatability.csv`: one row per mechanism and summary key pooled over the species, then
+/// per species and key when there are several species.
 pub fn keys_csv(results: &[MechanismRepeatability]) -> Vec<u8> {
     let mut out = KEYS_HEADER.as_bytes().to_vec();
     for m in results {
-        for k in &m.keys {
-            csv_field(&mut out, &m.mechanism);
-            out.push(b',');
-            csv_field(&mut out, &k.key);
-            match &k.anova {
-                Ok(a) => {
-                    anova_cells(&mut out, a);
-                    out.extend_from_slice(b",\n");
+        for (species, g) in groups_of(m) {
+            for k in &g.keys {
+                csv_field(&mut out, &m.mechanism);
+                out.push(b',');
+                csv_field(&mut out, &k.key);
+                match &k.anova {
+                    Ok(a) => {
+                        anova_cells(&mut out, a);
+                        out.push(b',');
+                    }
+                    Err(e) => {
+                        // n_specimens, six empty cells, then the note.
+                        let _ = write!(out, ",{},,,,,,,", g.specimens);
+                        csv_field(&mut out, &e.to_string());
+                    }
                 }
-                Err(e) => {
-                    // n_specimens, six empty cells, then the note.
-                    let _ = write!(out, ",{},,,,,,,", m.specimens);
-                    csv_field(&mut out, &e.to_string());
-                    out.push(b'\n');
-                }
+                out.push(b',');
+                csv_field(&mut out, species.unwrap_or(""));
+                out.push(b'\n');
             }
         }
     }
@@ -273,17 +386,25 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
     let keys: Vec<_> = results
         .iter()
         .flat_map(|m| {
-            m.keys.iter().map(move |k| match &k.anova {
-                Ok(a) => json!({
-                    "mechanism": m.mechanism, "key": k.key, "n_specimens": a.specimens,
-                    "replicates": a.n0, "r": a.r, "r_se": a.r_se,
-                    "me_percent": a.me_percent(), "within_sd": a.within_sd(),
-                    "among_sd": a.among_sd(),
-                }),
-                Err(e) => json!({
-                    "mechanism": m.mechanism, "key": k.key, "n_specimens": m.specimens,
-                    "note": e.to_string(),
-                }),
+            groups_of(m).flat_map(move |(species, g)| {
+                g.keys.iter().map(move |k| {
+                    let mut v = match &k.anova {
+                        Ok(a) => json!({
+                            "mechanism": m.mechanism, "key": k.key, "n_specimens": a.specimens,
+                            "replicates": a.n0, "r": a.r, "r_se": a.r_se,
+                            "me_percent": a.me_percent(), "within_sd": a.within_sd(),
+                            "among_sd": a.among_sd(),
+                        }),
+                        Err(e) => json!({
+                            "mechanism": m.mechanism, "key": k.key, "n_specimens": g.specimens,
+                            "note": e.to_string(),
+                        }),
+                    };
+                    if let (Some(s), Some(o)) = (species, v.as_object_mut()) {
+                        o.insert("species".into(), s.into());
+                    }
+                    v
+                })
             })
         })
         .collect();
@@ -301,41 +422,62 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
     json!({"repeatability": keys, "landmarks": landmarks})
 }
 
-/// The readable tables.
+/// One group's table of keys.
+fn key_table(s: &mut String, g: &GroupRepeatability) {
+    let kw = g.keys.iter().map(|k| k.key.len()).max().unwrap_or(3).max(3);
+    let _ = writeln!(
+        s,
+        "{:<kw$}  {:>6}  {:>6}  {:>8}  {:>8}  {:>8}  {:>10}  {:>10}",
+        "key", "n", "k", "R", "R_se", "ME%", "within_sd", "among_sd"
+    );
+    for k in &g.keys {
+        match &k.anova {
+            Ok(a) => {
+                let _ = writeln!(
+                    s,
+                    "{:<kw$}  {:>6}  {:>6}  {:>8}  {:>8}  {:>8}  {:>10}  {:>10}",
+                    k.key,
+                    a.specimens,
+                    format_value(a.n0),
+                    format!("{:.3}", a.r),
+                    format!("{:.3}", a.r_se),
+                    format!("{:.1}", a.me_percent()),
+                    format_value(a.within_sd()),
+                    format_value(a.among_sd()),
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(s, "{:<kw$}  {e}", k.key);
+            }
+        }
+    }
+}
+
+/// The readable tables: per mechanism, the keys pooled over species, then per species (when
+/// there are several), then the landmarks.
 pub fn table(results: &[MechanismRepeatability]) -> String {
     let mut s = String::new();
     for m in results {
-        let kw = m.keys.iter().map(|k| k.key.len()).max().unwrap_or(3).max(3);
-        let _ = writeln!(
-            s,
-            "{}: {} specimens, {} digitized more than once",
-            m.mechanism, m.specimens, m.replicated
-        );
-        let _ = writeln!(
-            s,
-            "{:<kw$}  {:>6}  {:>6}  {:>8}  {:>8}  {:>8}  {:>10}  {:>10}",
-            "key", "n", "k", "R", "R_se", "ME%", "within_sd", "among_sd"
-        );
-        for k in &m.keys {
-            match &k.anova {
-                Ok(a) => {
-                    let _ = writeln!(
-                        s,
-                        "{:<kw$}  {:>6}  {:>6}  {:>8}  {:>8}  {:>8}  {:>10}  {:>10}",
-                        k.key,
-                        a.specimens,
-                        format_value(a.n0),
-                        format!("{:.3}", a.r),
-                        format!("{:.3}", a.r_se),
-                        format!("{:.1}", a.me_percent()),
-                        format_value(a.within_sd()),
-                        format_value(a.among_sd()),
-                    );
-                }
-                Err(e) => {
-                    let _ = writeln!(s, "{:<kw$}  {e}", k.key);
-                }
-            }
+        for (species, g) in groups_of(m) {
+            let title = match species {
+                None if m.species.is_empty() => format!(
+                    "{}: {} specimens, {} digitized more than once",
+                    m.mechanism, g.specimens, g.replicated
+                ),
+                None => format!(
+                    "{}, {} species pooled: {} specimens, {} digitized more than once (R includes the differences between species)",
+                    m.mechanism,
+                    m.species.len(),
+                    g.specimens,
+                    g.replicated
+                ),
+                Some(sp) => format!(
+                    "\n{}, {sp}: {} specimens, {} digitized more than once",
+                    m.mechanism, g.specimens, g.replicated
+                ),
+            };
+            let _ = writeln!(s, "{title}");
+            key_table(&mut s, g);
         }
         if !m.landmarks.is_empty() {
             let lw = m
