@@ -1993,15 +1993,13 @@ mod uncertainty {
         replicate_csv_of(k, amplitude, &[(None, |f| f)], 0x2545_f491_4f6c_dd1d)
     }
 
+    /// A species (or none) and which Table 3 fish each of its fish 1-6 looks like.
+    type Entry<'a> = (Option<&'a str>, fn(usize) -> usize);
+
     /// `k` jittered digitizations of fish 1-6 for each (species, geometry) entry: specimen
     /// `f` takes the landmarks of Table 3 fish `geometry(f)`, and a `species` column is
     /// written when the species is given; `seed` starts the jitter.
-    fn replicate_csv_of(
-        k: usize,
-        amplitude: f64,
-        sets: &[(Option<&str>, fn(usize) -> usize)],
-        seed: u64,
-    ) -> String {
+    fn replicate_csv_of(k: usize, amplitude: f64, sets: &[Entry<'_>], seed: u64) -> String {
         let species = sets.iter().any(|(s, _)| s.is_some());
         let mut out = String::from(if species {
             "specimen,replicate,landmark,x,y,species\n"
@@ -2214,6 +2212,149 @@ mod uncertainty {
         );
     }
 
+    /// Issue 22: a fish digitized k times is measured with the SD of a mean of k errors,
+    /// √(Σσᵢ²)/k, not with its first digitization's σ₁; the species' measurement_sd is the
+    /// root mean square of those over its fish, and its mean's SD that over √n.
+    #[test]
+    fn averaged_digitizations_carry_the_error_of_their_mean() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("reps.csv");
+        std::fs::write(&input, replicate_csv(3, 0.06)).unwrap();
+        let error = [
+            "--digitization-error",
+            "0.02",
+            "--replicates",
+            "200",
+            "--seed",
+            "5",
+        ];
+        let common = ["-m", "pharyngeal", "--species", "Sciaenops ocellatus"];
+        // Each digitization's propagated SD of kt, from `run`.
+        let run_dir = dir.path().join("run");
+        let out = jawlink()
+            .arg("run")
+            .arg(&input)
+            .args(common)
+            .args(error)
+            .arg("--out")
+            .arg(&run_dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(run_dir.join("uncertainty.csv")).unwrap();
+        let sds: Vec<f64> = text
+            .lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|c| c[4] == "kt")
+            .map(|c| c[7].parse().unwrap())
+            .collect();
+        assert_eq!(sds.len(), 18);
+        let fish: Vec<f64> = sds
+            .chunks(3)
+            .map(|c| c.iter().map(|s| s * s).sum::<f64>().sqrt() / 3.0)
+            .collect();
+        let rms = |v: &[f64]| (v.iter().map(|s| s * s).sum::<f64>() / v.len() as f64).sqrt();
+        let want = rms(&fish);
+        let first_only = rms(&sds.iter().step_by(3).copied().collect::<Vec<_>>());
+        // The mean of three is about √3 times more precise than one digitization.
+        assert!(want < 0.7 * first_only, "{want} {first_only}");
+
+        let out_dir = dir.path().join("survey");
+        let out = jawlink()
+            .arg("survey")
+            .arg(&input)
+            .args(common)
+            .args(error)
+            .args(["-k", "kt", "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let groups = std::fs::read_to_string(out_dir.join("measurement-error.csv")).unwrap();
+        assert!(groups.starts_with(
+            "species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n"
+        ));
+        let row: Vec<&str> = groups.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!((row[0], row[3], row[7]), ("Sciaenops ocellatus", "6", "6"));
+        let (m, mean_sd): (f64, f64) = (row[6].parse().unwrap(), row[8].parse().unwrap());
+        assert!((m - want).abs() < 1e-12 * want, "{m} against {want}");
+        assert!((mean_sd - want / 6f64.sqrt()).abs() < 1e-12 * want);
+    }
+
+    /// Species differences compare the means with the error of the means; stdout prints the
+    /// count and the closest few, the CSV every pair.
+    #[test]
+    fn species_differences_weigh_means_against_the_error_of_means() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = jawlink()
+            .args(["survey", "fixtures/specimens/oral-sciaenops-ocellatus.toml"])
+            .args([
+                "fixtures/specimens/oral-cheilinus-chlorourus.toml",
+                "-k",
+                "kt",
+            ])
+            .args([
+                "--digitization-error",
+                "0.05",
+                "--replicates",
+                "200",
+                "--out",
+            ])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        let groups = read(&dir, "measurement-error.csv");
+        let mean_sd: Vec<(String, f64, f64)> = groups
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                (
+                    c[0].to_owned(),
+                    c[3].parse::<f64>().unwrap(),
+                    c[6].parse().unwrap(),
+                )
+            })
+            .collect();
+        let pairs = read(&dir, "species-differences.csv");
+        assert!(pairs.starts_with(
+            "mechanism,key,species_a,species_b,difference,measurement_sd,within_measurement_error,n_a,n_b,mean_measurement_sd\n"
+        ));
+        assert_eq!(pairs.lines().count(), 2);
+        let row: Vec<&str> = pairs.lines().nth(1).unwrap().split(',').collect();
+        let (d, single, of_means): (f64, f64, f64) = (
+            row[4].parse().unwrap(),
+            row[5].parse().unwrap(),
+            row[9].parse().unwrap(),
+        );
+        // √(m_a²/n_a + m_b²/n_b) from the groups' own rows.
+        let want = mean_sd
+            .iter()
+            .map(|(_, n, m)| m * m / n)
+            .sum::<f64>()
+            .sqrt();
+        assert!((of_means - want).abs() < 1e-12 * want);
+        assert!(of_means < single);
+        assert_eq!(row[6], (d.abs() < of_means).to_string());
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let within = usize::from(d.abs() < of_means);
+        assert!(
+            stdout.contains(&format!(": {within} of 1 pairs; all 1 pairs in ")),
+            "{stdout}"
+        );
+    }
+
     #[test]
     fn repeatability_of_replicate_digitizations_feeds_back_as_the_error() {
         let dir = tempfile::tempdir().unwrap();
@@ -2362,14 +2503,13 @@ mod uncertainty {
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(stdout.contains("measurement_sd"), "{stdout}");
         let groups = read(&dir, "measurement-error.csv");
-        assert!(
-            groups
-                .starts_with("species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured\n")
-        );
+        assert!(groups.starts_with(
+            "species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n"
+        ));
         assert_eq!(groups.lines().count(), 3);
         let pairs = read(&dir, "species-differences.csv");
         let row: Vec<&str> = pairs.lines().nth(1).unwrap().split(',').collect();
-        let (d, m): (f64, f64) = (row[4].parse().unwrap(), row[5].parse().unwrap());
+        let (d, m): (f64, f64) = (row[4].parse().unwrap(), row[9].parse().unwrap());
         assert_eq!(row[6], (d.abs() < m).to_string());
         // Without the option, survey's outputs are as before.
         let plain = jawlink()

@@ -305,7 +305,7 @@ pub fn compare(
 /// the species with a Welch test (for [`Comparison::test`]) and, apart, the species with a
 /// paired test (for [`Paired::test`]).
 pub fn adjust_across_species(comparisons: &mut [Comparison]) {
-    fn adjust<'a>(tests: Vec<&'a mut Test>) {
+    fn adjust(tests: Vec<&mut Test>) {
         let p: Vec<f64> = tests.iter().map(|t| t.p).collect();
         let (h, b) = (holm(&p), benjamini_hochberg(&p));
         for ((t, h), b) in tests.into_iter().zip(h).zip(b) {

@@ -2,6 +2,7 @@
 //! `Specimen` and `Report` only, never a particular linkage, and do no I/O.
 
 pub mod decoupling;
+pub mod mean_error;
 pub mod multiple;
 pub mod regression;
 pub mod repeatability;

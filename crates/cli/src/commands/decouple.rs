@@ -982,11 +982,13 @@ pub fn figures(d: &Decoupling, (a, b): (&str, &str), style: &FigureStyle) -> Vec
                 &covariate_label(c),
                 &difference,
                 &lines,
-                d.bootstrap.level,
-                match d.method {
-                    IntervalMethod::T => "Welch t",
-                    IntervalMethod::Bootstrap => "percentile bootstrap",
-                },
+                (
+                    d.bootstrap.level,
+                    match d.method {
+                        IntervalMethod::T => "Welch t",
+                        IntervalMethod::Bootstrap => "percentile bootstrap",
+                    },
+                ),
                 &excluded,
                 style,
             ),

@@ -1,11 +1,14 @@
 //! `jawlink survey --digitization-error`: the propagated measurement SD beside the
 //! between-specimen SD of every species, mechanism and key, and the pairs of species whose
-//! difference is smaller than their measurement error (definitions in docs/uncertainty.md).
+//! difference of means is smaller than the measurement error of those means (definitions in
+//! docs/uncertainty.md).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
+use std::path::Path;
 
+use comparative::mean_error::sd_of_group_mean;
 use comparative::uncertainty::SpecimenUncertainty;
 use serde_json::{Value, json};
 
@@ -50,6 +53,13 @@ impl MeasurementErrors {
                 .get(&(g.species.clone(), g.mechanism.clone(), g.key.clone()))?;
         (*n > 0).then(|| ((sum / *n as f64).sqrt(), *n))
     }
+
+    /// The measurement SD of the group's mean over its specimens, m/√n
+    /// ([`sd_of_group_mean`]).
+    pub fn of_mean(&self, g: &Group) -> Option<f64> {
+        let (m, _) = self.of(g)?;
+        sd_of_group_mean(m * m, g.values.len())
+    }
 }
 
 /// Two species compared on one mechanism and key.
@@ -67,15 +77,29 @@ pub struct Difference {
     pub difference: f64,
     /// √(m_a² + m_b²): the measurement SD of the difference between one specimen of each.
     pub measurement_sd: f64,
+    /// Specimens of a.
+    pub n_a: usize,
+    /// Specimens of b.
+    pub n_b: usize,
+    /// √(m_a²/n_a + m_b²/n_b): the measurement SD of the difference of the two means.
+    pub mean_measurement_sd: f64,
 }
 
 impl Difference {
-    /// Whether |difference| < measurement SD: the species differ by less than the error of
-    /// measuring one specimen of each.
+    /// Whether |difference| < the measurement SD of the difference of the means: the species'
+    /// means differ by less than the error with which those means are measured.
     pub fn within_measurement_error(&self) -> bool {
-        self.difference.abs() < self.measurement_sd
+        self.difference.abs() < self.mean_measurement_sd
+    }
+
+    /// |difference| in units of its measurement SD (the smallest are the closest calls).
+    fn ratio(&self) -> f64 {
+        self.difference.abs() / self.mean_measurement_sd
     }
 }
+
+/// How many pairs within measurement error the table prints; the CSV has them all.
+pub const PRINTED_PAIRS: usize = 10;
 
 /// Every pair of species with the same mechanism and key, both with a mean and a
 /// measurement SD.
@@ -87,9 +111,14 @@ pub fn differences(survey: &Survey, errors: &MeasurementErrors) -> Vec<Differenc
             if a.mechanism != b.mechanism || a.key != b.key || a.species == b.species {
                 continue;
             }
-            let (Some(ma), Some(mb), Some((ea, _)), Some((eb, _))) =
-                (a.mean(), b.mean(), errors.of(a), errors.of(b))
-            else {
+            let (Some(ma), Some(mb), Some((ea, _)), Some((eb, _)), Some(sa), Some(sb)) = (
+                a.mean(),
+                b.mean(),
+                errors.of(a),
+                errors.of(b),
+                errors.of_mean(a),
+                errors.of_mean(b),
+            ) else {
                 continue;
             };
             out.push(Difference {
@@ -99,6 +128,9 @@ pub fn differences(survey: &Survey, errors: &MeasurementErrors) -> Vec<Differenc
                 species_b: b.species.clone(),
                 difference: ma - mb,
                 measurement_sd: (ea * ea + eb * eb).sqrt(),
+                n_a: a.values.len(),
+                n_b: b.values.len(),
+                mean_measurement_sd: (sa * sa + sb * sb).sqrt(),
             });
         }
     }
@@ -109,8 +141,10 @@ fn opt(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_owned(), format_value)
 }
 
-/// The readable tables: SDs per group, then the pairs within measurement error.
-pub fn table(survey: &Survey, errors: &MeasurementErrors) -> String {
+/// The readable tables: SDs per group, then how many pairs of species are within the
+/// measurement error of their means and the [`PRINTED_PAIRS`] closest of them; `out` is the
+/// directory `species-differences.csv` (every pair) is written to, if any.
+pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) -> String {
     let groups = survey.groups();
     let w = |f: fn(&Group) -> usize, min: usize| {
         groups.iter().map(|g| f(g)).max().unwrap_or(0).max(min)
@@ -125,49 +159,74 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>14}",
-        "species", "mechanism", "key", "n", "between_sd", "measurement_sd"
+        "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>14}  {:>19}",
+        "species", "mechanism", "key", "n", "between_sd", "measurement_sd", "mean_measurement_sd"
     );
     for g in &groups {
         let _ = writeln!(
             s,
-            "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>14}",
+            "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>14}  {:>19}",
             g.species,
             g.mechanism,
             g.key,
             g.values.len(),
             opt(g.sd()),
-            opt(errors.of(g).map(|(m, _)| m))
+            opt(errors.of(g).map(|(m, _)| m)),
+            opt(errors.of_mean(g)),
         );
     }
-    let within: Vec<Difference> = differences(survey, errors)
-        .into_iter()
-        .filter(Difference::within_measurement_error)
+    let all = differences(survey, errors);
+    let mut within: Vec<&Difference> = all
+        .iter()
+        .filter(|d| d.within_measurement_error())
         .collect();
-    if !within.is_empty() {
+    // The closest calls first: the smallest difference relative to its error.
+    within.sort_by(|a, b| a.ratio().total_cmp(&b.ratio()));
+    if all.is_empty() {
+        return s;
+    }
+    let where_all = match out {
+        Some(dir) => format!(
+            "all {} pairs in {}",
+            all.len(),
+            dir.join("species-differences.csv").display()
+        ),
+        None => format!(
+            "--out DIR writes all {} pairs to species-differences.csv",
+            all.len()
+        ),
+    };
+    let _ = writeln!(
+        s,
+        "\nspecies whose means differ by less than the measurement error of the difference of means (|mean_a − mean_b| < √(m_a²/n_a + m_b²/n_b)): {} of {} pairs{}; {where_all}",
+        within.len(),
+        all.len(),
+        if within.len() > PRINTED_PAIRS {
+            format!(", the {PRINTED_PAIRS} closest")
+        } else {
+            String::new()
+        },
+    );
+    for d in within.iter().take(PRINTED_PAIRS) {
         let _ = writeln!(
             s,
-            "\nspecies differences smaller than their measurement error (|difference| < √(m_a² + m_b²))"
+            "{} {}: {} − {} = {} (measurement SD of the difference of means {})",
+            d.mechanism,
+            d.key,
+            d.species_a,
+            d.species_b,
+            format_value(d.difference),
+            format_value(d.mean_measurement_sd)
         );
-        for d in within {
-            let _ = writeln!(
-                s,
-                "{} {}: {} − {} = {} (measurement SD {})",
-                d.mechanism,
-                d.key,
-                d.species_a,
-                d.species_b,
-                format_value(d.difference),
-                format_value(d.measurement_sd)
-            );
-        }
     }
     s
 }
 
 /// `measurement-error.csv`: one row per species, mechanism and key.
 pub fn groups_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
-    let mut out = b"species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured\n".to_vec();
+    let mut out =
+        b"species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n"
+            .to_vec();
     for g in survey.groups() {
         csv_field(&mut out, &g.species);
         out.push(b',');
@@ -182,7 +241,11 @@ pub fn groups_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
                 number(&mut out, v);
             }
         }
-        let _ = writeln!(out, ",{}", m.map_or(0, |(_, n)| n));
+        let _ = write!(out, ",{},", m.map_or(0, |(_, n)| n));
+        if let Some(v) = errors.of_mean(g) {
+            number(&mut out, v);
+        }
+        out.push(b'\n');
     }
     out
 }
@@ -190,7 +253,7 @@ pub fn groups_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
 /// `species-differences.csv`: every pair of species on one mechanism and key.
 pub fn differences_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
     let mut out =
-        b"mechanism,key,species_a,species_b,difference,measurement_sd,within_measurement_error\n"
+        b"mechanism,key,species_a,species_b,difference,measurement_sd,within_measurement_error,n_a,n_b,mean_measurement_sd\n"
             .to_vec();
     for d in differences(survey, errors) {
         for f in [&d.mechanism, &d.key, &d.species_a, &d.species_b] {
@@ -200,7 +263,15 @@ pub fn differences_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
         number(&mut out, d.difference);
         out.push(b',');
         number(&mut out, d.measurement_sd);
-        let _ = writeln!(out, ",{}", d.within_measurement_error());
+        let _ = write!(
+            out,
+            ",{},{},{},",
+            d.within_measurement_error(),
+            d.n_a,
+            d.n_b
+        );
+        number(&mut out, d.mean_measurement_sd);
+        out.push(b'\n');
     }
     out
 }
@@ -220,6 +291,9 @@ pub fn json_members(survey: &Survey, errors: &MeasurementErrors) -> (Value, Valu
                 v["measurement_sd"] = json!(m);
                 v["n_measured"] = json!(n);
             }
+            if let Some(m) = errors.of_mean(g) {
+                v["mean_measurement_sd"] = json!(m);
+            }
             v
         })
         .collect();
@@ -228,7 +302,8 @@ pub fn json_members(survey: &Survey, errors: &MeasurementErrors) -> (Value, Valu
         .map(|d| {
             json!({"mechanism": d.mechanism, "key": d.key, "species_a": d.species_a,
                 "species_b": d.species_b, "difference": d.difference,
-                "measurement_sd": d.measurement_sd,
+                "measurement_sd": d.measurement_sd, "n_a": d.n_a, "n_b": d.n_b,
+                "mean_measurement_sd": d.mean_measurement_sd,
                 "within_measurement_error": d.within_measurement_error()})
         })
         .collect();
@@ -260,6 +335,32 @@ mod tests {
         }
     }
 
+    /// Many species: the table prints the closest few of the pairs within error and says
+    /// how many there are; the CSV has every pair.
+    #[test]
+    fn prints_the_closest_pairs_and_counts_the_rest() {
+        let mut survey = Survey::default();
+        let mut errors = MeasurementErrors::default();
+        for i in 0..20 {
+            let species = format!("S{i:02}");
+            // Means 1 + 0.0001·i², measured with SD 0.1: every pair is within error, and
+            // S00 and S01 are the closest.
+            let kt = 1.0 + 0.0001 * (i * i) as f64;
+            survey.add(&species, "oral", &[("kt".into(), kt)]);
+            errors.add(&species, "oral", &measured(0.1), |k| k == "kt");
+        }
+        let t = table(&survey, &errors, Some(Path::new("res")));
+        assert!(
+            t.contains(": 190 of 190 pairs, the 10 closest; all 190 pairs in res"),
+            "{t}"
+        );
+        assert_eq!(t.matches("oral kt: ").count(), PRINTED_PAIRS);
+        let first = t.lines().find(|l| l.starts_with("oral kt: ")).unwrap();
+        assert!(first.starts_with("oral kt: S00 − S01 = "), "{t}");
+        let csv = String::from_utf8(differences_csv(&survey, &errors)).unwrap();
+        assert_eq!(csv.lines().count(), 1 + 190);
+    }
+
     #[test]
     fn flags_a_difference_smaller_than_the_measurement_error() {
         let mut survey = Survey::default();
@@ -277,13 +378,28 @@ mod tests {
         let (m, n) = errors.of(&a).unwrap();
         assert_eq!(n, 2);
         assert!((m - (0.125f64).sqrt()).abs() < 1e-12);
+        // A's mean of 2 specimens is measured with SD √(0.125/2) = 0.25.
+        assert!((errors.of_mean(&a).unwrap() - 0.25).abs() < 1e-12);
         let d = differences(&survey, &errors);
         assert_eq!(d.len(), 3);
-        // A − B = −0.4 against √(0.125 + 0.01) ≈ 0.367: a real difference.
+        // A − B = 1.1 − 1.5 = −0.4 against the means' √(0.125/2 + 0.01) ≈ 0.269: the means
+        // differ (one specimen of each, √(0.125 + 0.01) ≈ 0.367, would not tell either).
+        assert!((d[0].mean_measurement_sd - (0.0625f64 + 0.01).sqrt()).abs() < 1e-12);
+        assert!((d[0].measurement_sd - (0.135f64).sqrt()).abs() < 1e-12);
         assert!(!d[0].within_measurement_error());
-        // A − C = −0.05 against √(0.125 + 0.04): within the error.
+        // A − C = −0.05 against √(0.0625 + 0.04) ≈ 0.32: within the error.
         assert!(d[1].within_measurement_error());
+        // B − C = 0.35 against √(0.01 + 0.04) ≈ 0.224: the means differ, although one
+        // specimen of each (the same SD here, n = 1) could not tell them apart any better.
+        assert!(!d[2].within_measurement_error());
         let csv = String::from_utf8(differences_csv(&survey, &errors)).unwrap();
         assert!(csv.contains("oral,kt,A,C,"));
+        let t = table(&survey, &errors, None);
+        assert!(
+            t.contains(": 1 of 3 pairs; --out DIR writes all 3 pairs"),
+            "{t}"
+        );
+        assert!(t.contains("oral kt: A − C = "), "{t}");
+        assert!(!t.contains("A − B"), "{t}");
     }
 }

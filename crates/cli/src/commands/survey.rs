@@ -501,9 +501,9 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     }
     let on = propagation.is_some();
     let text = match args.format {
-        OutputFormat::Table if on => {
-            (table(&survey) + &super::measurement_error::table(&survey, &measured)).into_bytes()
-        }
+        OutputFormat::Table if on => (table(&survey)
+            + &super::measurement_error::table(&survey, &measured, args.out.as_deref()))
+            .into_bytes(),
         OutputFormat::Table => table(&survey).into_bytes(),
         OutputFormat::Csv => groups_csv(&survey),
         OutputFormat::Json => {

@@ -692,15 +692,15 @@ pub fn species_means_svg(
 }
 
 /// The difference (a − b) of each species against a covariate, with confidence intervals
-/// (at `ci_level`, such as 0.95, made by `ci_method`, such as "Welch t") as vertical bars, the fitted lines (each its own colour
-/// and dash) and the line of no difference; species without finite values are left out.
+/// (at a level such as 0.95, made by a method such as "Welch t") as vertical bars, the fitted
+/// lines (each its own colour and dash) and the line of no difference; species without
+/// finite values are left out.
 pub fn difference_svg(
     points: &[DifferencePoint],
     x_label: &str,
     y_label: &str,
     lines: &[FittedLine],
-    ci_level: f64,
-    ci_method: &str,
+    (ci_level, ci_method): (f64, &str),
     left_out: &[LeftOut],
     style: &FigureStyle,
 ) -> String {
@@ -1096,8 +1096,7 @@ mod tests {
             "Diet breadth",
             "Oral KT − pharyngeal KT",
             &lines(),
-            0.95,
-            "Welch t",
+            (0.95, "Welch t"),
             &left_out,
             &FigureStyle::default(),
         );
@@ -1138,7 +1137,15 @@ mod tests {
             "{t:?}"
         );
         labels_keep_clear(&doc);
-        let empty = difference_svg(&[], "x", "y", &[], 0.95, "t", &[], &FigureStyle::default());
+        let empty = difference_svg(
+            &[],
+            "x",
+            "y",
+            &[],
+            (0.95, "t"),
+            &[],
+            &FigureStyle::default(),
+        );
         assert!(texts(&parse(&empty)).contains(&"no values to plot".to_owned()));
     }
 
@@ -1149,8 +1156,7 @@ mod tests {
             "x",
             "y",
             &lines(),
-            0.95,
-            "t",
+            (0.95, "t"),
             &[],
             &FigureStyle::default(),
         );
@@ -1214,7 +1220,7 @@ mod tests {
         };
         for svg in [
             species_means_svg(&means(), "a", "b", &style),
-            difference_svg(&differences(), "x", "y", &lines(), 0.95, "t", &[], &style),
+            difference_svg(&differences(), "x", "y", &lines(), (0.95, "t"), &[], &style),
         ] {
             let doc = parse(&svg);
             assert_eq!(doc.root_element().attribute("width"), Some("85mm"));
@@ -1259,8 +1265,7 @@ mod tests {
             "x",
             "y",
             &steep,
-            f64::NAN,
-            "t",
+            (f64::NAN, "t"),
             &[],
             &FigureStyle::default(),
         );
