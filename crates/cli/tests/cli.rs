@@ -2597,6 +2597,31 @@ mod kinematics {
             let ratio = |s: &serde_json::Value| s["ratios"]["kt_in_vivo"].as_f64().unwrap();
             assert_eq!((ratio(a) - ratio(b)).abs() < 1e-9, same_ratio);
         }
+        // Issue 22: with the jaw tip lost at frame 5 (the peak), the ratio takes both ranges
+        // over the frames both angles have, as the tidy strike's angles without frame 5
+        // give, and says so.
+        let tidy2 = strike(&tidy, "fish1_s2");
+        let range_without_5 = |name: &str| {
+            let v: Vec<f64> = tidy2["series"][name]["values"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != 5)
+                .map(|(_, v)| v.as_f64().unwrap())
+                .collect();
+            v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
+        };
+        let want = range_without_5("maxilla_angle") / range_without_5("lower_jaw_angle");
+        let got = s["ratios"]["kt_in_vivo"].as_f64().unwrap();
+        assert!((got - want).abs() < 1e-9 * want, "{got} {want}");
+        assert_eq!(
+            s["warnings"],
+            serde_json::json!([
+                "`kt_in_vivo` is taken over the frames where both `maxilla_angle` and `lower_jaw_angle` exist: frame(s) 5 have only one of them and are left out of both ranges"
+            ])
+        );
+        assert_eq!(tidy2["warnings"], serde_json::json!([]));
         // tpsDig SCALE (cm per pixel) applies: lengths are a hundredth of the tidy pixels.
         let g = |s: &serde_json::Value| {
             s["four_bar"]["links"]["ground"]["length_mean"]

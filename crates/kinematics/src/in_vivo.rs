@@ -10,7 +10,7 @@ use crate::error::KinematicsError;
 use crate::measure::{Series, index, unwrap};
 use crate::scheme::{FourBarJoints, KtLink, Unit};
 use crate::strike::Strike;
-use crate::summary::{mean_sd, ols_slope};
+use crate::summary::{matched_range_ratio, mean_sd, ols_slope};
 
 /// Names of the series a four-bar adds to a strike (rotations in radians, lengths in the
 /// file's unit), in output order.
@@ -51,8 +51,8 @@ pub struct InVivoFourBar {
     /// Rigidity of the ground, input, coupler and output links.
     pub rigidity: [LinkRigidity; 4],
     /// In-vivo KT as the ratio of ranges: range of the KT link's rotation (the scheme's
-    /// `kt_link`: output or coupler) over range of the input rotation across the strike
-    /// (always ≥ 0).
+    /// `kt_link`: output or coupler) over range of the input rotation across the frames
+    /// where both exist (always ≥ 0).
     pub kt_range: Option<f64>,
     /// In-vivo KT as the least-squares slope (with intercept) of the KT link's rotation on
     /// the input rotation over the opening phase.
@@ -176,12 +176,16 @@ pub(crate) fn four_bar(
         KtLink::Coupler => 1,
         KtLink::Output => 2,
     };
-    let kt_range = input
-        .summary
-        .range
-        .zip([&coupler, &output][kt - 1].summary.range)
-        .and_then(|(i, o)| (i > 0.0).then(|| o / i))
-        .filter(|k| k.is_finite());
+    let kt_series = [&coupler, &output][kt - 1];
+    let (kt_range, left_out) = matched_range_ratio(&kt_series.values, &input.values, frames);
+    if !left_out.is_empty() {
+        warnings.push(Warning::UnmatchedFrames {
+            ratio: "kt_range".to_owned(),
+            numerator: kt_series.name.clone(),
+            denominator: input.name.clone(),
+            frames: left_out,
+        });
+    }
     let end = input
         .summary
         .peak_index

@@ -75,6 +75,19 @@ pub enum Warning {
         /// Why.
         reason: String,
     },
+    /// A ratio of ranges was taken over the frames where both its series exist; these
+    /// frames have only one of them (a landmark missing there) and were left out of both
+    /// ranges.
+    UnmatchedFrames {
+        /// The ratio (a scheme ratio's name, or the four-bar's `kt_range`).
+        ratio: String,
+        /// Its numerator series.
+        numerator: String,
+        /// Its denominator series.
+        denominator: String,
+        /// Frame numbers left out.
+        frames: Vec<i64>,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -98,6 +111,19 @@ impl fmt::Display for Warning {
             ),
             Self::NoOpening => write!(f, "the input link never turns: no opening phase"),
             Self::Model { reason } => write!(f, "no model KT: {reason}"),
+            Self::UnmatchedFrames {
+                ratio,
+                numerator,
+                denominator,
+                frames,
+            } => {
+                let list: Vec<String> = frames.iter().map(i64::to_string).collect();
+                write!(
+                    f,
+                    "`{ratio}` is taken over the frames where both `{numerator}` and `{denominator}` exist: frame(s) {} have only one of them and are left out of both ranges",
+                    list.join(", ")
+                )
+            }
         }
     }
 }
@@ -107,8 +133,9 @@ impl fmt::Display for Warning {
 pub struct RatioValue {
     /// The ratio's name.
     pub name: String,
-    /// `range(numerator) / range(denominator)`; `None` when either range is absent or the
-    /// denominator's is zero.
+    /// `range(numerator) / range(denominator)`, both over the frames where both series exist
+    /// ([`summary::matched_range_ratio`]; a [`Warning::UnmatchedFrames`] names the frames
+    /// left out); `None` when either range is absent or the denominator's is zero.
     pub value: Option<f64>,
 }
 
@@ -159,21 +186,29 @@ pub fn measure(scheme: &Scheme, strike: &Strike) -> Result<StrikeKinematics, Kin
         .four_bar()
         .map(|j| in_vivo::four_bar(strike, j, scheme.rigidity_cv(), &mut series, &mut warnings))
         .transpose()?;
-    let range = |name: &str| {
-        series
-            .iter()
-            .find(|s| s.name == name)
-            .and_then(|s| s.summary.range)
-    };
+    let values = |name: &str| series.iter().find(|s| s.name == name).map(|s| &s.values);
     let ratios = scheme
         .ratios()
         .iter()
-        .map(|r| RatioValue {
-            name: r.name.clone(),
-            value: range(&r.numerator)
-                .zip(range(&r.denominator))
-                .and_then(|(n, d)| (d > 0.0).then(|| n / d))
-                .filter(|v| v.is_finite()),
+        .map(|r| {
+            let value = values(&r.numerator)
+                .zip(values(&r.denominator))
+                .and_then(|(n, d)| {
+                    let (value, left_out) = summary::matched_range_ratio(n, d, frames);
+                    if !left_out.is_empty() {
+                        warnings.push(Warning::UnmatchedFrames {
+                            ratio: r.name.clone(),
+                            numerator: r.numerator.clone(),
+                            denominator: r.denominator.clone(),
+                            frames: left_out,
+                        });
+                    }
+                    value
+                });
+            RatioValue {
+                name: r.name.clone(),
+                value,
+            }
         })
         .collect();
     Ok(StrikeKinematics {

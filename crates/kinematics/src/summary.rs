@@ -63,6 +63,47 @@ impl Summary {
     }
 }
 
+/// range(numerator) / range(denominator), both ranges taken over the frames where both
+/// series have a value, so that a landmark lost in one frame (often the peak) does not
+/// shorten one range and not the other; with the frame numbers where only one of the two
+/// has a value (left out). `None` when the denominator's range is 0 or there is no common
+/// frame.
+///
+/// ```
+/// use kinematics::summary::matched_range_ratio;
+/// // The denominator is missing at its peak, frame 12: both ranges end at frame 11.
+/// let (ratio, left_out) = matched_range_ratio(
+///     &[Some(0.0), Some(1.0), Some(3.0)],
+///     &[Some(0.0), Some(2.0), None],
+///     &[10, 11, 12],
+/// );
+/// assert_eq!((ratio, left_out), (Some(0.5), vec![12]));
+/// ```
+pub fn matched_range_ratio(
+    numerator: &[Option<f64>],
+    denominator: &[Option<f64>],
+    frames: &[i64],
+) -> (Option<f64>, Vec<i64>) {
+    let mut left_out = Vec::new();
+    let (mut num, mut den): (Vec<Option<f64>>, Vec<Option<f64>>) = (Vec::new(), Vec::new());
+    for (i, (n, d)) in numerator.iter().zip(denominator).enumerate() {
+        match (n, d) {
+            (Some(_), Some(_)) => {
+                num.push(*n);
+                den.push(*d);
+            }
+            (None, None) => {}
+            _ => left_out.extend(frames.get(i)),
+        }
+    }
+    let range = |v: &[Option<f64>]| Summary::of(v, &[]).range;
+    let ratio = range(&num)
+        .zip(range(&den))
+        .and_then(|(n, d)| (d > 0.0).then(|| n / d))
+        .filter(|v| v.is_finite());
+    (ratio, left_out)
+}
+
 /// Mean and sample standard deviation (n − 1) of the present values; the SD needs two.
 pub(crate) fn mean_sd(values: &[Option<f64>]) -> (Option<f64>, Option<f64>, usize) {
     let present = values.iter().flatten();
@@ -106,6 +147,28 @@ mod tests {
         );
         let s = Summary::of(&[None, Some(2.0), Some(5.0), Some(1.0)], &[0, 1, 2, 3]);
         assert_eq!((s.first, s.peak_frame), (None, Some(2)));
+    }
+
+    #[test]
+    fn ratios_use_the_frames_both_series_have() {
+        let frames = [0, 1, 2, 3, 4];
+        let num = [Some(0.0), Some(1.0), Some(2.0), Some(4.0), None];
+        let den = [Some(0.0), None, Some(4.0), Some(8.0), None];
+        // Frame 1 has only the numerator; frame 4 neither (not a mismatch).
+        let (r, left_out) = matched_range_ratio(&num, &den, &frames);
+        assert_eq!((r, left_out), (Some(0.5), vec![1]));
+        // Unmatched at the numerator's peak: its range shrinks with the denominator's.
+        let num = [Some(0.0), Some(1.0), Some(9.0)];
+        let den = [Some(0.0), Some(2.0), None];
+        assert_eq!(
+            matched_range_ratio(&num, &den, &[0, 1, 2]),
+            (Some(0.5), vec![2])
+        );
+        // No spread in the denominator, or no common frame: no ratio.
+        let flat = [Some(1.0), Some(1.0), Some(1.0)];
+        assert_eq!(matched_range_ratio(&num, &flat, &[0, 1, 2]).0, None);
+        let (r, left_out) = matched_range_ratio(&[Some(1.0), None], &[None, Some(2.0)], &[7, 8]);
+        assert_eq!((r, left_out), (None, vec![7, 8]));
     }
 
     #[test]
