@@ -2123,6 +2123,24 @@ mod uncertainty {
             "R of six fish digitized twice with small jitter: {r}"
         );
 
+        // Two species' files, each numbering its fish 1-6: 12 fish, R per species.
+        let (aus, bus) = (
+            write(
+                "aus.csv",
+                replicate_csv_of(2, 0.02, &[(Some("Aus bus"), same)], 7),
+            ),
+            write(
+                "bus.csv",
+                replicate_csv_of(2, 0.02, &[(Some("Bus cus"), reversed)], 9),
+            ),
+        );
+        let (two, stderr) = kt_rows(&[&aus, &bus], &[]);
+        assert_eq!(two.len(), 3, "{two:?}");
+        assert_eq!(cells(&two[0]), ("12".into(), "2.0".into(), String::new()));
+        assert_eq!(two[1][..10], alone[0][..10]);
+        assert_eq!(cells(&two[2]), ("6".into(), "2.0".into(), "Bus cus".into()));
+        assert!(!stderr.contains("recur"), "different species: {stderr}");
+
         // Two files without species: ids are per file, 12 fish again, with a note.
         let first = write("first.csv", replicate_csv_of(2, 0.02, &[(None, same)], 7));
         let second = write(

@@ -270,10 +270,13 @@ mod coverage {
         (share(unpaired), share(paired))
     }
 
+    /// The default intervals (Welch t and paired t) cover 95 ± 2 %; the percentile bootstrap
+    /// they replaced gave 79-92 % (unpaired) and 76-88 % (paired) on these simulations.
     #[test]
-    fn t_intervals_cover_95_percent_at_3_5_and_10_specimens() {
+    fn default_intervals_cover_95_percent_at_3_5_and_10_specimens() {
+        assert_eq!(IntervalMethod::default(), IntervalMethod::T);
         for (n, seed) in [(3, 3), (5, 5), (10, 10)] {
-            let sims = species(n, 2000, IntervalMethod::T, seed);
+            let sims = species(n, 2000, IntervalMethod::default(), seed);
             assert!(sims.iter().all(|c| c.interval.is_some()));
             let (unpaired, paired) = coverage(&sims);
             for (what, c) in [("welch", unpaired), ("paired", paired)] {
