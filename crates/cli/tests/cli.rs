@@ -1341,7 +1341,7 @@ output_pivot = [4.000, 0.000]
         assert!(
             texts
                 .iter()
-                .any(|t| t == "species difference, 95 % bootstrap CI"),
+                .any(|t| t == "species difference, 95 % Welch t CI"),
             "{texts:?}"
         );
         // Every species' CI bar spans the interval decouple.json gives.
@@ -1961,17 +1961,81 @@ mod decouple {
         }
         let csv = std::fs::read_to_string(dir.path().join("species.csv")).unwrap();
         assert_eq!(csv.lines().count(), 7);
-        assert!(csv.starts_with("species,a,b,a_n,a_mean"));
+        assert!(csv.starts_with(
+            "species,a,b,a_n,a_mean,a_sd,b_n,b_mean,b_sd,difference,difference_ci_low,difference_ci_high,hedges_g,overlap,superiority,paired_n,paired_mean,paired_sd,paired_ci_low,paired_ci_high,interval_method,t,df,p_value,p_holm,p_bh,paired_interval_method,paired_t,paired_df,paired_p_value,paired_p_holm,paired_p_bh\n"
+        ));
+        assert!(
+            csv.lines()
+                .skip(1)
+                .all(|l| l.contains(",welch_t,") && l.contains(",paired_t,"))
+        );
     }
 
     #[test]
-    fn the_seed_decides_the_intervals() {
-        let ci = |seed: &str| {
-            let v = json(decouple().args(["--seed", seed]));
+    fn the_seed_decides_the_bootstrap_intervals_only() {
+        let ci = |args: &[&str]| {
+            let v = json(decouple().args(args));
             v["species"][0]["difference_ci_low"].as_f64().unwrap()
         };
-        assert_eq!(ci("7"), ci("7"));
-        assert_ne!(ci("7"), ci("8"));
+        let boot = |seed| ci(&["--interval", "bootstrap", "--seed", seed]);
+        assert_eq!(boot("7"), boot("7"));
+        assert_ne!(boot("7"), boot("8"));
+        // The default t interval has no randomness.
+        assert_eq!(ci(&["--seed", "7"]), ci(&["--seed", "8"]));
+        assert_ne!(ci(&["--seed", "7"]), boot("7"));
+    }
+
+    /// The default intervals are Welch's and the paired t's, said in the output, and each
+    /// species' p values agree with its interval and are Holm- and BH-adjusted together.
+    #[test]
+    fn intervals_are_t_with_tests_adjusted_across_species() {
+        let v = json(decouple().args(["--covariates", COVARIATES]));
+        assert_eq!(
+            (v["interval_method"].as_str(), v["level"].as_f64()),
+            (Some("t"), Some(0.95))
+        );
+        let species = v["species"].as_array().unwrap();
+        let f = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("{k} {s}"));
+        for (family, pick) in [("welch_t", None), ("paired_t", Some("paired"))] {
+            let rows: Vec<&serde_json::Value> =
+                species.iter().map(|s| pick.map_or(s, |k| &s[k])).collect();
+            let (lo, hi) = match pick {
+                None => ("difference_ci_low", "difference_ci_high"),
+                Some(_) => ("ci_low", "ci_high"),
+            };
+            let p: Vec<f64> = rows.iter().map(|s| f(s, "p_value")).collect();
+            let m = p.len() as f64;
+            let mut order: Vec<usize> = (0..p.len()).collect();
+            order.sort_by(|&i, &j| p[i].total_cmp(&p[j]));
+            // Holm by hand: running maximum of (m − rank)·p over the sorted p values.
+            let mut running: f64 = 0.0;
+            for (rank, &i) in order.iter().enumerate() {
+                running = running.max(((m - rank as f64) * p[i]).min(1.0));
+                assert!((f(rows[i], "p_holm") - running).abs() < 1e-12, "{family}");
+            }
+            for s in &rows {
+                assert_eq!(s["interval_method"], family);
+                // p < 0.05 exactly where the 95 % interval leaves out 0.
+                let excludes = f(s, lo) > 0.0 || f(s, hi) < 0.0;
+                assert_eq!(f(s, "p_value") < 0.05, excludes, "{family} {s}");
+                assert!(f(s, "p_value") <= f(s, "p_bh") && f(s, "p_bh") <= f(s, "p_holm"));
+            }
+        }
+        // The paired t: df n − 1 and t = mean/(sd/√n) from the species' own numbers.
+        for s in species {
+            let pr = &s["paired"];
+            let n = f(pr, "n");
+            assert_eq!(f(pr, "df"), n - 1.0);
+            let t = f(pr, "mean") / (f(pr, "sd") / n.sqrt());
+            assert!((f(pr, "t") - t).abs() < 1e-9 * t.abs(), "{s}");
+        }
+        // The table says which intervals and tests it shows.
+        let out = decouple().output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.starts_with(
+            "functional decoupling: a = oral:maxillary_kt, b = pharyngeal:kt; difference a − b with its 95% Welch t CI (paired: paired t CI)\n"
+        ), "{text}");
+        assert!(text.contains("p_holm: Holm-adjusted over the 6 species tested"));
     }
 
     /// Stderr and the exit code of `decouple` with a tree (and covariates) written here.
@@ -2281,29 +2345,181 @@ mod uncertainty {
     /// Table 3 digitized `k` times with deterministic pseudo-random jitter of `amplitude`
     /// (zero: identical replicates), as a landmark CSV with a `replicate` column.
     fn replicate_csv(k: usize, amplitude: f64) -> String {
-        let mut out = String::from("specimen,replicate,landmark,x,y\n");
+        replicate_csv_of(k, amplitude, &[(None, |f| f)], 0x2545_f491_4f6c_dd1d)
+    }
+
+    /// A species (or none) and which Table 3 fish each of its fish 1-6 looks like.
+    type Entry<'a> = (Option<&'a str>, fn(usize) -> usize);
+
+    /// `k` jittered digitizations of fish 1-6 for each (species, geometry) entry: specimen
+    /// `f` takes the landmarks of Table 3 fish `geometry(f)`, and a `species` column is
+    /// written when the species is given; `seed` starts the jitter.
+    fn replicate_csv_of(k: usize, amplitude: f64, sets: &[Entry<'_>], seed: u64) -> String {
+        let species = sets.iter().any(|(s, _)| s.is_some());
+        let mut out = String::from(if species {
+            "specimen,replicate,landmark,x,y,species\n"
+        } else {
+            "specimen,replicate,landmark,x,y\n"
+        });
         let rows: Vec<Vec<String>> = jawlink_fixtures::GRUBICH_WESTNEAT_2006_LANDMARKS
             .lines()
             .skip(1)
             .map(|l| l.trim().split(',').map(str::to_owned).collect())
             .filter(|c: &Vec<String>| c.len() == 4)
             .collect();
-        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut state: u64 = seed;
         let mut jitter = || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             amplitude * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
         };
-        for fish in 1..=6 {
-            for r in 1..=k {
-                for c in rows.iter().filter(|c| c[0] == fish.to_string()) {
-                    let (x, y): (f64, f64) = (c[2].parse().unwrap(), c[3].parse().unwrap());
-                    out += &format!("{fish},{r},{},{},{}\n", c[1], x + jitter(), y + jitter());
+        for (name, geometry) in sets {
+            let tail = name.map_or_else(String::new, |n| format!(",{n}"));
+            for fish in 1..=6 {
+                for r in 1..=k {
+                    let g = geometry(fish).to_string();
+                    for c in rows.iter().filter(|c| c[0] == g) {
+                        let (x, y): (f64, f64) = (c[2].parse().unwrap(), c[3].parse().unwrap());
+                        out += &format!(
+                            "{fish},{r},{},{},{}{tail}\n",
+                            c[1],
+                            x + jitter(),
+                            y + jitter()
+                        );
+                    }
                 }
             }
         }
         out
+    }
+
+    /// The `pharyngeal,kt` rows of `repeatability -f csv` on `files` (with `extra`), each
+    /// split into cells, and stderr.
+    fn kt_rows(files: &[&std::path::Path], extra: &[&str]) -> (Vec<Vec<String>>, String) {
+        let out = jawlink()
+            .arg("repeatability")
+            .args(files)
+            .args(["-m", "pharyngeal", "-f", "csv"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| l.starts_with("pharyngeal,kt,"))
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect();
+        (rows, String::from_utf8_lossy(&out.stderr).into_owned())
+    }
+
+    /// Issue 22: fish numbered 1-6 in two species (or two files) are 12 fish, not 6 digitized
+    /// twice as often; R is reported pooled and per species, each species' R that of its
+    /// fish alone.
+    #[test]
+    fn repeatability_keys_specimens_by_species_and_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, text: String| {
+            let path = dir.path().join(name);
+            std::fs::write(&path, text).unwrap();
+            path
+        };
+        // Species B's fish 1 has Table 3 fish 6's geometry, and so on: pooled by id, each
+        // "specimen" would mix two fish and R would collapse.
+        let reversed: fn(usize) -> usize = |f| 7 - f;
+        let same: fn(usize) -> usize = |f| f;
+        let both = write(
+            "both.csv",
+            replicate_csv_of(
+                2,
+                0.02,
+                &[(Some("Aus bus"), same), (Some("Bus cus"), reversed)],
+                7,
+            ),
+        );
+        let (rows, _) = kt_rows(&[&both], &[]);
+        // Pooled first (species empty), then one row per species.
+        assert_eq!(rows.len(), 3, "{rows:?}");
+        let cells = |r: &Vec<String>| (r[2].clone(), r[3].clone(), r[10].clone());
+        assert_eq!(cells(&rows[0]), ("12".into(), "2.0".into(), String::new()));
+        assert_eq!(
+            cells(&rows[1]),
+            ("6".into(), "2.0".into(), "Aus bus".into())
+        );
+        assert_eq!(
+            cells(&rows[2]),
+            ("6".into(), "2.0".into(), "Bus cus".into())
+        );
+        // Each species' R is that of a file with its rows alone.
+        let a_alone = write(
+            "a.csv",
+            replicate_csv_of(
+                2,
+                0.02,
+                &[(Some("Aus bus"), same), (Some("Bus cus"), reversed)],
+                7,
+            )
+            .lines()
+            .filter(|l| !l.ends_with(",Bus cus"))
+            .map(|l| format!("{l}\n"))
+            .collect(),
+        );
+        let (alone, _) = kt_rows(&[&a_alone], &[]);
+        assert_eq!(alone.len(), 1, "one species: the pooled row only");
+        assert_eq!(alone[0][..10], rows[1][..10]);
+        let r: f64 = rows[1][4].parse().unwrap();
+        assert!(
+            r > 0.9,
+            "R of six fish digitized twice with small jitter: {r}"
+        );
+
+        // Two species' files, each numbering its fish 1-6: 12 fish, R per species.
+        let (aus, bus) = (
+            write(
+                "aus.csv",
+                replicate_csv_of(2, 0.02, &[(Some("Aus bus"), same)], 7),
+            ),
+            write(
+                "bus.csv",
+                replicate_csv_of(2, 0.02, &[(Some("Bus cus"), reversed)], 9),
+            ),
+        );
+        let (two, stderr) = kt_rows(&[&aus, &bus], &[]);
+        assert_eq!(two.len(), 3, "{two:?}");
+        assert_eq!(cells(&two[0]), ("12".into(), "2.0".into(), String::new()));
+        assert_eq!(two[1][..10], alone[0][..10]);
+        assert_eq!(cells(&two[2]), ("6".into(), "2.0".into(), "Bus cus".into()));
+        assert!(!stderr.contains("recur"), "different species: {stderr}");
+
+        // Two files without species: ids are per file, 12 fish again, with a note.
+        let first = write("first.csv", replicate_csv_of(2, 0.02, &[(None, same)], 7));
+        let second = write(
+            "second.csv",
+            replicate_csv_of(2, 0.02, &[(None, reversed)], 9),
+        );
+        let (rows, stderr) = kt_rows(&[&first, &second], &[]);
+        assert_eq!(rows.len(), 1);
+        assert_eq!((rows[0][2].as_str(), rows[0][3].as_str()), ("12", "2.0"));
+        assert!(
+            stderr.contains("6 specimen id(s) recur in several files")
+                && stderr.contains("--files-are-sessions"),
+            "{stderr}"
+        );
+        // Read as sessions of the same fish, the ids match across the files: 6 specimens of
+        // 4 digitizations, each mixing two fish here, so R drops.
+        let (sessions, stderr) = kt_rows(&[&first, &second], &["--files-are-sessions"]);
+        assert_eq!(
+            (sessions[0][2].as_str(), sessions[0][3].as_str()),
+            ("6", "4.0")
+        );
+        assert!(!stderr.contains("recur"), "{stderr}");
+        let pooled: f64 = sessions[0][4].parse().unwrap();
+        assert!(pooled < r - 0.3, "{pooled} against {r}");
     }
 
     /// Repeated digitizations are one specimen each in a survey (n counts fish, not
@@ -2369,6 +2585,149 @@ mod uncertainty {
         );
     }
 
+    /// Issue 22: a fish digitized k times is measured with the SD of a mean of k errors,
+    /// √(Σσᵢ²)/k, not with its first digitization's σ₁; the species' measurement_sd is the
+    /// root mean square of those over its fish, and its mean's SD that over √n.
+    #[test]
+    fn averaged_digitizations_carry_the_error_of_their_mean() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("reps.csv");
+        std::fs::write(&input, replicate_csv(3, 0.06)).unwrap();
+        let error = [
+            "--digitization-error",
+            "0.02",
+            "--replicates",
+            "200",
+            "--seed",
+            "5",
+        ];
+        let common = ["-m", "pharyngeal", "--species", "Sciaenops ocellatus"];
+        // Each digitization's propagated SD of kt, from `run`.
+        let run_dir = dir.path().join("run");
+        let out = jawlink()
+            .arg("run")
+            .arg(&input)
+            .args(common)
+            .args(error)
+            .arg("--out")
+            .arg(&run_dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(run_dir.join("uncertainty.csv")).unwrap();
+        let sds: Vec<f64> = text
+            .lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|c| c[4] == "kt")
+            .map(|c| c[7].parse().unwrap())
+            .collect();
+        assert_eq!(sds.len(), 18);
+        let fish: Vec<f64> = sds
+            .chunks(3)
+            .map(|c| c.iter().map(|s| s * s).sum::<f64>().sqrt() / 3.0)
+            .collect();
+        let rms = |v: &[f64]| (v.iter().map(|s| s * s).sum::<f64>() / v.len() as f64).sqrt();
+        let want = rms(&fish);
+        let first_only = rms(&sds.iter().step_by(3).copied().collect::<Vec<_>>());
+        // The mean of three is about √3 times more precise than one digitization.
+        assert!(want < 0.7 * first_only, "{want} {first_only}");
+
+        let out_dir = dir.path().join("survey");
+        let out = jawlink()
+            .arg("survey")
+            .arg(&input)
+            .args(common)
+            .args(error)
+            .args(["-k", "kt", "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let groups = std::fs::read_to_string(out_dir.join("measurement-error.csv")).unwrap();
+        assert!(groups.starts_with(
+            "species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n"
+        ));
+        let row: Vec<&str> = groups.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!((row[0], row[3], row[7]), ("Sciaenops ocellatus", "6", "6"));
+        let (m, mean_sd): (f64, f64) = (row[6].parse().unwrap(), row[8].parse().unwrap());
+        assert!((m - want).abs() < 1e-12 * want, "{m} against {want}");
+        assert!((mean_sd - want / 6f64.sqrt()).abs() < 1e-12 * want);
+    }
+
+    /// Species differences compare the means with the error of the means; stdout prints the
+    /// count and the closest few, the CSV every pair.
+    #[test]
+    fn species_differences_weigh_means_against_the_error_of_means() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = jawlink()
+            .args(["survey", "fixtures/specimens/oral-sciaenops-ocellatus.toml"])
+            .args([
+                "fixtures/specimens/oral-cheilinus-chlorourus.toml",
+                "-k",
+                "kt",
+            ])
+            .args([
+                "--digitization-error",
+                "0.05",
+                "--replicates",
+                "200",
+                "--out",
+            ])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        let groups = read(&dir, "measurement-error.csv");
+        let mean_sd: Vec<(String, f64, f64)> = groups
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                (
+                    c[0].to_owned(),
+                    c[3].parse::<f64>().unwrap(),
+                    c[6].parse().unwrap(),
+                )
+            })
+            .collect();
+        let pairs = read(&dir, "species-differences.csv");
+        assert!(pairs.starts_with(
+            "mechanism,key,species_a,species_b,difference,measurement_sd,within_measurement_error,n_a,n_b,mean_measurement_sd\n"
+        ));
+        assert_eq!(pairs.lines().count(), 2);
+        let row: Vec<&str> = pairs.lines().nth(1).unwrap().split(',').collect();
+        let (d, single, of_means): (f64, f64, f64) = (
+            row[4].parse().unwrap(),
+            row[5].parse().unwrap(),
+            row[9].parse().unwrap(),
+        );
+        // √(m_a²/n_a + m_b²/n_b) from the groups' own rows.
+        let want = mean_sd
+            .iter()
+            .map(|(_, n, m)| m * m / n)
+            .sum::<f64>()
+            .sqrt();
+        assert!((of_means - want).abs() < 1e-12 * want);
+        assert!(of_means < single);
+        assert_eq!(row[6], (d.abs() < of_means).to_string());
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let within = usize::from(d.abs() < of_means);
+        assert!(
+            stdout.contains(&format!(": {within} of 1 pairs; all 1 pairs in ")),
+            "{stdout}"
+        );
+    }
+
     #[test]
     fn repeatability_of_replicate_digitizations_feeds_back_as_the_error() {
         let dir = tempfile::tempdir().unwrap();
@@ -2390,7 +2749,7 @@ mod uncertainty {
         );
         let keys = std::fs::read_to_string(out_dir.join("repeatability.csv")).unwrap();
         assert!(keys.starts_with(
-            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note\n"
+            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n"
         ));
         let kt: Vec<&str> = keys
             .lines()
@@ -2517,14 +2876,13 @@ mod uncertainty {
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(stdout.contains("measurement_sd"), "{stdout}");
         let groups = read(&dir, "measurement-error.csv");
-        assert!(
-            groups
-                .starts_with("species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured\n")
-        );
+        assert!(groups.starts_with(
+            "species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n"
+        ));
         assert_eq!(groups.lines().count(), 3);
         let pairs = read(&dir, "species-differences.csv");
         let row: Vec<&str> = pairs.lines().nth(1).unwrap().split(',').collect();
-        let (d, m): (f64, f64) = (row[4].parse().unwrap(), row[5].parse().unwrap());
+        let (d, m): (f64, f64) = (row[4].parse().unwrap(), row[9].parse().unwrap());
         assert_eq!(row[6], (d.abs() < m).to_string());
         // Without the option, survey's outputs are as before.
         let plain = jawlink()
@@ -2612,6 +2970,31 @@ mod kinematics {
             let ratio = |s: &serde_json::Value| s["ratios"]["kt_in_vivo"].as_f64().unwrap();
             assert_eq!((ratio(a) - ratio(b)).abs() < 1e-9, same_ratio);
         }
+        // Issue 22: with the jaw tip lost at frame 5 (the peak), the ratio takes both ranges
+        // over the frames both angles have, as the tidy strike's angles without frame 5
+        // give, and says so.
+        let tidy2 = strike(&tidy, "fish1_s2");
+        let range_without_5 = |name: &str| {
+            let v: Vec<f64> = tidy2["series"][name]["values"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != 5)
+                .map(|(_, v)| v.as_f64().unwrap())
+                .collect();
+            v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
+        };
+        let want = range_without_5("maxilla_angle") / range_without_5("lower_jaw_angle");
+        let got = s["ratios"]["kt_in_vivo"].as_f64().unwrap();
+        assert!((got - want).abs() < 1e-9 * want, "{got} {want}");
+        assert_eq!(
+            s["warnings"],
+            serde_json::json!([
+                "`kt_in_vivo` is taken over the frames where both `maxilla_angle` and `lower_jaw_angle` exist: frame(s) 5 have only one of them and are left out of both ranges"
+            ])
+        );
+        assert_eq!(tidy2["warnings"], serde_json::json!([]));
         // tpsDig SCALE (cm per pixel) applies: lengths are a hundredth of the tidy pixels.
         let g = |s: &serde_json::Value| {
             s["four_bar"]["links"]["ground"]["length_mean"]
