@@ -12,7 +12,13 @@ measurements of any fish: they show each format's shape, strike and frame identi
 
 Outputs (pixels, 100 px per cm): fish1.tps (both strikes, y up, SCALE in cm per pixel),
 fish1-s1-dlc.csv (DeepLabCut, strike 1, image y down), fish1-s2.analysis.csv (SLEAP, strike 2,
-image y down), fish1-strikes.csv (tidy frame CSV, both strikes, y up).
+image y down), fish1-strikes.csv (tidy frame CSV, both strikes, y up);
+labeled-data/fish1_s1/CollectedData_jd.csv (DeepLabCut labelled data of strike 1 as
+DeepLabCut >= 2.3 writes it: a three-column index `labeled-data,<video>,<image>`, header rows
+padded over it, `x`, `y` only, the index-name row pandas writes for a named index, and the
+images in a shuffled order) and tank1DLC_resnet50_jawsDec17shuffle1_100000_el.csv (a
+multi-animal DeepLabCut video analysis: strike 1 as individual fish_a, the same shifted as
+fish_b, and one unique body part `tank_mark` under `single`).
 """
 
 import math
@@ -152,6 +158,35 @@ def main():
             for i, pts in enumerate(frames):
                 for n, (x, y) in zip(NAMES, pts):
                     f.write(f"{label},{i},{n},{num(x)},{num(y)}\n")
+    # DeepLabCut labelled data (>= 2.3): three index columns, index-name row, shuffled images.
+    import os
+
+    os.makedirs("fixtures/kinematics/labeled-data/fish1_s1", exist_ok=True)
+    with open("fixtures/kinematics/labeled-data/fish1_s1/CollectedData_jd.csv", "w", newline="\n") as f:
+        f.write("scorer,," + ",jd" * (2 * len(NAMES)) + "\n")
+        f.write("bodyparts,," + "".join(f",{n},{n}" for n in NAMES) + "\n")
+        f.write("coords,," + ",x,y" * len(NAMES) + "\n")
+        f.write("image,," + "," * (2 * len(NAMES)) + "\n")
+        for i in [0, 1, 2, 7, 8, 3, 4, 5, 6, 10, 9]:
+            cells = ["labeled-data", "fish1_s1", f"img{i:04d}.png"]
+            for x, y in s1[i]:
+                cells += [num(x), num(HEIGHT - y)]
+            f.write(",".join(cells) + "\n")
+    # Multi-animal DeepLabCut video analysis, named as analyze_videos names it.
+    scorer = "DLC_resnet50_jawsDec17shuffle1_100000"
+    with open(f"fixtures/kinematics/tank1{scorer}_el.csv", "w", newline="\n") as f:
+        cols = [(who, n) for who in ("fish_a", "fish_b") for n in NAMES] + [("single", "tank_mark")]
+        f.write("scorer" + ("," + scorer) * (3 * len(cols)) + "\n")
+        f.write("individuals" + "".join(f",{w},{w},{w}" for w, _ in cols) + "\n")
+        f.write("bodyparts" + "".join(f",{n},{n},{n}" for _, n in cols) + "\n")
+        f.write("coords" + ",x,y,likelihood" * len(cols) + "\n")
+        for i, pts in enumerate(s1):
+            cells = [str(i)]
+            for who, (dx, dy) in (("fish_a", (0.0, 0.0)), ("fish_b", (150.0, 40.0))):
+                for k, (x, y) in enumerate(pts):
+                    cells += [num(x + dx), num(HEIGHT - y + dy), f"{0.95 + 0.004 * ((i + k) % 10):.3f}"]
+            cells += ["20.00", "580.00", "0.990"]
+            f.write(",".join(cells) + "\n")
 
 
 if __name__ == "__main__":

@@ -2229,7 +2229,8 @@ mod kinematics {
         assert_eq!(d["series"]["gape"]["values"][3], serde_json::Value::Null);
         assert_eq!(d["series"]["gape"]["frames"], 10);
         // SLEAP's `nan` node: the jaw tip is missing in frame 5.
-        let s = strike(&sleap, "fish1-s2.analysis");
+        // SLEAP's `.analysis` suffix is not part of the video's name.
+        let s = strike(&sleap, "fish1-s2");
         assert_eq!(s["series"]["gape"]["values"][5], serde_json::Value::Null);
         // The same digitized strike in four files (tpsDig scaled to cm, DeepLabCut and SLEAP
         // in image coordinates, y down): the same angles and KTs.
@@ -2356,10 +2357,7 @@ mod kinematics {
             stderr.contains("bad.csv:80: specimen `fish1_s2`"),
             "{stderr}"
         );
-        assert!(
-            stderr.contains("`lower_jaw_tip` (needed by `gape`)"),
-            "{stderr}"
-        );
+        assert!(stderr.contains("no landmark `lower_jaw_tip`"), "{stderr}");
         assert!(stderr.contains("did you mean `lower_jaw_tp`?"), "{stderr}");
         assert!(stderr.contains("no-such-file.csv"), "{stderr}");
         let (code, json, _) = json_of(&[bad_path], &[]);
@@ -2413,6 +2411,171 @@ mod kinematics {
         assert_eq!(code, Some(2), "{stderr}");
     }
 
+    const LABELLED: &str = "fixtures/kinematics/labeled-data/fish1_s1/CollectedData_jd.csv";
+    const TANK: &str = "fixtures/kinematics/tank1DLC_resnet50_jawsDec17shuffle1_100000_el.csv";
+
+    fn ids(json: &serde_json::Value) -> Vec<String> {
+        json["strikes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["strike"].as_str().unwrap().to_owned())
+            .collect()
+    }
+
+    #[test]
+    fn deeplabcut_labelled_data_is_read_as_deeplabcut_writes_it() {
+        // DeepLabCut >= 2.3: three index columns, pandas' index-name row, images shuffled.
+        let (code, json, stderr) = json_of(&[LABELLED], &[]);
+        assert_eq!(code, Some(0), "{stderr}");
+        // Named after the video folder, the labeller kept as the scorer.
+        assert_eq!(ids(&json), ["fish1_s1"]);
+        let l = strike(&json, "fish1_s1");
+        assert_eq!(l["scorer"], "jd");
+        // No phantom frame: frame 0 is the first image, with every point.
+        let frames: Vec<i64> = l["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_i64().unwrap())
+            .collect();
+        assert_eq!(frames, (0..=10).collect::<Vec<_>>());
+        assert!(l["series"]["gape"]["values"][0].is_f64());
+        assert_eq!(l["series"]["gape"]["frames"], 11);
+        // Sorted, with one note (stderr and JSON).
+        assert_eq!(stderr.matches("note: ").count(), 1, "{stderr}");
+        assert!(
+            stderr
+                .contains("labelled images sorted by frame: frame 3 (line 10) came after frame 8"),
+            "{stderr}"
+        );
+        assert_eq!(json["notes"][0]["file"], LABELLED);
+        // The same points as the video analysis of the same strike: the same four-bar.
+        let (_, dlc, _) = json_of(&["fixtures/kinematics/fish1-s1-dlc.csv"], &[]);
+        let d = strike(&dlc, "fish1-s1-dlc");
+        for k in ["kt_range", "kt_slope", "model_kt"] {
+            let (a, b) = (
+                l["four_bar"][k].as_f64().unwrap(),
+                d["four_bar"][k].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() < 1e-9, "{k}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn multi_animal_files_keep_individuals_apart_with_short_names() {
+        let (code, json, stderr) = json_of(&[TANK], &[]);
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(ids(&json), ["tank1:fish_a", "tank1:fish_b"]);
+        let b = strike(&json, "tank1:fish_b");
+        assert_eq!(b["individual"], "fish_b");
+        assert_eq!(b["scorer"], "DLC_resnet50_jawsDec17shuffle1_100000");
+        // fish_b is fish_a moved: the same KT.
+        let a = strike(&json, "tank1:fish_a");
+        let kt = |s: &serde_json::Value| s["four_bar"]["kt_range"].as_f64().unwrap();
+        assert!((kt(a) - kt(b)).abs() < 1e-9);
+        // A strike table cuts every individual: `<strike>:<individual>`.
+        let dir = tempfile::tempdir().unwrap();
+        let table = dir.path().join("t.csv");
+        std::fs::write(
+            &table,
+            "strike,first_frame,last_frame\nopening,0,5\nclosing,6,10\n",
+        )
+        .unwrap();
+        let t = table.to_str().unwrap();
+        let (code, json, _) = json_of(&[TANK], &["--strike-table", t]);
+        assert_eq!(code, Some(0));
+        assert_eq!(
+            ids(&json),
+            [
+                "opening:fish_a",
+                "closing:fish_a",
+                "opening:fish_b",
+                "closing:fish_b"
+            ]
+        );
+        // strikes.csv keeps the individual and the scorer in columns of their own.
+        let out = dir.path().join("out");
+        let status = jawlink()
+            .args([
+                "kinematics",
+                TANK,
+                "--scheme",
+                SCHEME,
+                "--strike-table",
+                t,
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+            .status;
+        assert_eq!(status.code(), Some(0));
+        let strikes = std::fs::read_to_string(out.join("strikes.csv")).unwrap();
+        let mut lines = strikes.lines();
+        assert!(
+            lines
+                .next()
+                .unwrap()
+                .ends_with(",warnings,individual,scorer")
+        );
+        let row = lines.nth(2).unwrap();
+        assert!(row.contains(",opening:fish_b,"), "{row}");
+        assert!(
+            row.ends_with(",fish_b,DLC_resnet50_jawsDec17shuffle1_100000"),
+            "{row}"
+        );
+    }
+
+    #[test]
+    fn file_level_errors_are_reported_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let table = dir.path().join("t.csv");
+        std::fs::write(
+            &table,
+            "file,strike,first_frame,last_frame\nother.csv,s,0,5\n",
+        )
+        .unwrap();
+        let (code, json, stderr) = json_of(&[TANK], &["--strike-table", table.to_str().unwrap()]);
+        assert_eq!(code, Some(1), "{stderr}");
+        // One diagnostic (miette draws each with `x`), one JSON error.
+        assert_eq!(stderr.matches("  x ").count(), 1, "{stderr}");
+        assert!(stderr.contains("no row of the strike"), "{stderr}");
+        assert_eq!(json["errors"].as_array().unwrap().len(), 1);
+        // A landmark the file's header lacks fails every individual alike: once.
+        let text = std::fs::read_to_string(root().join(TANK)).unwrap();
+        let renamed = dir
+            .path()
+            .join("tank2DLC_resnet50_jawsDec17shuffle1_100000.csv");
+        std::fs::write(&renamed, text.replace("lower_jaw_tip", "lower_jaw_tp")).unwrap();
+        let (code, json, stderr) = json_of(&[renamed.to_str().unwrap()], &[]);
+        assert_eq!(code, Some(1), "{stderr}");
+        assert_eq!(stderr.matches("  x ").count(), 1, "{stderr}");
+        let errors = json["errors"].as_array().unwrap();
+        assert_eq!(errors.len(), 1, "{errors:?}");
+        assert_eq!(errors[0]["strike"], "tank2");
+        assert_eq!(
+            errors[0]["message"],
+            "no landmark `lower_jaw_tip` (needed by `gape`) (the same for `fish_a`, `fish_b`)"
+        );
+        assert_eq!(errors[0]["line"], 5);
+    }
+
+    #[test]
+    fn a_3d_file_is_refused_as_3d() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("fish1DLC_3D.csv");
+        std::fs::write(
+            &path,
+            "scorer,DLC_3D,DLC_3D,DLC_3D\nbodyparts,lower_jaw_tip,lower_jaw_tip,lower_jaw_tip\ncoords,x,y,z\n0,1.5,2.5,3.5\n",
+        )
+        .unwrap();
+        let (code, _, stderr) = json_of(&[path.to_str().unwrap()], &[]);
+        assert_eq!(code, Some(2), "{stderr}");
+        assert!(stderr.contains("fish1DLC_3D.csv:3"), "{stderr}");
+        assert!(stderr.contains("3-D is out of scope"), "{stderr}");
+    }
+
     /// Reads any bytes as a frame file and measures what comes out: must never panic.
     fn frames_anything(name: &str, text: &[u8]) {
         use formats::frames::{self, FrameOptions, scheme};
@@ -2425,8 +2588,8 @@ mod kinematics {
             tps_landmarks: input.tps_landmarks.clone(),
             ..FrameOptions::default()
         };
-        if let Ok((_, strikes)) = frames::read(path.to_str().unwrap(), &opts) {
-            for s in strikes.into_iter().flatten() {
+        if let Ok(file) = frames::read(path.to_str().unwrap(), &opts) {
+            for s in file.strikes.into_iter().flatten() {
                 let _ = ::kinematics::measure(&input.scheme, &s.strike);
             }
         }

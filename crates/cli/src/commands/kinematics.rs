@@ -18,7 +18,7 @@ use crate::writers::kinematics::{self as out, Measured};
 use formats::Failure;
 use formats::error::suggest;
 use formats::frames::scheme::{self, SchemeInput};
-use formats::frames::split::StrikeTable;
+use formats::frames::split::{StrikeTable, merge_repeated};
 use formats::frames::{self, FrameOptions, ReadStrike, tps_frames};
 use formats::set::{Loc, SourceFile};
 
@@ -87,16 +87,27 @@ fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions), Failure> 
     Ok((scheme, opts))
 }
 
-/// A measurement error as a failure at the strike, with the closest landmark as help.
+/// A measurement error as a failure at the strike, with the closest landmark as help. A
+/// landmark the file lacks is said without the strike's name (the failure names it), so
+/// that the same lack in every individual of a file is reported once.
 fn measure_failure(source: &Arc<SourceFile>, read: &ReadStrike, e: &KinematicsError) -> Failure {
-    let f =
-        Failure::new(source, read.loc.clone(), e.to_string()).for_specimen(read.strike.id.clone());
+    let id = read.strike.id.clone();
     match e {
-        KinematicsError::UnknownLandmark { landmark, .. } => {
+        KinematicsError::UnknownLandmark {
+            landmark,
+            measurement,
+            ..
+        } => {
             let known: Vec<&str> = read.strike.landmarks().iter().map(String::as_str).collect();
-            f.with_help(suggest(landmark, "landmark", &known))
+            Failure::new(
+                source,
+                read.loc.clone(),
+                format!("no landmark `{landmark}` (needed by `{measurement}`)"),
+            )
+            .for_specimen(id)
+            .with_help(suggest(landmark, "landmark", &known))
         }
-        _ => f,
+        _ => Failure::new(source, read.loc.clone(), e.to_string()).for_specimen(id),
     }
 }
 
@@ -113,8 +124,9 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
     let units = args.units.as_deref().unwrap_or("length");
     let mut failures: Vec<Failure> = Vec::new();
     let mut measured: Vec<Measured> = Vec::new();
+    let mut notes: Vec<(String, String)> = Vec::new();
     for path in &args.files {
-        let (source, strikes) = match frames::read(path, &opts) {
+        let file = match frames::read(path, &opts) {
             Ok(r) => r,
             Err(f) => {
                 ctx.fail(&f);
@@ -122,19 +134,36 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                 continue;
             }
         };
-        let results: Vec<Result<Measured, Failure>> = strikes
+        for n in file.notes {
+            eprintln!("note: {path}: {n}");
+            notes.push((path.clone(), n));
+        }
+        let source = file.source;
+        // `Ok(Err)`: a reading failure (already merged by the reader); `Err`: a measurement
+        // failure, merged across the file's strikes when they fail alike (a landmark the
+        // file's header lacks fails every individual).
+        let results: Vec<Result<Result<Measured, Failure>, Failure>> = file
+            .strikes
             .into_par_iter()
             .map(|r| {
-                let read = r?;
+                let read = match r {
+                    Ok(read) => read,
+                    Err(f) => return Ok(Err(f)),
+                };
                 measure(scheme, &read.strike)
-                    .map(|kinematics| Measured {
-                        file: path.clone(),
-                        kinematics,
+                    .map(|kinematics| {
+                        Ok(Measured {
+                            file: path.clone(),
+                            individual: read.individual.clone(),
+                            scorer: read.scorer.clone(),
+                            kinematics,
+                        })
                     })
                     .map_err(|e| measure_failure(&source, &read, &e))
             })
             .collect();
-        for r in results {
+        let results = merge_repeated(results, |f| Some((f.message.clone(), f.help.clone())));
+        for r in results.into_iter().map(|r| r.and_then(|inner| inner)) {
             match r {
                 Ok(m) => {
                     for w in &m.kinematics.warnings {
@@ -152,14 +181,14 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
     let stdout = match args.format {
         OutputFormat::Table => out::table(&measured, units).into_bytes(),
         OutputFormat::Csv => out::summary_csv(&measured, units),
-        OutputFormat::Json => out::json_document(&measured, scheme, units, &failures),
+        OutputFormat::Json => out::json_document(&measured, scheme, units, &failures, &notes),
     };
     let mut lock = io::stdout().lock();
     if let Err(e) = lock.write_all(&stdout).and_then(|()| lock.flush()) {
         ctx.output_error("stdout", &e);
     }
     if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &measured, scheme, units, &failures) {
+        if let Err(e) = write_out(dir, &measured, scheme, units, &failures, &notes) {
             ctx.output_error(&dir.display().to_string(), &e);
         }
     }
@@ -173,6 +202,7 @@ fn write_out(
     scheme: &kinematics::scheme::Scheme,
     units: &str,
     failures: &[Failure],
+    notes: &[(String, String)],
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("frames.csv"), &out::frames_csv(measured, units))?;
@@ -180,7 +210,7 @@ fn write_out(
     crate::atomic::write(dir.join("strikes.csv"), &out::strikes_csv(measured, scheme))?;
     crate::atomic::write(
         dir.join("kinematics.json"),
-        &out::json_document(measured, scheme, units, failures),
+        &out::json_document(measured, scheme, units, failures, notes),
     )?;
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures)?;

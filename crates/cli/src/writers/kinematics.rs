@@ -19,6 +19,10 @@ use formats::Failure;
 pub struct Measured {
     /// The input file, as given.
     pub file: String,
+    /// The DeepLabCut individual or SLEAP track, when the file has several.
+    pub individual: Option<String>,
+    /// DeepLabCut's scorer (the network, or the labeller of labelled data).
+    pub scorer: Option<String>,
     /// The results.
     pub kinematics: StrikeKinematics,
 }
@@ -120,6 +124,8 @@ pub fn strike_columns(scheme: &Scheme) -> Vec<String> {
         cols.push("rigid".into());
     }
     cols.push("warnings".into());
+    cols.push("individual".into());
+    cols.push("scorer".into());
     cols
 }
 
@@ -205,6 +211,10 @@ pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
         }
         out.push(b',');
         csv_field(&mut out, &warnings(k));
+        out.push(b',');
+        csv_field(&mut out, m.individual.as_deref().unwrap_or(""));
+        out.push(b',');
+        csv_field(&mut out, m.scorer.as_deref().unwrap_or(""));
         out.push(b'\n');
     }
     out
@@ -277,6 +287,12 @@ fn strike_json(m: &Measured, units: &str) -> Value {
         "series": series, "ratios": ratios,
         "warnings": k.warnings.iter().map(Warning::to_string).collect::<Vec<_>>(),
     });
+    if let Some(i) = &m.individual {
+        out["individual"] = json!(i);
+    }
+    if let Some(s) = &m.scorer {
+        out["scorer"] = json!(s);
+    }
     if let Some(f) = &k.four_bar {
         let mut o = Map::new();
         put(&mut o, "kt_range", f.kt_range);
@@ -314,12 +330,14 @@ fn strike_json(m: &Measured, units: &str) -> Value {
     out
 }
 
-/// `kinematics.json`: the scheme, every strike, and the errors met.
+/// `kinematics.json`: the scheme, every strike, the errors met and the notes about how the
+/// files were read (`(file, note)`).
 pub fn json_document(
     strikes: &[Measured],
     scheme: &Scheme,
     units: &str,
     errors: &[Failure],
+    notes: &[(String, String)],
 ) -> Vec<u8> {
     let errors: Vec<Value> = errors
         .iter()
@@ -339,6 +357,7 @@ pub fn json_document(
         "units": units,
         "strikes": strikes.iter().map(|m| strike_json(m, units)).collect::<Vec<_>>(),
         "errors": errors,
+        "notes": notes.iter().map(|(file, note)| json!({"file": file, "note": note})).collect::<Vec<_>>(),
     });
     let mut out = serde_json::to_vec_pretty(&doc).unwrap_or_default();
     out.push(b'\n');

@@ -58,13 +58,31 @@ impl Default for FrameOptions {
     }
 }
 
-/// A strike as read, with where it starts (for error messages).
+/// A strike as read, with where it starts (for error messages) and whose it is.
 #[derive(Debug, Clone)]
 pub struct ReadStrike {
     /// The strike.
     pub strike: Strike,
     /// Its first line or record.
     pub loc: Loc,
+    /// The DeepLabCut individual or SLEAP track it follows, when the file has several (its
+    /// id then ends in `:<individual>`).
+    pub individual: Option<String>,
+    /// Who made the points: DeepLabCut's `scorer` row (the network of an analysed video,
+    /// the labeller of labelled data).
+    pub scorer: Option<String>,
+}
+
+/// One frame file as read: its source (for later errors), its strikes and the notes about
+/// how it was read (each once).
+#[derive(Debug)]
+pub struct FrameFile {
+    /// The file.
+    pub source: Arc<SourceFile>,
+    /// Its strikes, in file order.
+    pub strikes: Strikes,
+    /// Notes (labelled images sorted, ...).
+    pub notes: Vec<String>,
 }
 
 /// The strikes of one file, in file order; a bad strike is an `Err` beside the others.
@@ -129,9 +147,9 @@ pub(crate) fn number_cell(record: &csv::StringRecord, i: usize) -> Result<Option
     }
 }
 
-/// Reads one frame file: its source (for later errors) and its strikes. `Err` is a
-/// file-level failure (exit 2): unreadable, unknown type, bad header.
-pub fn read(path: &str, opts: &FrameOptions) -> Result<(Arc<SourceFile>, Strikes), Failure> {
+/// Reads one frame file: its source (for later errors), its strikes and notes. `Err` is a
+/// file-level failure (exit 2): unreadable, unknown type, bad header, 3-D coordinates.
+pub fn read(path: &str, opts: &FrameOptions) -> Result<FrameFile, Failure> {
     let bytes = std::fs::read(path).map_err(|e| {
         Failure::fatal(
             &SourceFile::streamed(path),
@@ -152,8 +170,11 @@ pub fn read(path: &str, opts: &FrameOptions) -> Result<(Arc<SourceFile>, Strikes
         FrameFormat::Tps => SourceFile::with_text(path, text.as_ref()),
         _ => SourceFile::streamed(path),
     };
-    let strikes = match format {
-        FrameFormat::Tps => tps_frames::read(&source, opts),
+    let cut = match format {
+        FrameFormat::Tps => tps_frames::read(&source, opts).map(|strikes| split::Cut {
+            strikes,
+            notes: Vec::new(),
+        }),
         FrameFormat::Tidy => {
             if opts.frames_per_strike.is_some() || opts.strike_table.is_some() {
                 return Err(Failure::fatal(
@@ -163,12 +184,19 @@ pub fn read(path: &str, opts: &FrameOptions) -> Result<(Arc<SourceFile>, Strikes
                 )
                 .with_help("drop `--frames-per-strike` and `--strike-table` for this file"));
             }
-            tidy::read(&source, text.as_bytes())
+            tidy::read(&source, text.as_bytes()).map(|strikes| split::Cut {
+                strikes,
+                notes: Vec::new(),
+            })
         }
         FrameFormat::DeepLabCut => dlc::read(&source, text.as_bytes(), opts),
         FrameFormat::Sleap => sleap::read(&source, text.as_bytes(), opts),
     }?;
-    Ok((source, strikes))
+    Ok(FrameFile {
+        source,
+        strikes: cut.strikes,
+        notes: cut.notes,
+    })
 }
 
 #[cfg(test)]

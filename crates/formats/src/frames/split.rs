@@ -2,15 +2,22 @@
 //!
 //! In order of precedence:
 //! 1. a strike table (`--strike-table FILE.csv`, columns `strike,first_frame,last_frame` and
-//!    optionally `file`): each row makes the frames numbered `first_frame..=last_frame` of
-//!    the files it applies to (every file when `file` is empty or absent, else the file whose
-//!    path as given or whose file name equals it) one strike named `strike`; frames in no row
-//!    are left out;
+//!    optionally `file` and `individual`): each row makes the frames numbered
+//!    `first_frame..=last_frame` of the files it applies to (every file when `file` is empty
+//!    or absent, else the file whose path as given or whose file name equals it) one strike
+//!    named `strike`, or `<strike>:<individual>` for each individual (DeepLabCut) or track
+//!    (SLEAP) of a file that has several (only the one named in `individual` when that cell
+//!    is not empty); frames in no row are left out;
 //! 2. `--frames-per-strike N`: the file's frames in order, N at a time, strikes named
 //!    `<id>-1`, `<id>-2`, ... (a shorter last strike is kept);
 //! 3. otherwise the file's own rule: one strike per video file (DeepLabCut), per track
 //!    (SLEAP), per run of records with the same strike name (tpsDig), the `strike` column
 //!    (tidy CSV).
+//!
+//! Labelled images (DeepLabCut's `CollectedData_*`, [`Sequence::labelled`]) are a set, not a
+//! video: they are sorted by frame number first, with a note. Video frames must already be
+//! in order. An error that concerns the whole file (no table row applies to it) or that
+//! every individual meets in the same cell is reported once ([`merge_repeated`]).
 
 use std::sync::Arc;
 
@@ -38,18 +45,52 @@ pub struct SeqFrame {
 /// A file's (or a track's) frames before they are cut into strikes.
 #[derive(Debug, Clone)]
 pub struct Sequence {
-    /// The strike id when the sequence is one strike (the file stem, `stem:track`).
+    /// The strike id when the sequence is one strike (the video stem, `stem:track`).
     pub id: String,
+    /// What tells this sequence from the file's others (a DeepLabCut individual, a SLEAP
+    /// track): strike-table strikes are named `<strike>:<part>`. `None` for a file's only
+    /// sequence.
+    pub part: Option<String>,
+    /// Who made the points (DeepLabCut's `scorer` row: the network or the labeller).
+    pub scorer: Option<String>,
+    /// The frames are labelled images (a set in any order, sorted before cutting) rather
+    /// than a video's frames (which must be in order).
+    pub labelled: bool,
     /// Landmark names, in point order.
     pub landmarks: Arc<[String]>,
     /// Frames in file order.
     pub frames: Vec<SeqFrame>,
 }
 
+impl Sequence {
+    /// A video's only sequence: no part, no scorer, frames in order.
+    pub fn new(id: String, landmarks: Arc<[String]>) -> Self {
+        Self {
+            id,
+            part: None,
+            scorer: None,
+            labelled: false,
+            landmarks,
+            frames: Vec::new(),
+        }
+    }
+}
+
+/// A file cut into strikes, with notes about how it was read (one each, however many
+/// strikes they concern).
+#[derive(Debug, Default)]
+pub struct Cut {
+    /// The strikes, in file order; a bad one is an `Err` beside the others.
+    pub strikes: Strikes,
+    /// Notes (labelled images sorted, ...), each once.
+    pub notes: Vec<String>,
+}
+
 /// One row of a strike table.
 #[derive(Debug, Clone, PartialEq)]
 struct TableRow {
     file: Option<String>,
+    individual: Option<String>,
     strike: String,
     first: i64,
     last: i64,
@@ -78,9 +119,10 @@ impl StrikeTable {
         let col = |name: &str| header.iter().position(|h| h == name);
         let (Some(s), Some(f), Some(l)) = (col("strike"), col("first_frame"), col("last_frame"))
         else {
-            return Err(bad(1, "a strike table needs the columns `strike`, `first_frame`, `last_frame` (and optionally `file`)".into()));
+            return Err(bad(1, "a strike table needs the columns `strike`, `first_frame`, `last_frame` (and optionally `file`, `individual`)".into()));
         };
         let file = col("file");
+        let individual = col("individual");
         let mut rows = Vec::new();
         for record in reader.records() {
             let record = record.map_err(|e| bad(0, format!("unreadable CSV: {e}")))?;
@@ -110,12 +152,21 @@ impl StrikeTable {
             }
             rows.push(TableRow {
                 file: file.map(cell).filter(|c| !c.is_empty()).map(str::to_owned),
+                individual: individual
+                    .map(cell)
+                    .filter(|c| !c.is_empty())
+                    .map(str::to_owned),
                 strike: cell(s).to_owned(),
                 first,
                 last,
             });
         }
         Ok(Self { rows })
+    }
+
+    /// Whether any row applies to the file at `path`.
+    pub fn applies_to(&self, path: &str) -> bool {
+        self.rows.iter().any(|r| Self::applies(r, path))
     }
 
     fn applies(row: &TableRow, path: &str) -> bool {
@@ -151,54 +202,177 @@ pub fn build(
     let Some(loc) = loc else {
         return Err(Failure::new(source, Loc::Unknown, "no frames").for_specimen(strike.id));
     };
-    Ok(ReadStrike { strike, loc })
+    Ok(ReadStrike {
+        strike,
+        loc,
+        individual: None,
+        scorer: None,
+    })
+}
+
+/// Cuts every sequence of a file into strikes (see the module documentation): the file-level
+/// check of the strike table once, labelled images sorted (with a note), and errors repeated
+/// across the file's individuals merged into one.
+pub fn split_all(
+    source: &Arc<SourceFile>,
+    sequences: Vec<Sequence>,
+    table: Option<&StrikeTable>,
+    frames_per_strike: Option<usize>,
+) -> Cut {
+    let mut cut = Cut::default();
+    if let Some(table) = table {
+        if !table.applies_to(&source.name) {
+            cut.strikes.push(Err(Failure::new(
+                source,
+                Loc::Unknown,
+                "no row of the strike table applies to this file",
+            )
+            .with_help("add rows with this file's name in the table's `file` column")));
+            return cut;
+        }
+    }
+    for mut seq in sequences {
+        if seq.labelled {
+            if let Some(note) = sort_frames(&mut seq.frames) {
+                if !cut.notes.contains(&note) {
+                    cut.notes.push(note);
+                }
+            }
+        }
+        cut.strikes
+            .extend(split(source, seq, table, frames_per_strike));
+    }
+    cut.strikes = merge_repeated(std::mem::take(&mut cut.strikes), |f| {
+        Some((f.loc.clone(), f.message.clone(), f.help.clone()))
+    });
+    cut
+}
+
+/// Sorts labelled images by frame number (stably: equal numbers stay in file order and
+/// are then refused as repeated frames); the note says so when the file's order was not
+/// already the frames' order.
+fn sort_frames(frames: &mut [SeqFrame]) -> Option<String> {
+    let i = frames.windows(2).position(|w| w[1].number < w[0].number)?;
+    let (later, earlier) = (&frames[i + 1], &frames[i]);
+    let line = match &later.loc {
+        Loc::Line(l) => format!(" (line {l})"),
+        _ => String::new(),
+    };
+    let note = format!(
+        "labelled images sorted by frame: frame {}{line} came after frame {} in the file (labelled data is a set of images, not a video)",
+        later.number, earlier.number
+    );
+    frames.sort_by_key(|f| f.number);
+    Some(note)
+}
+
+/// Merges failures with the same `key` (`None`: never merged) into the first of them, so an
+/// error that concerns the whole file, or a cell every individual shares, is reported
+/// once. The merged failure names the strike without its part (`video` for `video:f1`,
+/// `video:f2`) and lists the parts, or the first strike and lists the others.
+pub fn merge_repeated<T, K: PartialEq>(
+    items: Vec<Result<T, Failure>>,
+    key: impl Fn(&Failure) -> Option<K>,
+) -> Vec<Result<T, Failure>> {
+    let mut out: Vec<Result<T, Failure>> = Vec::with_capacity(items.len());
+    // (key, index into out, the strikes merged into it)
+    let mut seen: Vec<(K, usize, Vec<String>)> = Vec::new();
+    for item in items {
+        let Err(f) = item else {
+            out.push(item);
+            continue;
+        };
+        let Some(k) = key(&f) else {
+            out.push(Err(f));
+            continue;
+        };
+        match seen.iter_mut().find(|(sk, _, _)| *sk == k) {
+            Some((_, _, ids)) => ids.extend(f.specimen),
+            None => {
+                let ids = f.specimen.iter().cloned().collect();
+                seen.push((k, out.len(), ids));
+                out.push(Err(f));
+            }
+        }
+    }
+    for (_, i, ids) in seen {
+        if ids.len() < 2 {
+            continue;
+        }
+        let Some(Err(f)) = out.get_mut(i) else {
+            continue;
+        };
+        let split: Vec<Option<(&str, &str)>> = ids.iter().map(|id| id.rsplit_once(':')).collect();
+        let base = split[0].map(|(b, _)| b);
+        if base.is_some() && split.iter().all(|s| s.map(|(b, _)| b) == base) {
+            let parts: Vec<String> = split
+                .iter()
+                .flatten()
+                .map(|(_, p)| format!("`{p}`"))
+                .collect();
+            f.specimen = base.map(str::to_owned);
+            f.message = format!("{} (the same for {})", f.message, parts.join(", "));
+        } else {
+            let others: Vec<String> = ids[1..].iter().map(|id| format!("`{id}`")).collect();
+            f.message = format!("{} (the same for strikes {})", f.message, others.join(", "));
+        }
+    }
+    out
+}
+
+/// The strike name a table row gives a sequence: `<strike>` or `<strike>:<part>`.
+fn table_name(row: &TableRow, part: Option<&str>) -> String {
+    match part {
+        Some(p) => format!("{}:{p}", row.strike),
+        None => row.strike.clone(),
+    }
 }
 
 /// Cuts a sequence into strikes by the strike table, `frames_per_strike`, or as one strike.
+/// (A table none of whose rows applies to the file gives no strikes here: [`split_all`]
+/// reports that once for the file.)
 pub fn split(
     source: &Arc<SourceFile>,
     seq: Sequence,
     table: Option<&StrikeTable>,
     frames_per_strike: Option<usize>,
 ) -> Strikes {
+    let (part, scorer) = (seq.part.clone(), seq.scorer.clone());
+    let label = |r: Result<ReadStrike, Failure>| {
+        r.map(|mut s| {
+            s.individual.clone_from(&part);
+            s.scorer.clone_from(&scorer);
+            s
+        })
+    };
     if let Some(table) = table {
-        let rows: Vec<&TableRow> = table
+        let part = part.as_deref();
+        return table
             .rows
             .iter()
             .filter(|r| StrikeTable::applies(r, &source.name))
-            .collect();
-        if rows.is_empty() {
-            return vec![Err(Failure::new(
-                source,
-                Loc::Unknown,
-                "no row of the strike table applies to this file",
-            )
-            .for_specimen(seq.id)
-            .with_help(
-                "add rows with this file's name in the table's `file` column",
-            ))];
-        }
-        return rows
-            .into_iter()
+            .filter(|r| r.individual.is_none() || r.individual.as_deref() == part)
             .map(|r| {
                 let frames = seq
                     .frames
                     .iter()
                     .filter(|f| (r.first..=r.last).contains(&f.number))
                     .cloned();
-                build(source, r.strike.clone(), &seq.landmarks, frames).map_err(|f| {
-                    if f.loc == Loc::Unknown {
-                        Failure {
-                            message: format!(
-                                "no frames numbered {} to {} in this file",
-                                r.first, r.last
-                            ),
-                            ..f
+                let built =
+                    build(source, table_name(r, part), &seq.landmarks, frames).map_err(|f| {
+                        if f.loc == Loc::Unknown {
+                            Failure {
+                                message: format!(
+                                    "no frames numbered {} to {} in this file",
+                                    r.first, r.last
+                                ),
+                                ..f
+                            }
+                        } else {
+                            f
                         }
-                    } else {
-                        f
-                    }
-                })
+                    });
+                label(built)
             })
             .collect();
     }
@@ -210,17 +384,17 @@ pub fn split(
             let mut k = 1;
             while frames.peek().is_some() {
                 let chunk: Vec<SeqFrame> = frames.by_ref().take(n).collect();
-                out.push(build(
+                out.push(label(build(
                     source,
                     format!("{}-{k}", seq.id),
                     &seq.landmarks,
                     chunk,
-                ));
+                )));
                 k += 1;
             }
             out
         }
-        None => vec![build(source, seq.id, &seq.landmarks, seq.frames)],
+        None => vec![label(build(source, seq.id, &seq.landmarks, seq.frames))],
     }
 }
 
@@ -229,24 +403,117 @@ mod tests {
     use super::*;
 
     fn seq(n: i64) -> Sequence {
-        Sequence {
-            id: "v".into(),
-            landmarks: vec!["a".to_owned()].into(),
-            frames: (0..n)
-                .map(|i| SeqFrame {
-                    number: i,
-                    points: vec![Some(Point::new(i as f64, 0.0))],
-                    loc: Loc::Line(i as usize + 2),
-                    error: None,
-                })
-                .collect(),
-        }
+        let mut s = Sequence::new("v".into(), vec!["a".to_owned()].into());
+        s.frames = (0..n)
+            .map(|i| SeqFrame {
+                number: i,
+                points: vec![Some(Point::new(i as f64, 0.0))],
+                loc: Loc::Line(i as usize + 2),
+                error: None,
+            })
+            .collect();
+        s
+    }
+
+    /// Two individuals of one video, as DeepLabCut's multi-animal files give them.
+    fn pair(n: i64) -> Vec<Sequence> {
+        ["f1", "f2"]
+            .into_iter()
+            .map(|who| {
+                let mut s = seq(n);
+                s.id = format!("v:{who}");
+                s.part = Some(who.into());
+                s.scorer = Some("DLC_r50".into());
+                s
+            })
+            .collect()
+    }
+
+    fn table(text: &str) -> StrikeTable {
+        StrikeTable::parse(&SourceFile::streamed("t.csv"), text).unwrap()
+    }
+
+    fn ids(s: &Strikes) -> Vec<String> {
+        s.iter()
+            .map(|s| match s {
+                Ok(s) => s.strike.id.clone(),
+                Err(e) => format!("error: {e}"),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn strike_tables_keep_individuals_apart() {
+        let src = SourceFile::streamed("dir/v.csv");
+        let t = table("strike,first_frame,last_frame\nopen,0,2\nclose,3,4\n");
+        let cut = split_all(&src, pair(5), Some(&t), None);
+        assert_eq!(
+            ids(&cut.strikes),
+            ["open:f1", "close:f1", "open:f2", "close:f2"]
+        );
+        let s = cut.strikes[2].as_ref().unwrap();
+        assert_eq!(s.individual.as_deref(), Some("f2"));
+        assert_eq!(s.scorer.as_deref(), Some("DLC_r50"));
+        // An `individual` column gives a row to one individual only.
+        let t = table("strike,first_frame,last_frame,individual\nopen,0,2,f2\nclose,3,4,\n");
+        let cut = split_all(&src, pair(5), Some(&t), None);
+        assert_eq!(ids(&cut.strikes), ["close:f1", "open:f2", "close:f2"]);
+    }
+
+    #[test]
+    fn file_level_errors_are_reported_once() {
+        let src = SourceFile::streamed("dir/v.csv");
+        let t = table("file,strike,first_frame,last_frame\nw.csv,open,0,2\n");
+        let cut = split_all(&src, pair(5), Some(&t), None);
+        assert_eq!(cut.strikes.len(), 1);
+        let e = cut.strikes[0].as_ref().unwrap_err();
+        assert_eq!(e.specimen, None);
+        assert_eq!(
+            e.to_string(),
+            "dir/v.csv: no row of the strike table applies to this file"
+        );
+        // A row without frames concerns every individual of the video: once.
+        let t = table("strike,first_frame,last_frame\nopen,0,2\nlate,7,8\n");
+        let cut = split_all(&src, pair(5), Some(&t), None);
+        assert_eq!(
+            ids(&cut.strikes),
+            [
+                "open:f1",
+                "error: dir/v.csv: specimen `late`: no frames numbered 7 to 8 in this file (the same for `f1`, `f2`)",
+                "open:f2"
+            ]
+        );
+    }
+
+    #[test]
+    fn labelled_images_are_sorted_with_a_note_and_videos_are_not() {
+        let src = SourceFile::streamed("v.csv");
+        let mut s = seq(4);
+        s.frames.swap(1, 3); // frames 0, 3, 2, 1
+        let mut video = s.clone();
+        s.labelled = true;
+        let cut = split_all(&src, vec![s], None, None);
+        assert_eq!(
+            cut.strikes[0].as_ref().unwrap().strike.frames(),
+            [0, 1, 2, 3]
+        );
+        assert_eq!(
+            cut.notes,
+            [
+                "labelled images sorted by frame: frame 2 (line 4) came after frame 3 in the file (labelled data is a set of images, not a video)"
+            ]
+        );
+        video.labelled = false;
+        let cut = split_all(&src, vec![video], None, None);
+        let e = cut.strikes[0].as_ref().unwrap_err().to_string();
+        assert!(e.contains("frame 2 follows frame 3"), "{e}");
+        assert!(cut.notes.is_empty());
     }
 
     #[test]
     fn cuts_by_count_and_by_table() {
         let src = SourceFile::streamed("dir/v.csv");
-        let s = split(&src, seq(5), None, Some(2));
+        let s = split_all(&src, vec![seq(5)], None, Some(2)).strikes;
         let ids: Vec<String> = s
             .iter()
             .map(|s| s.as_ref().unwrap().strike.id.clone())
@@ -257,7 +524,7 @@ mod tests {
             "strike,first_frame,last_frame,file\ns1,1,2,\ns2,3,9,v.csv\nother,0,1,w.csv\ns3,7,8,\n",
         )
         .unwrap();
-        let s = split(&src, seq(5), Some(&table), None);
+        let s = split_all(&src, vec![seq(5)], Some(&table), None).strikes;
         assert_eq!(s.len(), 3);
         assert_eq!(s[0].as_ref().unwrap().strike.frames(), [1, 2]);
         assert_eq!(s[1].as_ref().unwrap().strike.frames(), [3, 4]);

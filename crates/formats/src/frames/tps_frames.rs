@@ -21,7 +21,7 @@ use std::sync::Arc;
 use linkage_core::geometry::Point;
 use regex::Regex;
 
-use super::split::{SeqFrame, Sequence, build, split};
+use super::split::{SeqFrame, Sequence, build, split_all};
 use super::{FrameOptions, Strikes, stem};
 use crate::error::Failure;
 use crate::set::{Loc, RawSpecimen, SourceFile};
@@ -55,17 +55,15 @@ pub fn read(source: &Arc<SourceFile>, opts: &FrameOptions) -> Result<Strikes, Fa
         .map(|(i, r)| frame(source, r, i as i64 + 1, &landmarks, opts, by_number))
         .collect();
     if by_number {
-        let seq = Sequence {
-            id: stem(&source.name),
-            landmarks,
-            frames: frames.into_iter().map(|(_, f)| f).collect(),
-        };
-        return Ok(split(
+        let mut seq = Sequence::new(stem(&source.name), landmarks);
+        seq.frames = frames.into_iter().map(|(_, f)| f).collect();
+        return Ok(split_all(
             source,
-            seq,
+            vec![seq],
             opts.strike_table.as_deref(),
             opts.frames_per_strike,
-        ));
+        )
+        .strikes);
     }
     // Runs of consecutive records with the same strike name.
     let mut out: Strikes = Vec::new();
