@@ -252,4 +252,22 @@ pub struct KinematicsArgs {
     /// Length unit of the coordinates, for the outputs' unit columns.
     #[arg(long, value_name = "UNIT")]
     pub units: Option<String>,
+    /// Cut each recording into strikes where this measurement (of the scheme, or a
+    /// four-bar series) rises above and falls back below a fraction of its range; with
+    /// --out, the windows go to windows.csv (a strike table).
+    #[arg(long, value_name = "MEASUREMENT", conflicts_with_all = ["strike_table", "frames_per_strike"])]
+    pub windows_by: Option<String>,
+    /// Strike windows: onset where the value rises above this fraction of its range.
+    #[arg(long, value_name = "F", default_value_t = 0.2)]
+    pub window_onset: f64,
+    /// Strike windows: end where the value falls below this fraction of its range (default:
+    /// the onset fraction).
+    #[arg(long, value_name = "F")]
+    pub window_end: Option<f64>,
+    /// Strike windows: windows of fewer frames are dropped.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub window_min_frames: usize,
+    /// Strike windows: windows fewer than N frames apart are joined.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub window_min_gap: usize,
 }

@@ -2576,6 +2576,106 @@ mod kinematics {
         assert!(stderr.contains("3-D is out of scope"), "{stderr}");
     }
 
+    #[test]
+    fn strike_windows_cut_a_recording_and_feed_back_as_a_strike_table() {
+        // A continuous recording: strike 1 twice, frames 0-10 and 11-21.
+        let dir = tempfile::tempdir().unwrap();
+        let text =
+            std::fs::read_to_string(root().join("fixtures/kinematics/fish1-s1-dlc.csv")).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let mut rec = lines[..3].join("\n") + "\n";
+        for (i, row) in lines[3..].iter().chain(&lines[3..]).enumerate() {
+            let (_, rest) = row.split_once(',').unwrap();
+            rec.push_str(&format!("{i},{rest}\n"));
+        }
+        let path = dir.path().join("fish1-rec.csv");
+        std::fs::write(&path, rec).unwrap();
+        let p = path.to_str().unwrap();
+        let out = dir.path().join("out");
+        let o = jawlink()
+            .args(["kinematics", p, "--scheme", SCHEME, "--format", "json"])
+            .args(["--windows-by", "gape", "--window-onset", "0.2", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(ids(&json), ["fish1-rec-1", "fish1-rec-2"]);
+        let windows = std::fs::read_to_string(out.join("windows.csv")).unwrap();
+        let rows: Vec<&str> = windows.lines().collect();
+        assert_eq!(rows[0], "file,strike,first_frame,last_frame,individual");
+        assert_eq!(rows.len(), 3, "{windows}");
+        // Each window starts after its cycle's first (closed) frame and ends before the next.
+        let cells: Vec<Vec<&str>> = rows[1..].iter().map(|r| r.split(',').collect()).collect();
+        let frame = |r: usize, c: usize| cells[r][c].parse::<i64>().unwrap();
+        assert!(frame(0, 2) > 0 && frame(0, 3) < 11, "{windows}");
+        assert!(frame(1, 2) > 11 && frame(1, 3) <= 21, "{windows}");
+        assert_eq!(frame(1, 2) - frame(0, 2), 11); // the same cycle, one recording later
+        let w1 = &json["strikes"][0];
+        assert_eq!(w1["frames"][0].as_i64(), Some(frame(0, 2)));
+        // windows.csv is a strike table: fed back, the same strikes.
+        let (code, again, _) = json_of(
+            &[p],
+            &["--strike-table", out.join("windows.csv").to_str().unwrap()],
+        );
+        assert_eq!(code, Some(0));
+        assert_eq!(ids(&again), ids(&json));
+        assert_eq!(again["strikes"][1]["frames"], json["strikes"][1]["frames"]);
+        assert_eq!(
+            again["strikes"][1]["four_bar"]["kt_range"],
+            json["strikes"][1]["four_bar"]["kt_range"]
+        );
+        // An unknown measurement or a bad fraction is a usage error.
+        let (code, _, stderr) = json_of(&[p], &["--windows-by", "gap"]);
+        assert_eq!(code, Some(2));
+        assert!(stderr.contains("did you mean `gape`?"), "{stderr}");
+        let (code, _, _) = json_of(&[p], &["--windows-by", "gape", "--window-onset", "1.5"]);
+        assert_eq!(code, Some(2));
+    }
+
+    #[test]
+    fn strike_windows_keep_individuals_apart() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let o = jawlink()
+            .args([
+                "kinematics",
+                TANK,
+                "--scheme",
+                SCHEME,
+                "--windows-by",
+                "input_rotation",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let windows = std::fs::read_to_string(out.join("windows.csv")).unwrap();
+        let rows: Vec<&str> = windows.lines().skip(1).collect();
+        assert_eq!(rows.len(), 2, "{windows}");
+        assert!(
+            rows[0].starts_with(&format!("{TANK},tank1-1,")),
+            "{windows}"
+        );
+        assert!(
+            rows[0].ends_with(",fish_a") && rows[1].ends_with(",fish_b"),
+            "{windows}"
+        );
+        let strikes = std::fs::read_to_string(out.join("strikes.csv")).unwrap();
+        assert!(strikes.contains(",tank1-1:fish_b,"), "{strikes}");
+    }
+
     /// Reads any bytes as a frame file and measures what comes out: must never panic.
     fn frames_anything(name: &str, text: &[u8]) {
         use formats::frames::{self, FrameOptions, scheme};

@@ -35,6 +35,7 @@ pub mod measure;
 pub mod scheme;
 pub mod strike;
 pub mod summary;
+pub mod windows;
 
 use std::fmt;
 

@@ -8,6 +8,9 @@ use std::io::{self, Write};
 use std::path::Path;
 use std::sync::Arc;
 
+use kinematics::in_vivo::FOUR_BAR_SERIES;
+use kinematics::strike::Strike;
+use kinematics::windows::{self, WindowOptions};
 use kinematics::{KinematicsError, measure};
 use rayon::prelude::*;
 
@@ -34,6 +37,144 @@ fn read_text(path: &Path) -> Result<Arc<SourceFile>, Failure> {
                 format!("cannot read: {e}"),
             )
         })
+}
+
+/// Strike windows asked for: the series that cuts, and how.
+struct Windowing {
+    series: String,
+    opts: WindowOptions,
+}
+
+/// The window options from the arguments; `Err` is a usage error.
+fn windowing(args: &KinematicsArgs, input: &SchemeInput) -> Result<Option<Windowing>, Failure> {
+    let Some(name) = &args.windows_by else {
+        return Ok(None);
+    };
+    let usage =
+        |what: &str, m: String| Failure::fatal(&SourceFile::streamed(what), Loc::Unknown, m);
+    let scheme = &input.scheme;
+    let mut known: Vec<&str> = scheme
+        .measurements()
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
+    if scheme.four_bar().is_some() {
+        known.extend(FOUR_BAR_SERIES);
+    }
+    if !known.contains(&name.as_str()) {
+        return Err(usage(
+            "--windows-by",
+            format!("`{name}` is not a measurement of the scheme"),
+        )
+        .with_help(suggest(name, "measurement", &known)));
+    }
+    let end = args.window_end.unwrap_or(args.window_onset);
+    for (what, v) in [("--window-onset", args.window_onset), ("--window-end", end)] {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(usage(
+                what,
+                format!("must be a fraction from 0 to 1, found {v}"),
+            ));
+        }
+    }
+    if end > args.window_onset {
+        return Err(usage(
+            "--window-end",
+            format!("{end} is above the onset fraction {}", args.window_onset),
+        ));
+    }
+    Ok(Some(Windowing {
+        series: name.clone(),
+        opts: WindowOptions {
+            onset: args.window_onset,
+            end,
+            min_frames: args.window_min_frames.max(1),
+            min_gap: args.window_min_gap,
+        },
+    }))
+}
+
+/// One row of `windows.csv` (a strike table): file, strike, first and last frame, individual.
+type WindowRow = (String, String, i64, i64, Option<String>);
+
+/// Cuts every recording of a file into its strike windows (see `kinematics::windows`): a
+/// recording that cannot be measured is kept whole (its error comes when it is measured).
+fn cut_windows(
+    path: &str,
+    strikes: formats::frames::Strikes,
+    scheme: &kinematics::scheme::Scheme,
+    w: &Windowing,
+    rows: &mut Vec<WindowRow>,
+    notes: &mut Vec<String>,
+) -> formats::frames::Strikes {
+    let mut out = Vec::new();
+    for r in strikes {
+        let Ok(read) = r else {
+            out.push(r);
+            continue;
+        };
+        let Ok(whole) = measure(scheme, &read.strike) else {
+            out.push(Ok(read));
+            continue;
+        };
+        let Some(series) = whole.series.iter().find(|s| s.name == w.series) else {
+            out.push(Ok(read));
+            continue;
+        };
+        let found = windows::find(&series.values, &w.opts);
+        if found.is_empty() {
+            notes.push(format!(
+                "strike `{}`: no strike window by `{}`",
+                read.strike.id, w.series
+            ));
+        }
+        let id = &read.strike.id;
+        let base = read
+            .individual
+            .as_deref()
+            .and_then(|p| id.strip_suffix(&format!(":{p}")))
+            .unwrap_or(id);
+        let frames = read.strike.frames();
+        let n = read.strike.landmarks().len();
+        for (k, win) in found.iter().enumerate() {
+            let name = format!("{base}-{}", k + 1);
+            let full = match &read.individual {
+                Some(p) => format!("{name}:{p}"),
+                None => name.clone(),
+            };
+            let mut strike = Strike::new(full, Arc::clone(read.strike.landmarks()));
+            for (f, &number) in frames.iter().enumerate().take(win.last + 1).skip(win.first) {
+                // Frames of one strike increase: pushing a subrange cannot fail.
+                let _ = strike.push_frame(number, (0..n).map(|l| read.strike.point(f, l)));
+            }
+            rows.push((
+                path.to_owned(),
+                name,
+                frames[win.first],
+                frames[win.last],
+                read.individual.clone(),
+            ));
+            out.push(Ok(ReadStrike {
+                strike,
+                ..read.clone()
+            }));
+        }
+    }
+    out
+}
+
+/// `windows.csv`: the strike windows found, as a strike table (`--strike-table` reads it).
+fn windows_csv(rows: &[WindowRow]) -> Vec<u8> {
+    let mut out = b"file,strike,first_frame,last_frame,individual\n".to_vec();
+    for (file, strike, first, last, individual) in rows {
+        crate::writers::csv_field(&mut out, file);
+        out.push(b',');
+        crate::writers::csv_field(&mut out, strike);
+        out.extend_from_slice(format!(",{first},{last},").as_bytes());
+        crate::writers::csv_field(&mut out, individual.as_deref().unwrap_or(""));
+        out.push(b'\n');
+    }
+    out
 }
 
 /// The scheme and reading options from the arguments; `Err` is a usage or file error.
@@ -120,6 +261,14 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             return ctx.status;
         }
     };
+    let windowing = match windowing(args, &input) {
+        Ok(w) => w,
+        Err(f) => {
+            ctx.fail(&f);
+            return ctx.status;
+        }
+    };
+    let mut window_rows: Vec<WindowRow> = Vec::new();
     let scheme = &input.scheme;
     let units = args.units.as_deref().unwrap_or("length");
     let mut failures: Vec<Failure> = Vec::new();
@@ -134,7 +283,19 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                 continue;
             }
         };
-        for n in file.notes {
+        let mut file_notes = file.notes;
+        let strikes = match &windowing {
+            Some(w) => cut_windows(
+                path,
+                file.strikes,
+                scheme,
+                w,
+                &mut window_rows,
+                &mut file_notes,
+            ),
+            None => file.strikes,
+        };
+        for n in file_notes {
             eprintln!("note: {path}: {n}");
             notes.push((path.clone(), n));
         }
@@ -142,8 +303,7 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
         // `Ok(Err)`: a reading failure (already merged by the reader); `Err`: a measurement
         // failure, merged across the file's strikes when they fail alike (a landmark the
         // file's header lacks fails every individual).
-        let results: Vec<Result<Result<Measured, Failure>, Failure>> = file
-            .strikes
+        let results: Vec<Result<Result<Measured, Failure>, Failure>> = strikes
             .into_par_iter()
             .map(|r| {
                 let read = match r {
@@ -188,7 +348,15 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
         ctx.output_error("stdout", &e);
     }
     if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &measured, scheme, units, &failures, &notes) {
+        let windows = windowing.as_ref().map(|_| windows_csv(&window_rows));
+        if let Err(e) =
+            write_out(dir, &measured, scheme, units, &failures, &notes).and_then(
+                |()| match &windows {
+                    Some(w) => crate::atomic::write(dir.join("windows.csv"), w),
+                    None => Ok(()),
+                },
+            )
+        {
             ctx.output_error(&dir.display().to_string(), &e);
         }
     }
