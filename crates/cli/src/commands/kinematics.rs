@@ -8,6 +8,9 @@ use std::io::{self, Write};
 use std::path::Path;
 use std::sync::Arc;
 
+use kinematics::in_vivo::FOUR_BAR_SERIES;
+use kinematics::strike::Strike;
+use kinematics::windows::{self, WindowOptions};
 use kinematics::{KinematicsError, measure};
 use rayon::prelude::*;
 
@@ -18,7 +21,7 @@ use crate::writers::kinematics::{self as out, Measured};
 use formats::Failure;
 use formats::error::suggest;
 use formats::frames::scheme::{self, SchemeInput};
-use formats::frames::split::StrikeTable;
+use formats::frames::split::{StrikeTable, merge_repeated};
 use formats::frames::{self, FrameOptions, ReadStrike, tps_frames};
 use formats::set::{Loc, SourceFile};
 
@@ -34,6 +37,144 @@ fn read_text(path: &Path) -> Result<Arc<SourceFile>, Failure> {
                 format!("cannot read: {e}"),
             )
         })
+}
+
+/// Strike windows asked for: the series that cuts, and how.
+struct Windowing {
+    series: String,
+    opts: WindowOptions,
+}
+
+/// The window options from the arguments; `Err` is a usage error.
+fn windowing(args: &KinematicsArgs, input: &SchemeInput) -> Result<Option<Windowing>, Failure> {
+    let Some(name) = &args.windows_by else {
+        return Ok(None);
+    };
+    let usage =
+        |what: &str, m: String| Failure::fatal(&SourceFile::streamed(what), Loc::Unknown, m);
+    let scheme = &input.scheme;
+    let mut known: Vec<&str> = scheme
+        .measurements()
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
+    if scheme.four_bar().is_some() {
+        known.extend(FOUR_BAR_SERIES);
+    }
+    if !known.contains(&name.as_str()) {
+        return Err(usage(
+            "--windows-by",
+            format!("`{name}` is not a measurement of the scheme"),
+        )
+        .with_help(suggest(name, "measurement", &known)));
+    }
+    let end = args.window_end.unwrap_or(args.window_onset);
+    for (what, v) in [("--window-onset", args.window_onset), ("--window-end", end)] {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(usage(
+                what,
+                format!("must be a fraction from 0 to 1, found {v}"),
+            ));
+        }
+    }
+    if end > args.window_onset {
+        return Err(usage(
+            "--window-end",
+            format!("{end} is above the onset fraction {}", args.window_onset),
+        ));
+    }
+    Ok(Some(Windowing {
+        series: name.clone(),
+        opts: WindowOptions {
+            onset: args.window_onset,
+            end,
+            min_frames: args.window_min_frames.max(1),
+            min_gap: args.window_min_gap,
+        },
+    }))
+}
+
+/// One row of `windows.csv` (a strike table): file, strike, first and last frame, individual.
+type WindowRow = (String, String, i64, i64, Option<String>);
+
+/// Cuts every recording of a file into its strike windows (see `kinematics::windows`): a
+/// recording that cannot be measured is kept whole (its error comes when it is measured).
+fn cut_windows(
+    path: &str,
+    strikes: formats::frames::Strikes,
+    scheme: &kinematics::scheme::Scheme,
+    w: &Windowing,
+    rows: &mut Vec<WindowRow>,
+    notes: &mut Vec<String>,
+) -> formats::frames::Strikes {
+    let mut out = Vec::new();
+    for r in strikes {
+        let Ok(read) = r else {
+            out.push(r);
+            continue;
+        };
+        let Ok(whole) = measure(scheme, &read.strike) else {
+            out.push(Ok(read));
+            continue;
+        };
+        let Some(series) = whole.series.iter().find(|s| s.name == w.series) else {
+            out.push(Ok(read));
+            continue;
+        };
+        let found = windows::find(&series.values, &w.opts);
+        if found.is_empty() {
+            notes.push(format!(
+                "strike `{}`: no strike window by `{}`",
+                read.strike.id, w.series
+            ));
+        }
+        let id = &read.strike.id;
+        let base = read
+            .individual
+            .as_deref()
+            .and_then(|p| id.strip_suffix(&format!(":{p}")))
+            .unwrap_or(id);
+        let frames = read.strike.frames();
+        let n = read.strike.landmarks().len();
+        for (k, win) in found.iter().enumerate() {
+            let name = format!("{base}-{}", k + 1);
+            let full = match &read.individual {
+                Some(p) => format!("{name}:{p}"),
+                None => name.clone(),
+            };
+            let mut strike = Strike::new(full, Arc::clone(read.strike.landmarks()));
+            for (f, &number) in frames.iter().enumerate().take(win.last + 1).skip(win.first) {
+                // Frames of one strike increase: pushing a subrange cannot fail.
+                let _ = strike.push_frame(number, (0..n).map(|l| read.strike.point(f, l)));
+            }
+            rows.push((
+                path.to_owned(),
+                name,
+                frames[win.first],
+                frames[win.last],
+                read.individual.clone(),
+            ));
+            out.push(Ok(ReadStrike {
+                strike,
+                ..read.clone()
+            }));
+        }
+    }
+    out
+}
+
+/// `windows.csv`: the strike windows found, as a strike table (`--strike-table` reads it).
+fn windows_csv(rows: &[WindowRow]) -> Vec<u8> {
+    let mut out = b"file,strike,first_frame,last_frame,individual\n".to_vec();
+    for (file, strike, first, last, individual) in rows {
+        crate::writers::csv_field(&mut out, file);
+        out.push(b',');
+        crate::writers::csv_field(&mut out, strike);
+        out.extend_from_slice(format!(",{first},{last},").as_bytes());
+        crate::writers::csv_field(&mut out, individual.as_deref().unwrap_or(""));
+        out.push(b'\n');
+    }
+    out
 }
 
 /// The scheme and reading options from the arguments; `Err` is a usage or file error.
@@ -87,16 +228,27 @@ fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions), Failure> 
     Ok((scheme, opts))
 }
 
-/// A measurement error as a failure at the strike, with the closest landmark as help.
+/// A measurement error as a failure at the strike, with the closest landmark as help. A
+/// landmark the file lacks is said without the strike's name (the failure names it), so
+/// that the same lack in every individual of a file is reported once.
 fn measure_failure(source: &Arc<SourceFile>, read: &ReadStrike, e: &KinematicsError) -> Failure {
-    let f =
-        Failure::new(source, read.loc.clone(), e.to_string()).for_specimen(read.strike.id.clone());
+    let id = read.strike.id.clone();
     match e {
-        KinematicsError::UnknownLandmark { landmark, .. } => {
+        KinematicsError::UnknownLandmark {
+            landmark,
+            measurement,
+            ..
+        } => {
             let known: Vec<&str> = read.strike.landmarks().iter().map(String::as_str).collect();
-            f.with_help(suggest(landmark, "landmark", &known))
+            Failure::new(
+                source,
+                read.loc.clone(),
+                format!("no landmark `{landmark}` (needed by `{measurement}`)"),
+            )
+            .for_specimen(id)
+            .with_help(suggest(landmark, "landmark", &known))
         }
-        _ => f,
+        _ => Failure::new(source, read.loc.clone(), e.to_string()).for_specimen(id),
     }
 }
 
@@ -109,12 +261,21 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             return ctx.status;
         }
     };
+    let windowing = match windowing(args, &input) {
+        Ok(w) => w,
+        Err(f) => {
+            ctx.fail(&f);
+            return ctx.status;
+        }
+    };
+    let mut window_rows: Vec<WindowRow> = Vec::new();
     let scheme = &input.scheme;
     let units = args.units.as_deref().unwrap_or("length");
     let mut failures: Vec<Failure> = Vec::new();
     let mut measured: Vec<Measured> = Vec::new();
+    let mut notes: Vec<(String, String)> = Vec::new();
     for path in &args.files {
-        let (source, strikes) = match frames::read(path, &opts) {
+        let file = match frames::read(path, &opts) {
             Ok(r) => r,
             Err(f) => {
                 ctx.fail(&f);
@@ -122,19 +283,47 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                 continue;
             }
         };
-        let results: Vec<Result<Measured, Failure>> = strikes
+        let mut file_notes = file.notes;
+        let strikes = match &windowing {
+            Some(w) => cut_windows(
+                path,
+                file.strikes,
+                scheme,
+                w,
+                &mut window_rows,
+                &mut file_notes,
+            ),
+            None => file.strikes,
+        };
+        for n in file_notes {
+            eprintln!("note: {path}: {n}");
+            notes.push((path.clone(), n));
+        }
+        let source = file.source;
+        // `Ok(Err)`: a reading failure (already merged by the reader); `Err`: a measurement
+        // failure, merged across the file's strikes when they fail alike (a landmark the
+        // file's header lacks fails every individual).
+        let results: Vec<Result<Result<Measured, Failure>, Failure>> = strikes
             .into_par_iter()
             .map(|r| {
-                let read = r?;
+                let read = match r {
+                    Ok(read) => read,
+                    Err(f) => return Ok(Err(f)),
+                };
                 measure(scheme, &read.strike)
-                    .map(|kinematics| Measured {
-                        file: path.clone(),
-                        kinematics,
+                    .map(|kinematics| {
+                        Ok(Measured {
+                            file: path.clone(),
+                            individual: read.individual.clone(),
+                            scorer: read.scorer.clone(),
+                            kinematics,
+                        })
                     })
                     .map_err(|e| measure_failure(&source, &read, &e))
             })
             .collect();
-        for r in results {
+        let results = merge_repeated(results, |f| Some((f.message.clone(), f.help.clone())));
+        for r in results.into_iter().map(|r| r.and_then(|inner| inner)) {
             match r {
                 Ok(m) => {
                     for w in &m.kinematics.warnings {
@@ -152,14 +341,22 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
     let stdout = match args.format {
         OutputFormat::Table => out::table(&measured, units).into_bytes(),
         OutputFormat::Csv => out::summary_csv(&measured, units),
-        OutputFormat::Json => out::json_document(&measured, scheme, units, &failures),
+        OutputFormat::Json => out::json_document(&measured, scheme, units, &failures, &notes),
     };
     let mut lock = io::stdout().lock();
     if let Err(e) = lock.write_all(&stdout).and_then(|()| lock.flush()) {
         ctx.output_error("stdout", &e);
     }
     if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &measured, scheme, units, &failures) {
+        let windows = windowing.as_ref().map(|_| windows_csv(&window_rows));
+        if let Err(e) =
+            write_out(dir, &measured, scheme, units, &failures, &notes).and_then(
+                |()| match &windows {
+                    Some(w) => crate::atomic::write(dir.join("windows.csv"), w),
+                    None => Ok(()),
+                },
+            )
+        {
             ctx.output_error(&dir.display().to_string(), &e);
         }
     }
@@ -173,6 +370,7 @@ fn write_out(
     scheme: &kinematics::scheme::Scheme,
     units: &str,
     failures: &[Failure],
+    notes: &[(String, String)],
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("frames.csv"), &out::frames_csv(measured, units))?;
@@ -180,7 +378,7 @@ fn write_out(
     crate::atomic::write(dir.join("strikes.csv"), &out::strikes_csv(measured, scheme))?;
     crate::atomic::write(
         dir.join("kinematics.json"),
-        &out::json_document(measured, scheme, units, failures),
+        &out::json_document(measured, scheme, units, failures, notes),
     )?;
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures)?;
