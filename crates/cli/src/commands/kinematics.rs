@@ -296,7 +296,7 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             None => file.strikes,
         };
         for n in file_notes {
-            eprintln!("note: {path}: {n}");
+            say!("note: {path}: {n}");
             notes.push((path.clone(), n));
         }
         let source = file.source;
