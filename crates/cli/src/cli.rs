@@ -139,6 +139,11 @@ pub struct SurveyArgs {
     /// the first), such as `--key closing_ma`.
     #[arg(long = "key", short = 'k', value_name = "KEY")]
     pub keys: Vec<String>,
+    /// Group by this column of the inputs instead of species (repeatable: lake, site,
+    /// population, diet, sex; `species` is one of them). Outputs name the group by the
+    /// column's own name.
+    #[arg(long = "by", value_name = "COLUMN")]
+    pub by: Vec<String>,
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,

@@ -245,21 +245,34 @@ pub fn json_block(p: &Propagated) -> Value {
     })
 }
 
-/// Columns of `uncertainty.csv`.
+/// Columns of `uncertainty.csv`, before the inputs' grouping columns.
 pub const CSV_HEADER: &str =
-    "set,specimen,species,mechanism,key,estimate,mean,sd,q025,q975,n_ok,n_failed\n";
+    "set,specimen,species,mechanism,key,estimate,mean,sd,q025,q975,n_ok,n_failed";
 
-/// Streams `uncertainty.csv`: one row per specimen and summary key.
+/// Streams `uncertainty.csv`: one row per specimen and summary key, with the specimen's
+/// species and grouping columns (as `summary.csv`).
 #[derive(Debug)]
 pub struct UncertaintyCsv<W: Write> {
     out: W,
+    /// Every set's grouping columns, in first-seen order.
+    groups: Vec<String>,
 }
 
 impl<W: Write> UncertaintyCsv<W> {
-    /// Writes the header.
-    pub fn new(mut out: W) -> io::Result<Self> {
-        out.write_all(CSV_HEADER.as_bytes())?;
-        Ok(Self { out })
+    /// Writes the header: [`CSV_HEADER`], then the grouping columns of `sets`.
+    pub fn new(mut out: W, sets: &[PreparedSet]) -> io::Result<Self> {
+        let groups = crate::writers::union_keys(
+            sets.iter()
+                .map(|s| s.header.group_columns.iter().map(String::as_str).collect()),
+        );
+        let mut head = CSV_HEADER.as_bytes().to_vec();
+        for g in &groups {
+            head.push(b',');
+            csv_field(&mut head, g);
+        }
+        head.push(b'\n');
+        out.write_all(&head)?;
+        Ok(Self { out, groups })
     }
 
     /// The underlying writer.
@@ -275,6 +288,7 @@ impl<W: Write> Sink for UncertaintyCsv<W> {
 
     fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
         let mut lead = Vec::new();
+        let mut tail = Vec::new();
         let mut buf = Vec::new();
         for o in outcomes {
             let Some(Ok(u)) = o.uncertainty.as_deref() else {
@@ -285,9 +299,12 @@ impl<W: Write> Sink for UncertaintyCsv<W> {
             lead.push(b',');
             csv_field(&mut lead, &o.id);
             lead.push(b',');
-            csv_field(&mut lead, set.header.species.as_deref().unwrap_or(""));
+            csv_field(&mut lead, o.species(set).unwrap_or(""));
             lead.push(b',');
             csv_field(&mut lead, set.mechanism().id());
+            tail.clear();
+            let own = &set.header.group_columns;
+            crate::writers::grouping_cells(&mut tail, &self.groups, own, &o.groups);
             for k in &u.keys {
                 buf.extend_from_slice(&lead);
                 buf.push(b',');
@@ -298,7 +315,9 @@ impl<W: Write> Sink for UncertaintyCsv<W> {
                         number(&mut buf, v);
                     }
                 }
-                let _ = writeln!(buf, ",{},{}", k.n_ok, k.n_failed);
+                let _ = write!(buf, ",{},{}", k.n_ok, k.n_failed);
+                buf.extend_from_slice(&tail);
+                buf.push(b'\n');
             }
         }
         self.out.write_all(&buf)

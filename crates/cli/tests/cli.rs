@@ -9,6 +9,7 @@ use insta_cmd::{assert_cmd_snapshot, get_cargo_bin};
 use jawlink_fixtures::snapshot::sig6;
 use proptest::prelude::*;
 
+mod grouping;
 mod lab_data;
 mod tps_records;
 

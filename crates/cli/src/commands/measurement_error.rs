@@ -12,7 +12,7 @@ use comparative::mean_error::sd_of_group_mean;
 use comparative::uncertainty::SpecimenUncertainty;
 use serde_json::{Value, json};
 
-use super::survey::{Group, Survey};
+use super::survey::{Group, Survey, group_cells, group_header, group_json};
 use crate::writers::table::format_value;
 use crate::writers::{csv_field, number};
 
@@ -149,8 +149,9 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) ->
     let w = |f: fn(&Group) -> usize, min: usize| {
         groups.iter().map(|g| f(g)).max().unwrap_or(0).max(min)
     };
+    let column = survey.column_label();
     let (sw, mw, kw) = (
-        w(|g| g.species.len(), 7),
+        w(|g| g.species.chars().count(), 7).max(column.chars().count()),
         w(|g| g.mechanism.len(), 9),
         w(|g| g.key.len(), 3),
     );
@@ -160,7 +161,7 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) ->
     let _ = writeln!(
         s,
         "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>14}  {:>19}",
-        "species", "mechanism", "key", "n", "between_sd", "measurement_sd", "mean_measurement_sd"
+        column, "mechanism", "key", "n", "between_sd", "measurement_sd", "mean_measurement_sd"
     );
     for g in &groups {
         let _ = writeln!(
@@ -198,7 +199,7 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) ->
     };
     let _ = writeln!(
         s,
-        "\nspecies whose means differ by less than the measurement error of the difference of means (|mean_a − mean_b| < √(m_a²/n_a + m_b²/n_b)): {} of {} pairs{}; {where_all}",
+        "\n{column} groups whose means differ by less than the measurement error of the difference of means (|mean_a − mean_b| < √(m_a²/n_a + m_b²/n_b)): {} of {} pairs{}; {where_all}",
         within.len(),
         all.len(),
         if within.len() > PRINTED_PAIRS {
@@ -222,14 +223,23 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) ->
     s
 }
 
-/// `measurement-error.csv`: one row per species, mechanism and key.
+/// The names of a pair's two groups: `species_a`, `species_b`, or the `--by` columns'
+/// (`Lake_a`, `Lake_b`; several columns joined by `_`).
+fn pair_columns(survey: &Survey) -> (String, String) {
+    let name = survey.columns().join("_");
+    (format!("{name}_a"), format!("{name}_b"))
+}
+
+/// `measurement-error.csv`: one row per group (species, or the `--by` columns), mechanism
+/// and key.
 pub fn groups_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
-    let mut out =
-        b"species,mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n"
-            .to_vec();
+    let mut out = Vec::new();
+    group_header(&mut out, survey);
+    out.extend_from_slice(
+        b"mechanism,key,n,mean,between_sd,measurement_sd,n_measured,mean_measurement_sd\n",
+    );
     for g in survey.groups() {
-        csv_field(&mut out, &g.species);
-        out.push(b',');
+        group_cells(&mut out, survey, &g.species);
         csv_field(&mut out, &g.mechanism);
         out.push(b',');
         csv_field(&mut out, &g.key);
@@ -252,9 +262,11 @@ pub fn groups_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
 
 /// `species-differences.csv`: every pair of species on one mechanism and key.
 pub fn differences_csv(survey: &Survey, errors: &MeasurementErrors) -> Vec<u8> {
-    let mut out =
-        b"mechanism,key,species_a,species_b,difference,measurement_sd,within_measurement_error,n_a,n_b,mean_measurement_sd\n"
-            .to_vec();
+    let (a, b) = pair_columns(survey);
+    let mut out = format!(
+        "mechanism,key,{a},{b},difference,measurement_sd,within_measurement_error,n_a,n_b,mean_measurement_sd\n"
+    )
+    .into_bytes();
     for d in differences(survey, errors) {
         for f in [&d.mechanism, &d.key, &d.species_a, &d.species_b] {
             csv_field(&mut out, f);
@@ -282,8 +294,10 @@ pub fn json_members(survey: &Survey, errors: &MeasurementErrors) -> (Value, Valu
         .groups()
         .into_iter()
         .map(|g| {
-            let mut v = json!({"species": g.species, "mechanism": g.mechanism, "key": g.key,
-                "n": g.values.len()});
+            let mut v = Value::Object(group_json(survey, &g.species));
+            v["mechanism"] = json!(g.mechanism);
+            v["key"] = json!(g.key);
+            v["n"] = json!(g.values.len());
             if let Some(sd) = g.sd() {
                 v["between_sd"] = json!(sd);
             }
@@ -297,14 +311,18 @@ pub fn json_members(survey: &Survey, errors: &MeasurementErrors) -> (Value, Valu
             v
         })
         .collect();
+    let (a, b) = pair_columns(survey);
     let pairs: Vec<Value> = differences(survey, errors)
         .iter()
         .map(|d| {
-            json!({"mechanism": d.mechanism, "key": d.key, "species_a": d.species_a,
-                "species_b": d.species_b, "difference": d.difference,
+            let mut v = json!({"mechanism": d.mechanism, "key": d.key,
+                "difference": d.difference,
                 "measurement_sd": d.measurement_sd, "n_a": d.n_a, "n_b": d.n_b,
                 "mean_measurement_sd": d.mean_measurement_sd,
-                "within_measurement_error": d.within_measurement_error()})
+                "within_measurement_error": d.within_measurement_error()});
+            v[a.as_str()] = json!(d.species_a);
+            v[b.as_str()] = json!(d.species_b);
+            v
         })
         .collect();
     (Value::Array(groups), Value::Array(pairs))

@@ -100,7 +100,7 @@ impl OutDir {
             uncertainty: uncertainty
                 .then(|| AtomicFile::create(dir.join("uncertainty.csv")))
                 .transpose()?
-                .map(crate::uncertainty::UncertaintyCsv::new)
+                .map(|f| crate::uncertainty::UncertaintyCsv::new(f, sets))
                 .transpose()?,
         })
     }

@@ -79,7 +79,9 @@ impl Decoupling {
     }
 }
 
-/// Collects groups in order of first appearance, sorted by species then mechanism.
+/// Collects groups in order of first appearance, sorted by group (species, or the `--by`
+/// columns' values) then mechanism. A [`Group`]'s `species` is its group's label: the
+/// species, or the `--by` values joined by [`GROUP_SEPARATOR`].
 #[derive(Debug, Default)]
 pub struct Survey {
     groups: BTreeMap<(String, String), Vec<Group>>,
@@ -87,16 +89,71 @@ pub struct Survey {
     keys: Vec<String>,
     /// The labels of the sets each species' values come from.
     sets: BTreeMap<String, Vec<String>>,
+    /// The grouping columns (`--by`), as the first file writes them; empty for species.
+    by: Vec<String>,
+    /// Each group label's values, one per `by` column.
+    parts: BTreeMap<String, Vec<String>>,
 }
+
+/// Joins the values of several `--by` columns into one group label (`Lake A / female`).
+pub const GROUP_SEPARATOR: &str = " / ";
 
 impl Survey {
     /// A survey of exactly these summary keys (every KT-like key when empty).
     pub fn of_keys(keys: Vec<String>) -> Self {
         Self {
-            groups: BTreeMap::new(),
             keys,
-            sets: BTreeMap::new(),
+            ..Self::default()
         }
+    }
+
+    /// The same survey grouped by these columns (`--by`) instead of species.
+    pub fn grouped_by(self, by: Vec<String>) -> Self {
+        Self { by, ..self }
+    }
+
+    /// The names of the group's columns: the `--by` columns, else `species`.
+    ///
+    /// ```
+    /// use jawlink::commands::survey::Survey;
+    /// assert_eq!(Survey::default().columns(), ["species"]);
+    /// let s = Survey::default().grouped_by(vec!["Lake".into(), "Sex".into()]);
+    /// assert_eq!(s.columns(), ["Lake", "Sex"]);
+    /// assert_eq!(s.column_label(), "Lake / Sex");
+    /// ```
+    pub fn columns(&self) -> Vec<&str> {
+        if self.by.is_empty() {
+            vec!["species"]
+        } else {
+            self.by.iter().map(String::as_str).collect()
+        }
+    }
+
+    /// The group columns' names as one label (a table header, a figure's axis).
+    pub fn column_label(&self) -> String {
+        self.columns().join(GROUP_SEPARATOR)
+    }
+
+    /// The values of group `label`, one per column of [`Self::columns`].
+    pub fn group_values<'a>(&'a self, label: &'a str) -> Vec<&'a str> {
+        match self.parts.get(label) {
+            Some(parts) => parts.iter().map(String::as_str).collect(),
+            None => vec![label],
+        }
+    }
+
+    /// Adds one specimen's surveyed values to the group of these column values (one per
+    /// `--by` column), returning the group's label.
+    pub fn add_to(
+        &mut self,
+        values: Vec<String>,
+        mechanism: &str,
+        summary: &[(linkage_core::mechanism::Key, f64)],
+    ) -> String {
+        let label = values.join(GROUP_SEPARATOR);
+        self.add(&label, mechanism, summary);
+        self.parts.entry(label.clone()).or_insert(values);
+        label
     }
 
     /// Records that `set` contributes to `species` (the figure names groups that are not
@@ -227,10 +284,12 @@ pub fn table(survey: &Survey) -> String {
         .max(9);
     let kw = groups.iter().map(|g| g.key.len()).max().unwrap_or(0).max(3);
     let mut s = String::new();
+    let column = survey.column_label();
+    let sw = sw.max(column.chars().count());
     let _ = writeln!(
         s,
         "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>10}",
-        "species", "mechanism", "key", "n", "mean", "sd"
+        column, "mechanism", "key", "n", "mean", "sd"
     );
     for g in &groups {
         let _ = writeln!(
@@ -248,12 +307,12 @@ pub fn table(survey: &Survey) -> String {
     if !dec.is_empty() {
         let _ = writeln!(
             s,
-            "\nfunctional decoupling: mean oral and pharyngeal kt by species (difference: oral minus pharyngeal)"
+            "\nfunctional decoupling: mean oral and pharyngeal kt by {column} (difference: oral minus pharyngeal)"
         );
         let _ = writeln!(
             s,
             "{:<sw$}  {:>6}  {:>10}  {:>12}  {:>13}  {:>13}",
-            "species", "n_oral", "oral_kt", "n_pharyngeal", "pharyngeal_kt", "kt_difference"
+            column, "n_oral", "oral_kt", "n_pharyngeal", "pharyngeal_kt", "kt_difference"
         );
         for d in &dec {
             let _ = writeln!(
@@ -278,12 +337,39 @@ fn cell(out: &mut Vec<u8>, v: Option<f64>) {
     }
 }
 
-/// `survey.csv`: one row per species, mechanism and key.
-pub fn groups_csv(survey: &Survey) -> Vec<u8> {
-    let mut out = b"species,mechanism,key,n,mean,sd\n".to_vec();
-    for g in survey.groups() {
-        csv_field(&mut out, &g.species);
+/// The group columns of a CSV header, each followed by a comma.
+pub fn group_header(out: &mut Vec<u8>, survey: &Survey) {
+    for c in survey.columns() {
+        csv_field(out, c);
         out.push(b',');
+    }
+}
+
+/// The values of group `label`, each followed by a comma.
+pub fn group_cells(out: &mut Vec<u8>, survey: &Survey, label: &str) {
+    for v in survey.group_values(label) {
+        csv_field(out, v);
+        out.push(b',');
+    }
+}
+
+/// The group's members of a JSON object: each column's name and the group's value.
+pub fn group_json(survey: &Survey, label: &str) -> serde_json::Map<String, serde_json::Value> {
+    survey
+        .columns()
+        .into_iter()
+        .zip(survey.group_values(label))
+        .map(|(c, v)| (c.to_owned(), serde_json::Value::from(v)))
+        .collect()
+}
+
+/// `survey.csv`: one row per group (species, or the `--by` columns), mechanism and key.
+pub fn groups_csv(survey: &Survey) -> Vec<u8> {
+    let mut out = Vec::new();
+    group_header(&mut out, survey);
+    out.extend_from_slice(b"mechanism,key,n,mean,sd\n");
+    for g in survey.groups() {
+        group_cells(&mut out, survey, &g.species);
         csv_field(&mut out, &g.mechanism);
         out.push(b',');
         csv_field(&mut out, &g.key);
@@ -297,12 +383,14 @@ pub fn groups_csv(survey: &Survey) -> Vec<u8> {
 
 /// `decoupling.csv`: oral and pharyngeal `kt` side by side.
 pub fn decoupling_csv(survey: &Survey) -> Vec<u8> {
-    let mut out =
-        b"species,oral_n,oral_kt_mean,oral_kt_sd,pharyngeal_n,pharyngeal_kt_mean,pharyngeal_kt_sd,kt_difference\n"
-            .to_vec();
+    let mut out = Vec::new();
+    group_header(&mut out, survey);
+    out.extend_from_slice(
+        b"oral_n,oral_kt_mean,oral_kt_sd,pharyngeal_n,pharyngeal_kt_mean,pharyngeal_kt_sd,kt_difference\n",
+    );
     for d in survey.decoupling() {
-        csv_field(&mut out, &d.species);
-        let _ = write!(out, ",{}", d.oral.values.len());
+        group_cells(&mut out, survey, &d.species);
+        let _ = write!(out, "{}", d.oral.values.len());
         cell(&mut out, d.oral.mean());
         cell(&mut out, d.oral.sd());
         let _ = write!(out, ",{}", d.pharyngeal.values.len());
@@ -316,12 +404,24 @@ pub fn decoupling_csv(survey: &Survey) -> Vec<u8> {
 
 /// The survey as JSON (`groups`, `decoupling`, `errors`).
 pub fn to_json(survey: &Survey, errors: &[serde_json::Value]) -> serde_json::Value {
-    let group = |g: &Group| json!({"species": g.species, "mechanism": g.mechanism, "key": g.key, "n": g.values.len(), "mean": g.mean(), "sd": g.sd()});
+    let with_group = |label: &str, rest: serde_json::Value| {
+        let mut m = group_json(survey, label);
+        if let serde_json::Value::Object(rest) = rest {
+            m.extend(rest);
+        }
+        serde_json::Value::Object(m)
+    };
+    let group = |g: &Group| {
+        with_group(
+            &g.species,
+            json!({"mechanism": g.mechanism, "key": g.key, "n": g.values.len(), "mean": g.mean(), "sd": g.sd()}),
+        )
+    };
     let groups: Vec<_> = survey.groups().into_iter().map(group).collect();
     let dec: Vec<_> = survey
         .decoupling()
         .iter()
-        .map(|d| json!({"species": d.species, "oral": group(&d.oral), "pharyngeal": group(&d.pharyngeal), "kt_difference": d.difference()}))
+        .map(|d| with_group(&d.species, json!({"oral": group(&d.oral), "pharyngeal": group(&d.pharyngeal), "kt_difference": d.difference()})))
         .collect();
     let mut v = json!({"groups": groups, "decoupling": dec, "errors": errors});
     strip_nulls(&mut v);
@@ -400,6 +500,56 @@ fn unknown_key<'a>(
     ))
 }
 
+/// How `--by` finds a group's values in a set: species, or a grouping column's index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ByColumn {
+    /// The specimen's species ([`species_of`]).
+    Species,
+    /// The grouping column at this index of the set's `group_columns`.
+    Group(usize),
+}
+
+/// The `--by` columns as one set resolves them: where each is, and its name there.
+pub type ByColumns = Vec<(ByColumn, String)>;
+
+/// Each `--by` column of `set` (case-insensitive), with its name as the set writes it; `Err`
+/// names the first column the set lacks and the columns it has.
+pub fn by_columns(set: &PreparedSet, by: &[String]) -> Result<ByColumns, String> {
+    by.iter()
+        .map(|want| {
+            if want.eq_ignore_ascii_case("species") {
+                return Ok((ByColumn::Species, "species".to_owned()));
+            }
+            let columns = &set.header.group_columns;
+            match columns.iter().position(|c| c.eq_ignore_ascii_case(want)) {
+                Some(i) => Ok((ByColumn::Group(i), columns[i].clone())),
+                None => Err(format!(
+                    "`--by {want}`: {} has no column `{want}` (its grouping columns: {})",
+                    set.label(),
+                    if columns.is_empty() {
+                        "none, only species".to_owned()
+                    } else {
+                        format!("{}, and species", columns.join(", "))
+                    }
+                )),
+            }
+        })
+        .collect()
+}
+
+/// A specimen's values of the `--by` columns (an empty cell is `(no <column>)`).
+pub fn group_of(set: &PreparedSet, outcome: &Outcome, by: &[(ByColumn, String)]) -> Vec<String> {
+    by.iter()
+        .map(|(c, name)| match c {
+            ByColumn::Species => species_of(set, outcome),
+            ByColumn::Group(i) => match outcome.groups.get(*i).map(|v| v.trim()) {
+                Some(v) if !v.is_empty() => v.to_owned(),
+                _ => format!("(no {name})"),
+            },
+        })
+        .collect()
+}
+
 /// A specimen's species (its own, else its set's), trimmed, or [`NO_SPECIES`].
 pub fn species_of(set: &PreparedSet, outcome: &Outcome) -> String {
     outcome
@@ -465,7 +615,20 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         ctx.status.fatal = true;
         return ctx.status;
     }
-    let mut survey = Survey::of_keys(args.keys.clone());
+    // Every set must have every `--by` column; the first file's spelling names it.
+    let mut names = Vec::new();
+    for (set, _) in &loaded {
+        match by_columns(set, &args.by) {
+            Ok(b) if names.is_empty() => names = b.into_iter().map(|(_, n)| n).collect(),
+            Ok(_) => {}
+            Err(e) => {
+                say!("error: {e}");
+                ctx.status.fatal = true;
+                return ctx.status;
+            }
+        }
+    }
+    let mut survey = Survey::of_keys(args.keys.clone()).grouped_by(names);
     // The plotted key's quantity: the first that has a table label, else the first.
     let quantities: Vec<&Quantity> = loaded
         .iter()
@@ -486,17 +649,28 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         summary_only: true,
         ..pipeline::Extras::default()
     };
+    // Where each `--by` column is, resolved again only when a set's columns differ.
+    let mut resolved: Option<(Vec<String>, ByColumns)> = None;
     errors.extend(simulate_each(ctx, loaded, extras, |set, o, r| {
-        let species = species_of(set, o);
-        survey.note_set(&species, &formats::file_stem(set.label()));
-        if let Some(Ok(u)) = o.uncertainty.as_deref() {
-            measured.add(&species, set.mechanism().id(), u, |k| survey.wants(k));
+        let columns = &set.header.group_columns;
+        if resolved.as_ref().is_none_or(|(c, _)| c != columns) {
+            let b = by_columns(set, &args.by).unwrap_or_default();
+            resolved = Some((columns.clone(), b));
         }
-        survey.add(&species, set.mechanism().id(), &r.summary);
+        let values = match resolved.as_ref() {
+            Some((_, b)) if !b.is_empty() => group_of(set, o, b),
+            _ => vec![species_of(set, o)],
+        };
+        let label = survey.add_to(values, set.mechanism().id(), &r.summary);
+        survey.note_set(&label, &formats::file_stem(set.label()));
+        if let Some(Ok(u)) = o.uncertainty.as_deref() {
+            measured.add(&label, set.mechanism().id(), u, |k| survey.wants(k));
+        }
     }));
+    let column = survey.column_label();
     for (a, b) in survey.species_differing_in_case() {
         say!(
-            "warning: species `{a}` and `{b}` differ only in case: they are surveyed apart; write one name"
+            "warning: {column} `{a}` and `{b}` differ only in case: they are surveyed apart; write one name"
         );
     }
     let on = propagation.is_some();

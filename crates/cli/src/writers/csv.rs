@@ -177,17 +177,12 @@ impl RowOf<'_> {
 
     /// The grouping cells in the table's group-column order, each after a comma.
     fn groups(&self, table_groups: &[String], out: &mut Vec<u8>) {
-        let own = &self.set.header.group_columns;
-        for g in table_groups {
-            out.push(b',');
-            if let Some(v) = own
-                .iter()
-                .position(|c| c == g)
-                .and_then(|i| self.groups.get(i))
-            {
-                csv_field(out, v);
-            }
-        }
+        super::grouping_cells(
+            out,
+            table_groups,
+            &self.set.header.group_columns,
+            self.groups,
+        );
     }
 }
 

@@ -52,6 +52,17 @@ pub fn union_keys<'a>(lists: impl IntoIterator<Item = Vec<&'a str>>) -> Vec<Stri
     out
 }
 
+/// A row's grouping cells in a table's column order (`table`), each after a comma: the value
+/// of each column the row's set has (`own`, whose values are `values`), else empty.
+pub fn grouping_cells(out: &mut Vec<u8>, table: &[String], own: &[String], values: &[String]) {
+    for g in table {
+        out.push(b',');
+        if let Some(v) = own.iter().position(|c| c == g).and_then(|i| values.get(i)) {
+            csv_field(out, v);
+        }
+    }
+}
+
 /// A number for CSV: the shortest form that reads back to the same `f64` (zmij), with a
 /// positive exponent written without its `+` (`1e16`, as ryu and Rust's `{}` write it);
 /// nothing for a non-finite value.
