@@ -164,14 +164,7 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         let text = std::fs::read_to_string(path).map_err(unreadable)?;
         let source = SourceFile::with_text(path, text);
         let (mut header, mut specimens) = toml_set::parse(&source)?;
-        // Replicates say which digitization every output row is, as a `replicate` column.
-        let replicated = specimens.iter().flatten().any(|r| r.replicate.is_some());
-        if replicated {
-            header.group_columns = vec![group_columns::REPLICATE.to_owned()];
-            for raw in specimens.iter_mut().flatten() {
-                raw.groups = vec![raw.replicate.clone().unwrap_or_default()];
-            }
-        }
+        header.group_columns = tps::record_columns(specimens.iter_mut().flatten().collect());
         header.species = header.species.or_else(|| opts.species.clone());
         header.units = header.units.or_else(|| opts.units.clone());
         return Ok(Input {

@@ -123,9 +123,9 @@ pub struct Parsed {
     /// What a user should know about how the file was read (lines skipped, names repeated,
     /// scale applied in part), one sentence each.
     pub notes: Vec<String>,
-    /// The grouping columns every record carries: [`REPLICATE`] when some name repeats (so
-    /// that every output row says which digitization it is, as for a landmark CSV's
-    /// `replicate` column), else none.
+    /// The grouping columns every record carries: [`IMAGE`] when some record names its
+    /// image, and [`REPLICATE`] when some name repeats (so that every output row says which
+    /// photograph and which digitization it is, as a landmark CSV's columns would).
     pub group_columns: Vec<String>,
 }
 
@@ -270,15 +270,11 @@ pub fn parse(source: &Arc<SourceFile>, opts: TpsOptions) -> Result<Parsed, Failu
             if preamble == 1 { "" } else { "s" }
         ));
     }
-    let replicated = name_records(&mut out, opts.names, &mut notes);
+    name_records(&mut out, opts.names, &mut notes);
     if !opts.negative_missing {
         notes.extend(missing_marker_note(&out));
     }
-    if replicated {
-        for b in &mut out {
-            b.raw.groups = vec![b.raw.replicate.clone().unwrap_or_default()];
-        }
-    }
+    let group_columns = record_columns(out.iter_mut().map(|b| &mut b.raw).collect());
     let scaled = out.iter().filter(|b| b.raw.scale.is_some()).count();
     let partial = !opts.ignore_scale && scaled > 0 && scaled < out.len();
     if opts.ignore_scale && scaled > 0 {
@@ -312,11 +308,6 @@ pub fn parse(source: &Arc<SourceFile>, opts: TpsOptions) -> Result<Parsed, Failu
             finish(b)
         })
         .collect();
-    let group_columns = if replicated {
-        vec![REPLICATE.to_owned()]
-    } else {
-        Vec::new()
-    };
     Ok(Parsed {
         records,
         notes,
@@ -324,9 +315,33 @@ pub fn parse(source: &Arc<SourceFile>, opts: TpsOptions) -> Result<Parsed, Failu
     })
 }
 
-/// Names every record by `names` and numbers the records of a repeated name as replicates;
-/// `true` when some name repeats.
-fn name_records(blocks: &mut [Block], names: SpecimenNames, notes: &mut Vec<String>) -> bool {
+/// The grouping column that carries each record's `IMAGE=` value into the outputs.
+pub const IMAGE: &str = "image";
+
+/// Passes each specimen's image and replicate on as grouping columns, so that every output
+/// row says which photograph and which digitization it is (as a landmark CSV's columns
+/// would): appends their values to each specimen's groups and returns the columns' names
+/// ([`IMAGE`] when some specimen names its image, [`REPLICATE`] when some has a replicate).
+pub fn record_columns(mut specimens: Vec<&mut RawSpecimen>) -> Vec<String> {
+    let imaged = specimens.iter().any(|r| r.image.is_some());
+    let replicated = specimens.iter().any(|r| r.replicate.is_some());
+    for r in &mut specimens {
+        if imaged {
+            r.groups.push(r.image.clone().unwrap_or_default());
+        }
+        if replicated {
+            r.groups.push(r.replicate.clone().unwrap_or_default());
+        }
+    }
+    [(imaged, IMAGE), (replicated, REPLICATE)]
+        .into_iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, name)| name.to_owned())
+        .collect()
+}
+
+/// Names every record by `names` and numbers the records of a repeated name as replicates.
+fn name_records(blocks: &mut [Block], names: SpecimenNames, notes: &mut Vec<String>) {
     let given = |b: &Block| -> Option<String> {
         let image = || {
             b.raw
@@ -384,7 +399,6 @@ fn name_records(blocks: &mut [Block], names: SpecimenNames, notes: &mut Vec<Stri
             if repeated == 1 { " is" } else { "s are" }
         ));
     }
-    repeated > 0
 }
 
 /// A note on landmarks at exactly (-1, -1), tpsDig's missing marker, read as data: which

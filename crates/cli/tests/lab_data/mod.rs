@@ -549,10 +549,12 @@ fn tidy_outputs_long_per_mechanism_and_without_steps() {
     assert!(json["specimens"][0].get("steps").is_none());
     // Long: one row per specimen and numeric key, with its unit.
     let long = read("summary-long.csv");
-    assert!(long.starts_with("set,specimen,species,mechanism,key,value,unit\n"));
+    // The tpsDig `IMAGE=` names reach every tidy output as an `image` column.
+    assert!(long.starts_with("set,specimen,species,mechanism,key,value,unit,image\n"));
+    assert!(long.contains(",cheilinus-chlorourus-01.jpg\n"));
     assert!(
         long.lines()
-            .any(|l| l.contains(",jaw-lever,out_lever,") && l.ends_with(",cm"))
+            .any(|l| l.contains(",jaw-lever,out_lever,") && l.contains(",cm,cheilinus-"))
     );
     // One summary per mechanism, each with only its own columns.
     let oral = read("summary-oral.csv");
