@@ -91,6 +91,10 @@ pub struct RunArgs {
     /// Inputs.
     #[command(flatten)]
     pub input: InputArgs,
+    /// Report only these summary keys (comma-separated or repeated, such as `--keys kt`):
+    /// the table, CSV, JSON and `uncertainty.csv` carry no others.
+    #[arg(long, value_name = "KEY,...", value_delimiter = ',')]
+    pub keys: Vec<String>,
     /// Format of stdout.
     #[arg(long, short, value_enum, default_value_t = OutputFormat::Table)]
     pub format: OutputFormat,

@@ -261,9 +261,15 @@ fn run_one(
                     Failure::new(&set.header.source, error_loc(set, &raw, &e), e.to_string())
                         .for_specimen(&raw.id)
                 })?;
-                uncertainty = extras
-                    .errors
-                    .map(|p| Box::new(p.propagate(set, &s, raw.replicate.as_deref(), &report)));
+                uncertainty = extras.errors.map(|p| {
+                    let mut u = p.propagate(set, &s, raw.replicate.as_deref(), &report);
+                    if let Ok(u) = u.as_mut() {
+                        u.keys.retain(|k| set.reports(&k.key));
+                    }
+                    Box::new(u)
+                });
+                let mut report = report;
+                set.keep_selected(&mut report);
                 Ok(report)
             });
             Outcome {

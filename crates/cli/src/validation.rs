@@ -35,6 +35,8 @@ pub struct PreparedSet {
     names: ParameterNames,
     /// A table's parameter columns as its first good row resolved them ([`TableColumns`]).
     columns: TableColumns,
+    /// The summary quantities `--keys` selects, when it does ([`PreparedSet::select_keys`]).
+    selected: Option<Arc<[linkage_core::mechanism::Quantity]>>,
 }
 
 /// A parameter table's columns resolved once, for the rows after the first: every row of a
@@ -177,6 +179,42 @@ impl PreparedSet {
     pub fn mechanism(&self) -> &dyn Mechanism {
         self.mechanism.get()
     }
+
+    /// The summary quantities this run reports for the set: the mechanism's, or those
+    /// `--keys` selected, in the mechanism's order.
+    pub fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+        match &self.selected {
+            Some(q) => q,
+            None => self.mechanism().summary_quantities(),
+        }
+    }
+
+    /// Reports only these summary keys (`--keys`; keys the mechanism lacks are skipped).
+    pub fn select_keys(&mut self, keys: &[String]) {
+        let quantities = self.mechanism().summary_quantities();
+        let selected: Vec<_> = quantities
+            .iter()
+            .filter(|q| keys.iter().any(|k| q.key == k.as_str()))
+            .cloned()
+            .collect();
+        self.selected = Some(selected.into());
+    }
+
+    /// Whether the set reports summary key `key` ([`Self::select_keys`]).
+    pub fn reports(&self, key: &str) -> bool {
+        self.selected
+            .as_ref()
+            .is_none_or(|q| q.iter().any(|q| q.key == key))
+    }
+
+    /// Drops from `report` the summary values and labels the set does not report
+    /// ([`Self::select_keys`]); nothing without a selection.
+    pub fn keep_selected(&self, report: &mut linkage_core::report::Report) {
+        if self.selected.is_some() {
+            report.summary.retain(|(k, _)| self.reports(k));
+            report.labels.retain(|(k, _)| self.reports(k));
+        }
+    }
 }
 
 /// Looks up the mechanism and checks the set parameters and overrides.
@@ -276,6 +314,7 @@ pub fn prepare(
         role_warning,
         names,
         columns: TableColumns::default(),
+        selected: None,
     })
 }
 

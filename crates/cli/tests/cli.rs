@@ -154,6 +154,81 @@ fn survey_of_chosen_keys() {
     assert!(String::from_utf8_lossy(&typo.stderr).contains("did you mean `closing_ma`?"));
 }
 
+/// `run --keys` reports only the keys asked for, with the values of the full run; an
+/// unknown key is a usage error naming the closest one.
+#[test]
+fn run_keys_limits_every_output_to_those_keys() {
+    let input = "fixtures/csv/oral-cheilinus-chlorourus-lengths.csv";
+    let run = |extra: &[&str]| {
+        let out = jawlink()
+            .args(["run", input, "-m", "oral", "-f", "csv"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let full = run(&[]);
+    let only = run(&["--keys", "kt,grashof_type"]);
+    let header = only.lines().next().unwrap();
+    assert!(
+        header.ends_with(",mechanism,kt,grashof_type,units,status,error"),
+        "{header}"
+    );
+    let col = |text: &str, key: &str| -> Vec<String> {
+        let mut lines = text.lines();
+        let h: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let i = h.iter().position(|c| *c == key).unwrap();
+        lines
+            .map(|l| l.split(',').nth(i).unwrap().to_owned())
+            .collect()
+    };
+    assert_eq!(col(&only, "kt"), col(&full, "kt"));
+    assert_eq!(col(&only, "grashof_type"), col(&full, "grashof_type"));
+    assert!(only.len() * 3 < full.len());
+    // JSON and uncertainty.csv carry only the key too.
+    let dir = tempfile::tempdir().unwrap();
+    let out = jawlink()
+        .args([
+            "run",
+            input,
+            "-m",
+            "oral",
+            "--keys",
+            "kt",
+            "--digitization-error",
+            "0.01",
+        ])
+        .args(["--replicates", "20", "--no-steps", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap())
+            .unwrap();
+    for s in json["specimens"].as_array().unwrap() {
+        let keys: Vec<&String> = s["summary"].as_object().unwrap().keys().collect();
+        assert_eq!(keys, ["kt"]);
+    }
+    let u = std::fs::read_to_string(dir.path().join("uncertainty.csv")).unwrap();
+    assert!(
+        u.lines().skip(1).all(|l| l.split(',').nth(4) == Some("kt")),
+        "{u}"
+    );
+    let out = jawlink()
+        .args(["run", input, "-m", "oral", "--keys", "ktt"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`--keys ktt`"));
+}
+
 #[test]
 fn import_tps() {
     assert_cmd_snapshot!(jawlink().args([

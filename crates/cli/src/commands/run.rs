@@ -234,7 +234,17 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
         }
     };
     let loaded = ctx.load(&args.input);
-    let (sets, streams): (Vec<PreparedSet>, Vec<_>) = loaded.into_iter().unzip();
+    let (mut sets, streams): (Vec<PreparedSet>, Vec<_>) = loaded.into_iter().unzip();
+    if !args.keys.is_empty() {
+        if let Some(unknown) = super::survey::unknown_key(&args.keys, sets.iter(), "--keys") {
+            say!("error: {unknown}");
+            ctx.status.fatal = true;
+            return ctx.status;
+        }
+        for set in &mut sets {
+            set.select_keys(&args.keys);
+        }
+    }
     let stdout = BufWriter::with_capacity(1 << 16, io::stdout().lock());
     let mut sink: Box<dyn Sink> = match args.format {
         OutputFormat::Table => match terminal_width() {

@@ -479,11 +479,12 @@ fn write_out(
     crate::atomic::write(dir.join("survey.svg"), svg.as_bytes())
 }
 
-/// The first `--key` that no loaded mechanism reports, as an error message with the closest
-/// known key.
-fn unknown_key<'a>(
+/// The first of `keys` (the values of option `option`) that no loaded mechanism reports, as
+/// an error message with the closest known key.
+pub fn unknown_key<'a>(
     keys: &[String],
     sets: impl Iterator<Item = &'a crate::validation::PreparedSet> + Clone,
+    option: &str,
 ) -> Option<String> {
     let known = || {
         sets.clone()
@@ -495,7 +496,7 @@ fn unknown_key<'a>(
     names.sort_unstable();
     names.dedup();
     Some(format!(
-        "`--key {unknown}`: no mechanism of these inputs reports it; {}",
+        "`{option} {unknown}`: no mechanism of these inputs reports it; {}",
         formats::error::suggest(unknown, "summary key", &names)
     ))
 }
@@ -610,7 +611,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     let mut measured = super::measurement_error::MeasurementErrors::default();
     let loaded = ctx.load(&args.input);
     let mut errors: Vec<formats::Failure> = ctx.load_failures.clone();
-    if let Some(unknown) = unknown_key(&args.keys, loaded.iter().map(|(set, _)| set)) {
+    if let Some(unknown) = unknown_key(&args.keys, loaded.iter().map(|(set, _)| set), "--key") {
         say!("error: {unknown}");
         ctx.status.fatal = true;
         return ctx.status;

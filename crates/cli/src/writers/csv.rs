@@ -128,8 +128,7 @@ impl<W: Write> CsvSink<W> {
 /// The summary columns for these sets: summary and label keys of their mechanisms.
 fn summary_columns(sets: &[&PreparedSet]) -> Vec<String> {
     super::union_keys(sets.iter().map(|s| {
-        s.mechanism()
-            .summary_quantities()
+        s.summary_quantities()
             .iter()
             .map(|q| q.key.as_ref())
             .collect()
@@ -204,7 +203,7 @@ struct SummarySlots<'a> {
 
 impl<'a> SummarySlots<'a> {
     fn new(columns: &[String], set: &'a PreparedSet) -> Self {
-        let quantities = set.mechanism().summary_quantities();
+        let quantities = set.summary_quantities();
         let of_column = columns
             .iter()
             .map(|c| quantities.iter().position(|q| q.key == c.as_str()))
@@ -297,7 +296,7 @@ impl Layout {
                 row.prefix(&mut prefix);
                 let mut groups = Vec::new();
                 row.groups(&self.groups, &mut groups);
-                let quantities = row.set.mechanism().summary_quantities();
+                let quantities = row.set.summary_quantities();
                 for (key, v) in report.summary.iter().filter(|(_, v)| v.is_finite()) {
                     let unit = quantities
                         .iter()

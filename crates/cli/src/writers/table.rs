@@ -193,8 +193,7 @@ pub fn write_value(out: &mut String, v: f64) {
 
 impl<W: Write> Sink for TableSink<W> {
     fn begin_set(&mut self, set: &PreparedSet) -> io::Result<()> {
-        let m = set.mechanism();
-        self.columns = m
+        self.columns = set
             .summary_quantities()
             .iter()
             .map(|q| {
@@ -220,7 +219,12 @@ impl<W: Write> Sink for TableSink<W> {
             .as_deref()
             .map(|u| format!(", lengths in {u}"))
             .unwrap_or_default();
-        writeln!(self.out, "{}: {} ({species}{units})", set.label(), m.id())?;
+        writeln!(
+            self.out,
+            "{}: {} ({species}{units})",
+            set.label(),
+            set.mechanism().id()
+        )?;
         if self.columns.len() <= WIDE_KEYS {
             let mut head = format!("{:<CELL$}", "specimen");
             for (c, _) in &self.columns {
