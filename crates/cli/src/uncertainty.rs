@@ -8,7 +8,8 @@ use std::io::{self, Write};
 
 use clap::Args;
 use comparative::uncertainty::{
-    ErrorModel, MonteCarlo, SpecimenUncertainty, simulate_replicates, stream_of, summarize,
+    ErrorModel, LengthSd, MonteCarlo, SpecimenUncertainty, simulate_replicates, stream_in_set,
+    summarize,
 };
 use linkage_core::mechanism::Specimen;
 use linkage_core::report::Report;
@@ -45,6 +46,35 @@ pub struct ErrorArgs {
         requires = "digitization_error"
     )]
     pub seed: u64,
+    /// How the SD applies to link lengths given as parameters (calipers): `given`, the SD of
+    /// the length itself; `landmarks`, the per-coordinate SD of its two end landmarks, so the
+    /// length takes √2·SD (comparable with digitized photographs in one survey).
+    #[arg(
+        long,
+        value_enum,
+        value_name = "HOW",
+        default_value_t = LengthSdArg::Given,
+        requires = "digitization_error"
+    )]
+    pub length_sd: LengthSdArg,
+}
+
+/// `--length-sd`: how the digitization SD applies to caliper lengths.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LengthSdArg {
+    /// The SD is the length's own SD.
+    Given,
+    /// The SD is the per-coordinate SD of the length's end landmarks: the length takes √2·SD.
+    Landmarks,
+}
+
+impl From<LengthSdArg> for LengthSd {
+    fn from(a: LengthSdArg) -> Self {
+        match a {
+            LengthSdArg::Given => LengthSd::Given,
+            LengthSdArg::Landmarks => LengthSd::FromLandmarks,
+        }
+    }
 }
 
 /// One row of a per-landmark SD table.
@@ -70,6 +100,8 @@ enum Sds {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Propagation {
     sds: Sds,
+    /// How lengths take the SD.
+    lengths: LengthSd,
     /// Replicates and seed.
     pub mc: MonteCarlo,
 }
@@ -98,6 +130,7 @@ impl Propagation {
         };
         Ok(Some(Self {
             sds,
+            lengths: args.length_sd.into(),
             mc: MonteCarlo {
                 replicates: args.replicates,
                 seed: args.seed,
@@ -112,10 +145,11 @@ impl Propagation {
             Sds::Isotropic(sd) => ErrorModel {
                 default_sd: Some(*sd),
                 by_name: BTreeMap::new(),
+                lengths: self.lengths,
             },
             Sds::Table(rows) => {
                 let m = set.mechanism();
-                let mut model = ErrorModel::default();
+                let mut model = ErrorModel::default().with_lengths(self.lengths);
                 for r in rows {
                     if r.mechanism.as_deref().is_some_and(|id| id != m.id()) {
                         continue;
@@ -134,8 +168,9 @@ impl Propagation {
     }
 
     /// Propagates the error of one specimen of `set` (its unperturbed `report` is the
-    /// estimate). The random stream is [`stream_of`] the id (and replicate label, for a
-    /// repeated digitization).
+    /// estimate). The random stream is [`stream_in_set`] of the set's label (its path as
+    /// given), the id and, for a repeated digitization, the replicate label: ids repeat
+    /// between files.
     pub fn propagate(
         &self,
         set: &PreparedSet,
@@ -143,10 +178,7 @@ impl Propagation {
         replicate: Option<&str>,
         report: &Report,
     ) -> Propagated {
-        let stream = match replicate {
-            Some(r) => stream_of(&format!("{}\u{1f}{r}", specimen.id)),
-            None => stream_of(&specimen.id),
-        };
+        let stream = stream_in_set(set.label(), &specimen.id, replicate);
         let model = self.model_for(set);
         let reps = simulate_replicates(set.mechanism(), specimen, report, &model, self.mc, stream)
             .map_err(|e| e.to_string())?;

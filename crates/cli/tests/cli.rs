@@ -2342,6 +2342,158 @@ mod uncertainty {
         }
     }
 
+    /// The `uncertainty.csv` rows of `run FILES --digitization-error … --out`, by (set file
+    /// name, specimen, key): the statistics cells, parsed.
+    fn uncertainty_rows(
+        files: &[&std::path::Path],
+        extra: &[&str],
+    ) -> std::collections::BTreeMap<(String, String, String), Vec<Option<f64>>> {
+        let dir = tempfile::tempdir().unwrap();
+        let out = jawlink()
+            .arg("run")
+            .args(files)
+            .args(extra)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        read(&dir, "uncertainty.csv")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                let set = std::path::Path::new(c[0]).file_name().unwrap();
+                (
+                    (set.to_string_lossy().into_owned(), c[1].to_owned(), c[4].to_owned()),
+                    c[5..10].iter().map(|v| v.parse().ok()).collect(),
+                )
+            })
+            .collect()
+    }
+
+    /// Issue 22: two files that number their fish alike (every bundled set does) gave each
+    /// fish 1 the same errors, since the streams were seeded by the id alone.
+    #[test]
+    fn specimens_with_the_same_id_in_two_sets_get_independent_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let text =
+            std::fs::read_to_string(root().join("fixtures/specimens/oral-sciaenops-ocellatus.toml"))
+                .unwrap();
+        let (a, b) = (dir.path().join("site-a.toml"), dir.path().join("site-b.toml"));
+        std::fs::write(&a, &text).unwrap();
+        std::fs::write(&b, &text).unwrap();
+        let rows = uncertainty_rows(
+            &[&a, &b],
+            &["--digitization-error", "0.02", "--replicates", "40"],
+        );
+        let mut compared = 0;
+        for ((set, id, key), v) in &rows {
+            if set != "site-a.toml" {
+                continue;
+            }
+            let other = &rows[&("site-b.toml".to_owned(), id.clone(), key.clone())];
+            // The same estimate, other replicates: the means differ.
+            assert_eq!(v[0], other[0], "{id} {key}");
+            if key == "kt" {
+                assert_ne!(v[1], other[1], "{id}: mean of the replicates");
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 3);
+    }
+
+    /// Issue 22: `--length-sd landmarks` reads the SD as the per-coordinate SD of a caliper
+    /// length's two end landmarks, so the length takes √2·SD: on the same streams the run
+    /// equals one with the SD √2·0.01 given as the lengths' own.
+    #[test]
+    fn caliper_lengths_take_the_sd_implied_by_landmarks() {
+        let set = root().join("fixtures/specimens/oral-cheilinus-chlorourus-lengths.toml");
+        let base = ["--replicates", "200", "--seed", "3", "--digitization-error"];
+        let implied = uncertainty_rows(
+            &[&set],
+            &[&base[..], &["0.01", "--length-sd", "landmarks"]].concat(),
+        );
+        let scaled = uncertainty_rows(&[&set], &[&base[..], &["0.0141421356237309505"]].concat());
+        let given = uncertainty_rows(&[&set], &[&base[..], &["0.01"]].concat());
+        assert!(!implied.is_empty());
+        let mut larger = 0;
+        for (k, v) in &implied {
+            let (w, g) = (&scaled[k], &given[k]);
+            assert_eq!(v.len(), w.len(), "{k:?}");
+            for (x, y) in v.iter().zip(w) {
+                match (x, y) {
+                    (Some(x), Some(y)) => {
+                        assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{k:?}: {x} {y}")
+                    }
+                    _ => assert_eq!(x, y, "{k:?}"),
+                }
+            }
+            if let (Some(a), Some(b)) = (v[2], g[2]) {
+                if a > b * 1.3 {
+                    larger += 1;
+                }
+            }
+        }
+        assert!(larger > 0, "some SD grows by about √2");
+    }
+
+    /// Issue 22: a digitization whose linkage cannot be simulated (here its input link has
+    /// zero length) still measured its landmarks: it counts in the per-landmark SD. By hand:
+    /// `input_coupler` at (0, 1) and (0, 0) in fish a, twice at (0, 1) in fish b: SS_y =
+    /// 0.5 over df 2, so sd_y = 0.5, sd_x = 0 and the isotropic sd √(0.5/4) = 0.353553.
+    #[test]
+    fn digitizations_that_fail_to_simulate_keep_their_coordinates() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("reps.csv");
+        let mut csv = String::from("specimen,replicate,landmark,x,y\n");
+        let joints = jawlink_fixtures::oral_hyoid::CRANK_ROCKER_JOINTS;
+        for (fish, rep) in [("a", 1), ("a", 2), ("b", 1), ("b", 2)] {
+            for (l, [x, y]) in joints.iter().enumerate() {
+                let (x, y) = if (fish, rep, l) == ("a", 2, 1) {
+                    (0.0, 0.0)
+                } else {
+                    (*x, *y)
+                };
+                csv += &format!("{fish},{rep},{},{x},{y}\n", l + 1);
+            }
+        }
+        std::fs::write(&input, csv).unwrap();
+        let out_dir = dir.path().join("out");
+        let out = jawlink()
+            .arg("repeatability")
+            .arg(&input)
+            .args(["-m", "four-bar", "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        // The failed digitization is reported (exit 1), the others analysed.
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("`a`"), "{stderr}");
+        let sds = std::fs::read_to_string(out_dir.join("digitization-error.csv")).unwrap();
+        let row: Vec<&str> = sds
+            .lines()
+            .find(|l| l.starts_with("four-bar,input_coupler,"))
+            .unwrap()
+            .split(',')
+            .collect();
+        let num = |i: usize| row[i].parse::<f64>().unwrap();
+        assert!((num(2) - 0.125f64.sqrt()).abs() < 1e-12, "{row:?}");
+        assert_eq!((num(3), num(4)), (0.0, 0.5), "{row:?}");
+        assert_eq!((row[5], row[6]), ("2", "2"), "{row:?}");
+        let pivot = sds
+            .lines()
+            .find(|l| l.starts_with("four-bar,input_pivot,"))
+            .unwrap();
+        assert!(pivot.ends_with(",2,2"), "{pivot}");
+    }
+
     /// Table 3 digitized `k` times with deterministic pseudo-random jitter of `amplitude`
     /// (zero: identical replicates), as a landmark CSV with a `replicate` column.
     fn replicate_csv(k: usize, amplitude: f64) -> String {
@@ -2749,7 +2901,7 @@ mod uncertainty {
         );
         let keys = std::fs::read_to_string(out_dir.join("repeatability.csv")).unwrap();
         assert!(keys.starts_with(
-            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n"
+            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,var_among\n"
         ));
         let kt: Vec<&str> = keys
             .lines()

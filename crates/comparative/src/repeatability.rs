@@ -1,8 +1,10 @@
 //! Repeatability of measurements from repeated digitizations of the same specimens.
 //!
 //! One-way ANOVA with specimens as groups (Lessells & Boag 1987, Auk 104:116): the
-//! among-specimen variance component s²_A = (MS_A − MS_W)/n₀, the within-specimen
-//! (measurement) component s²_W = MS_W, repeatability R = s²_A/(s²_A + s²_W) and the
+//! among-specimen variance component s²_A = (MS_A − MS_W)/n₀ (negative when the
+//! specimens differ less than their digitizations: reported as it is, not set to 0), the
+//! within-specimen (measurement) component s²_W = MS_W, repeatability R = s²_A/(s²_A + s²_W)
+//! with Smith's (1956) standard error as in ICCest (Wolak et al. 2012), and the
 //! percentage measurement error ME % = 100·s²_W/(s²_A + s²_W) = 100·(1 − R) (Yezerinac et al.
 //! 1992, Syst. Biol. 41:471; Arnqvist & Mårtensson 1998, Acta Zool. Acad. Sci. Hung.
 //! 44:73). Per landmark, the pooled within-specimen SD of the raw coordinates estimates the
@@ -45,13 +47,16 @@ pub struct Anova {
     pub ms_among: f64,
     /// Mean square within specimens, df N − a.
     pub ms_within: f64,
-    /// Among-specimen variance component s²_A = (MS_A − MS_W)/n₀, set to 0 when negative.
+    /// Among-specimen variance component s²_A = (MS_A − MS_W)/n₀; negative when MS_A < MS_W
+    /// (reported, not clamped: R is then negative, ME % above 100).
     pub var_among: f64,
     /// Within-specimen (measurement) variance s²_W = MS_W.
     pub var_within: f64,
     /// Repeatability R = s²_A/(s²_A + s²_W).
     pub r: f64,
-    /// Standard error of R (Swiger et al. 1964, Biometrics 20:818).
+    /// Standard error of R for unbalanced data (Smith 1956, Ann. Hum. Genet. 21:363), as
+    /// `ICC::ICCest(CI.type = "Smith")` computes it (Wolak, Fairbairn & Paulsen 2012, Methods
+    /// Ecol. Evol. 3:129); see [`smith_se`].
     pub r_se: f64,
 }
 
@@ -66,9 +71,9 @@ impl Anova {
         self.var_within.sqrt()
     }
 
-    /// Among-specimen SD, √s²_A.
-    pub fn among_sd(&self) -> f64 {
-        self.var_among.sqrt()
+    /// Among-specimen SD, √s²_A; absent when s²_A is negative.
+    pub fn among_sd(&self) -> Option<f64> {
+        (self.var_among >= 0.0).then(|| self.var_among.sqrt())
     }
 }
 
@@ -103,7 +108,7 @@ pub fn one_way(groups: &[&[f64]]) -> Result<Anova, RepeatabilityError> {
     let ms_among = ss_among / (af - 1.0);
     let ms_within = ss_within / (nf - af);
     let n0 = (nf - groups.iter().map(|g| (g.len() as f64).powi(2)).sum::<f64>() / nf) / (af - 1.0);
-    let var_among = ((ms_among - ms_within) / n0).max(0.0);
+    let var_among = (ms_among - ms_within) / n0;
     let total = var_among + ms_within;
     // A spread at the rounding level of the values (a constant computed along different
     // paths) is no variation either.
@@ -112,9 +117,8 @@ pub fn one_way(groups: &[&[f64]]) -> Result<Anova, RepeatabilityError> {
         return Err(RepeatabilityError::NoVariation);
     }
     let r = var_among / total;
-    let r_se = (2.0 * (nf - 1.0) * (1.0 - r).powi(2) * (1.0 + (n0 - 1.0) * r).powi(2)
-        / (n0 * n0 * (nf - af) * (af - 1.0)))
-        .sqrt();
+    let sizes: Vec<usize> = groups.iter().map(|g| g.len()).collect();
+    let r_se = smith_se(r, &sizes);
     Ok(Anova {
         specimens: a,
         values: n,
@@ -126,6 +130,35 @@ pub fn one_way(groups: &[&[f64]]) -> Result<Anova, RepeatabilityError> {
         r,
         r_se,
     })
+}
+
+/// Smith's (1956) large-sample standard error of an intraclass correlation `r` from groups
+/// of sizes `n` (a groups, N values, n₀ = (N − Σnᵢ²/N)/(a − 1)), in the form of
+/// `ICC::ICCest` (Wolak et al. 2012):
+///
+/// SE² = 2(1 − r)²/n₀² · [ (1 + r(n₀ − 1))²/(N − a)
+///        + ((a − 1)(1 − r)(1 + r(2n₀ − 1)) + r²(Σnᵢ² − 2Σnᵢ³/N + (Σnᵢ²)²/N²)) / (a − 1)² ].
+///
+/// Balanced (every nᵢ = k) it is 2(1 − r)²(1 + (k − 1)r)²/k² · (1/(a(k − 1)) + 1/(a − 1)).
+///
+/// ```
+/// use comparative::repeatability::smith_se;
+/// // r = 10/13 from groups of 2 and 3: SE² = 6075/57122 (worked in the tests).
+/// assert!((smith_se(10.0 / 13.0, &[2, 3]).powi(2) - 6075.0 / 57122.0).abs() < 1e-15);
+/// ```
+pub fn smith_se(r: f64, n: &[usize]) -> f64 {
+    let a = n.len() as f64;
+    let big_n: f64 = n.iter().map(|&k| k as f64).sum();
+    let s2: f64 = n.iter().map(|&k| (k as f64).powi(2)).sum();
+    let s3: f64 = n.iter().map(|&k| (k as f64).powi(3)).sum();
+    let k = (big_n - s2 / big_n) / (a - 1.0);
+    let within = (1.0 + r * (k - 1.0)).powi(2) / (big_n - a);
+    let among = ((a - 1.0) * (1.0 - r) * (1.0 + r * (2.0 * k - 1.0))
+        + r * r * (s2 - 2.0 * s3 / big_n + s2 * s2 / (big_n * big_n)))
+        / (a - 1.0).powi(2);
+    (2.0 * (1.0 - r).powi(2) / (k * k) * (within + among))
+        .max(0.0)
+        .sqrt()
 }
 
 /// The repeatability of one summary key.
@@ -291,6 +324,45 @@ mod tests {
         let s2a = (30.0 - 10.0 / 3.0) / 2.4;
         assert!((a.r - s2a / (s2a + 10.0 / 3.0)).abs() < 1e-12);
         assert!((a.me_percent() - 100.0 * (1.0 - a.r)).abs() < 1e-12);
+    }
+
+    /// Issue 22: Smith's SE by hand. Groups {1, 3}, {5, 7, 9}: a = 2, N = 5, n₀ = 12/5,
+    /// MS_A = 30, MS_W = 10/3, s²_A = 100/9, R = 10/13. Then 2(1 − R)²/n₀² = 25/1352; the
+    /// within term (1 + R(n₀ − 1))²/(N − a) = (27/13)²/3 = 243/169; the among term
+    /// (1 − R)(1 + R(2n₀ − 1)) + R²(Σn² − 2Σn³/N + (Σn²)²/N²) = 153/169 + (100/169)(13 − 14
+    /// + 6.76) = 729/169; SE² = 25/1352 · 972/169 = 6075/57122. ICCest's code:
+    /// `st.error <- sqrt((2*(1-r)^2/k^2) * ((1+r*(k-1))^2/(N-a) + ((a-1)*(1-r)*(1+r*(2*k-1))
+    /// + r^2*(sum(tmp.outj^2)-2*(1/N)*sum(tmp.outj^3)+(1/N^2)*sum(tmp.outj^2)^2))/(a-1)^2))`.
+    #[test]
+    fn smith_standard_error_by_hand() {
+        let a = one_way(&[&[1.0, 3.0], &[5.0, 7.0, 9.0]]).unwrap();
+        assert!((a.r - 10.0 / 13.0).abs() < 1e-15);
+        assert!((a.r_se.powi(2) - 6075.0 / 57122.0).abs() < 1e-14, "{}", a.r_se);
+        // Balanced, the closed form: k = 2, a = 3, R = 29/33 (groups {1,2}, {3,4}, {6,8}:
+        // MS_A = 31/2, MS_W = 1).
+        let b = one_way(&[&[1.0, 2.0], &[3.0, 4.0], &[6.0, 8.0]]).unwrap();
+        let r = 29.0 / 33.0;
+        assert!((b.r - r).abs() < 1e-14);
+        let closed: f64 =
+            2.0 * (1.0f64 - r).powi(2) * (1.0 + r).powi(2) / 4.0 * (1.0 / 3.0 + 1.0 / 2.0);
+        assert!((b.r_se.powi(2) - closed).abs() < 1e-15);
+        assert!((b.r_se.powi(2) - 76880.0 / 3557763.0).abs() < 1e-15);
+    }
+
+    /// Issue 22: specimens that differ less than their digitizations give a negative
+    /// among-specimen component, reported as it is. Groups {1, 3}, {2, 3}, {2.5, 1.5}:
+    /// means 2, 2.5, 2; MS_A = 1/6, MS_W = 1, n₀ = 2, s²_A = (1/6 − 1)/2 = −5/12,
+    /// R = (−5/12)/(7/12) = −5/7, ME % = 1200/7, SE² = 2(12/7)²(2/7)²/4 · (1/3 + 1/2) =
+    /// 240/2401.
+    #[test]
+    fn a_negative_variance_component_is_reported_not_clamped() {
+        let a = one_way(&[&[1.0, 3.0], &[2.0, 3.0], &[2.5, 1.5]]).unwrap();
+        assert!((a.ms_among - 1.0 / 6.0).abs() < 1e-15);
+        assert!((a.var_among + 5.0 / 12.0).abs() < 1e-15);
+        assert!((a.r + 5.0 / 7.0).abs() < 1e-15);
+        assert!((a.me_percent() - 1200.0 / 7.0).abs() < 1e-12);
+        assert_eq!(a.among_sd(), None);
+        assert!((a.r_se.powi(2) - 240.0 / 2401.0).abs() < 1e-15);
     }
 
     #[test]

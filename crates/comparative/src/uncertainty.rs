@@ -8,8 +8,10 @@
 //! assemble are counted by reason. Method and formulas: `docs/uncertainty.md`.
 //!
 //! Results are reproducible: the replicate errors of a specimen come from one ChaCha8
-//! stream chosen by the seed and the specimen's id ([`stream_of`]), drawn in a fixed order
-//! before the replicates are simulated in parallel, so the thread count never changes them.
+//! stream chosen by the seed and the specimen's set and id ([`stream_in_set`]; ids repeat
+//! between sets, and two fish numbered 1 in two files must not share their errors), drawn in
+//! a fixed order before the replicates are simulated in parallel, so the thread count never
+//! changes them.
 
 use std::collections::BTreeMap;
 
@@ -65,6 +67,36 @@ pub struct ErrorModel {
     pub default_sd: Option<f64>,
     /// SD per landmark name or length parameter key.
     pub by_name: BTreeMap<String, f64>,
+    /// How the SD that applies to a length parameter is read: as the SD of the length
+    /// itself ([`LengthSd::Given`], the default), or as the per-coordinate SD of the two
+    /// landmarks that bound it ([`LengthSd::FromLandmarks`]: the length takes √2·σ).
+    pub lengths: LengthSd,
+}
+
+/// How a length parameter's SD relates to the SD the [`ErrorModel`] gives for it.
+///
+/// A length measured between two landmarks, each coordinate digitized with independent
+/// error of SD σ, has SD √2·σ to first order: δL = u·(δB − δA) for the unit vector u from A
+/// to B, and u·δA, u·δB are independent N(0, σ²). So a survey that mixes digitized
+/// photographs (σ per coordinate) with caliper lengths gets comparable errors from one σ with
+/// [`LengthSd::FromLandmarks`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum LengthSd {
+    /// The SD is the length's own SD.
+    #[default]
+    Given,
+    /// The SD is the per-coordinate SD of the two end landmarks: the length takes √2·σ.
+    FromLandmarks,
+}
+
+impl LengthSd {
+    /// The factor from the model's SD to the SD of a length: 1 or √2.
+    pub fn factor(self) -> f64 {
+        match self {
+            LengthSd::Given => 1.0,
+            LengthSd::FromLandmarks => std::f64::consts::SQRT_2,
+        }
+    }
 }
 
 impl ErrorModel {
@@ -74,6 +106,7 @@ impl ErrorModel {
         Ok(Self {
             default_sd: Some(sd),
             by_name: BTreeMap::new(),
+            lengths: LengthSd::Given,
         })
     }
 
@@ -91,7 +124,19 @@ impl ErrorModel {
         Ok(Self {
             default_sd,
             by_name,
+            lengths: LengthSd::Given,
         })
+    }
+
+    /// The same model with lengths read as [`LengthSd`] says.
+    pub fn with_lengths(self, lengths: LengthSd) -> Self {
+        Self { lengths, ..self }
+    }
+
+    /// The SD of a length parameter `key`: [`ErrorModel::sd_of`] times
+    /// [`LengthSd::factor`].
+    pub fn length_sd_of(&self, key: &str) -> Result<f64, UncertaintyError> {
+        Ok(self.sd_of(key)? * self.lengths.factor())
     }
 
     /// The SD of landmark (or length) `name`.
@@ -140,6 +185,27 @@ pub fn stream_of(id: &str) -> u64 {
     })
 }
 
+/// The random stream of specimen `id` of set `set` (for a repeated digitization, of its
+/// `replicate` label too): [`stream_of`] the parts joined by U+001F (the unit separator,
+/// which no name contains). Ids are unique only within a set (every bundled set numbers its
+/// fish 1, 2, 3), so the set must enter the stream: two fish with the same id in two files
+/// get independent errors.
+///
+/// ```
+/// use comparative::uncertainty::{stream_in_set, stream_of};
+/// assert_eq!(stream_in_set("a.toml", "1", None), stream_of("a.toml\u{1f}1"));
+/// assert_eq!(stream_in_set("a.toml", "1", Some("2")), stream_of("a.toml\u{1f}1\u{1f}2"));
+/// assert_ne!(stream_in_set("a.toml", "1", None), stream_in_set("b.toml", "1", None));
+/// ```
+pub fn stream_in_set(set: &str, id: &str, replicate: Option<&str>) -> u64 {
+    let mut key = format!("{set}\u{1f}{id}");
+    if let Some(r) = replicate {
+        key.push('\u{1f}');
+        key.push_str(r);
+    }
+    stream_of(&key)
+}
+
 /// What one error draws perturb.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Perturbed {
@@ -161,7 +227,7 @@ pub enum Perturbed {
 
 /// What a specimen's replicates perturb: every landmark it has, in the specimen's order, then
 /// every length parameter (unit [`LENGTH_UNIT`]) it gives as a non-zero number (0 means "not
-/// given").
+/// given"), with the SD [`ErrorModel::length_sd_of`].
 pub fn perturbed(
     mechanism: &dyn Mechanism,
     specimen: &Specimen,
@@ -182,7 +248,7 @@ pub fn perturbed(
             if *x != 0.0 {
                 out.push(Perturbed::Length {
                     key: def.key.to_string(),
-                    sd: model.sd_of(&def.key)?,
+                    sd: model.length_sd_of(&def.key)?,
                 });
             }
         }
@@ -473,7 +539,8 @@ pub fn summarize(
 }
 
 /// Propagates the digitization error of one specimen: [`simulate_replicates`] then
-/// [`summarize`], on stream [`stream_of`]`(specimen.id)`.
+/// [`summarize`], on stream [`stream_of`]`(specimen.id)`. For specimens of several sets,
+/// whose ids may repeat, call those two with [`stream_in_set`] instead (as the CLI does).
 ///
 /// ```
 /// use comparative::uncertainty::{ErrorModel, MonteCarlo, propagate};
@@ -600,7 +667,7 @@ fn type7(n: usize, p: f64, x: impl Fn(usize) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use linkage_core::mechanism::Mechanism;
+    use linkage_core::mechanism::{Mechanism, ParameterDef};
     use oral_hyoid::GenericFourBar;
 
     const NAMES: [&str; 4] = [
@@ -782,6 +849,114 @@ mod tests {
         assert_eq!(
             u.failures.iter().map(|f| f.count).sum::<usize>(),
             u.n_failed
+        );
+    }
+
+    /// A mechanism that reports landmark `a`'s x and its length parameter `span`.
+    struct Caliper;
+
+    static SPAN: [ParameterDef; 1] = [ParameterDef::number("span", 0.0, LENGTH_UNIT, "a length")];
+
+    impl Mechanism for Caliper {
+        fn id(&self) -> &str {
+            "caliper"
+        }
+        fn description(&self) -> &str {
+            "x of a and the span"
+        }
+        fn landmarks(&self) -> &[linkage_core::mechanism::LandmarkDef] {
+            &[]
+        }
+        fn parameters(&self) -> &[ParameterDef] {
+            &SPAN
+        }
+        fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            &[]
+        }
+        fn step_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            &[]
+        }
+        fn simulate(&self, s: &Specimen) -> Result<Report, MechanismError> {
+            let mut r = Report::default();
+            r.push_summary("x", s.landmark("a")?.x);
+            r.push_summary("span", s.number_or("span", 0.0)?);
+            Ok(r)
+        }
+    }
+
+    fn caliper() -> Specimen {
+        let mut s = Specimen::new("1");
+        s.landmarks.insert("a".into(), Point::new(1.0, 0.0));
+        s.parameters.insert("span", ParamValue::Number(3.0));
+        s
+    }
+
+    /// Issue 22: a length read as the distance between two landmarks with per-coordinate SD
+    /// σ takes √2·σ; the landmarks keep σ. By hand: with σ = 0.1 the span's SD is
+    /// 0.141421…, and on the same stream every replicate's deviation is √2 times the one with
+    /// the SD given as the length's own.
+    #[test]
+    fn lengths_from_landmarks_take_root_two_sigma() {
+        let s = caliper();
+        let given = ErrorModel::isotropic(0.1).unwrap();
+        let implied = given.clone().with_lengths(LengthSd::FromLandmarks);
+        assert_eq!(
+            perturbed(&Caliper, &s, &implied).unwrap(),
+            [
+                Perturbed::Landmark {
+                    name: "a".into(),
+                    sd: 0.1
+                },
+                Perturbed::Length {
+                    key: "span".into(),
+                    sd: 0.1 * std::f64::consts::SQRT_2
+                },
+            ]
+        );
+        let est = Caliper.simulate(&s).unwrap();
+        let mc = MonteCarlo {
+            replicates: 20_000,
+            seed: 4,
+        };
+        let (g, i) = (
+            simulate_replicates(&Caliper, &s, &est, &given, mc, 9).unwrap(),
+            simulate_replicates(&Caliper, &s, &est, &implied, mc, 9).unwrap(),
+        );
+        let span = g.keys.iter().position(|k| k == "span").unwrap();
+        for (a, b) in g.values(span).zip(i.values(span)) {
+            let want = (a - 3.0) * std::f64::consts::SQRT_2;
+            assert!(((b - 3.0) - want).abs() < 1e-12, "{a} {b}");
+        }
+        // x is a landmark coordinate: the same either way.
+        assert!(g.values(0).eq(i.values(0)));
+        let u = summarize(&i, &est, mc, 9);
+        // SE of an SD from 20,000 draws: 0.1414/√40,000 ≈ 0.0007.
+        let sd = u.key("span").unwrap().sd.unwrap();
+        assert!((sd - 0.141_421).abs() < 0.003, "{sd}");
+    }
+
+    /// Issue 22: ids repeat between sets; the stream depends on the set too.
+    #[test]
+    fn the_same_id_in_two_sets_gets_other_errors() {
+        let s = caliper();
+        let est = Caliper.simulate(&s).unwrap();
+        let model = ErrorModel::isotropic(0.1).unwrap();
+        let mc = MonteCarlo {
+            replicates: 10,
+            seed: 1,
+        };
+        let run = |set: &str| {
+            let stream = stream_in_set(set, &s.id, None);
+            simulate_replicates(&Caliper, &s, &est, &model, mc, stream)
+                .unwrap()
+                .values(0)
+                .collect::<Vec<f64>>()
+        };
+        assert_ne!(run("a.toml"), run("b.toml"));
+        assert_eq!(run("a.toml"), run("a.toml"));
+        assert_ne!(
+            stream_in_set("a.toml", "1", Some("1")),
+            stream_in_set("a.toml", "1", None)
         );
     }
 

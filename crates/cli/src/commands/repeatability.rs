@@ -53,11 +53,13 @@ pub struct RepeatabilityArgs {
     pub files_are_sessions: bool,
 }
 
-/// One digitization of a specimen that ran.
+/// One digitization of a specimen: its coordinates, and its report when it ran. A
+/// digitization whose linkage fails to assemble still measures its landmarks: coordinates do
+/// not depend on the mechanism, so it counts in the per-landmark SD.
 #[derive(Debug)]
 struct Digitization {
     landmarks: BTreeMap<String, Point>,
-    report: Report,
+    report: Option<Report>,
 }
 
 /// Which specimen a digitization is of: ids are unique only within a species and a file.
@@ -79,7 +81,7 @@ type Specimens = Vec<(SpecimenKey, Vec<Digitization>)>;
 pub struct GroupRepeatability {
     /// Specimens (with at least one digitization that ran).
     pub specimens: usize,
-    /// Specimens digitized at least twice.
+    /// Specimens with at least two digitizations that ran.
     pub replicated: usize,
     /// Per summary key.
     pub keys: Vec<KeyRepeatability>,
@@ -87,14 +89,13 @@ pub struct GroupRepeatability {
 
 impl GroupRepeatability {
     fn of<'a>(specimens: impl Iterator<Item = &'a (SpecimenKey, Vec<Digitization>)>) -> Self {
-        let specimens: Vec<_> = specimens.collect();
         let reports: Vec<Vec<&Report>> = specimens
-            .iter()
-            .map(|(_, ds)| ds.iter().map(|d| &d.report).collect())
+            .map(|(_, ds)| ds.iter().filter_map(|d| d.report.as_ref()).collect::<Vec<_>>())
+            .filter(|r| !r.is_empty())
             .collect();
         Self {
-            specimens: specimens.len(),
-            replicated: specimens.iter().filter(|(_, d)| d.len() >= 2).count(),
+            specimens: reports.len(),
+            replicated: reports.iter().filter(|r| r.len() >= 2).count(),
             keys: repeatability::by_key(&reports),
         }
     }
@@ -158,10 +159,22 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
             .map(|raw| {
                 let raw = raw?;
                 let s = validation::specimen(&set, &raw)?;
-                let report = set.mechanism().simulate(&s).map_err(|e| {
-                    formats::Failure::new(&set.header.source, raw.loc.clone(), e.to_string())
-                        .for_specimen(&raw.id)
-                })?;
+                // A digitization that fails to simulate is reported, and its coordinates
+                // still count.
+                let (report, failure) = match set.mechanism().simulate(&s) {
+                    Ok(r) => (Some(r), None),
+                    Err(e) => (
+                        None,
+                        Some(
+                            formats::Failure::new(
+                                &set.header.source,
+                                raw.loc.clone(),
+                                e.to_string(),
+                            )
+                            .for_specimen(&raw.id),
+                        ),
+                    ),
+                };
                 let id = match raw.replicate {
                     Some(_) => raw.id.clone(),
                     None => split_id(pattern.as_ref(), &raw.id),
@@ -183,6 +196,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                         landmarks: s.landmarks,
                         report,
                     },
+                    failure,
                 ))
             })
             .collect();
@@ -196,10 +210,15 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
         };
         for r in results {
             match r {
-                Ok((id, d)) => match g.iter_mut().find(|(s, _)| *s == id) {
-                    Some((_, list)) => list.push(d),
-                    None => g.push((id, vec![d])),
-                },
+                Ok((id, d, failure)) => {
+                    if let Some(f) = failure {
+                        ctx.fail(&f);
+                    }
+                    match g.iter_mut().find(|(s, _)| *s == id) {
+                        Some((_, list)) => list.push(d),
+                        None => g.push((id, vec![d])),
+                    }
+                }
                 Err(f) => ctx.fail(&f),
             }
         }
@@ -300,25 +319,23 @@ fn ids_in_several_files(groups: &[(String, Specimens)]) -> Vec<String> {
     out
 }
 
-/// Columns of `repeatability.csv` (`species` last, so that the others keep their places;
-/// empty on the pooled rows).
-pub const KEYS_HEADER: &str =
-    "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n";
+/// Columns of `repeatability.csv` (`species` after the first, so that they keep their
+/// places; empty on the pooled rows), then `var_among`: the among-specimen variance
+/// component s²_A, negative when the specimens differ less than their digitizations (then R
+/// is negative and `among_sd` empty).
+pub const KEYS_HEADER: &str = "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,var_among\n";
 
 /// Columns of `digitization-error.csv`.
 pub const LANDMARKS_HEADER: &str = "mechanism,landmark,sd,sd_x,sd_y,n_specimens,df\n";
 
 fn anova_cells(out: &mut Vec<u8>, a: &Anova) {
     let _ = write!(out, ",{}", a.specimens);
-    for v in [
-        a.n0,
-        a.r,
-        a.r_se,
-        a.me_percent(),
-        a.within_sd(),
-        a.among_sd(),
-    ] {
+    for v in [a.n0, a.r, a.r_se, a.me_percent(), a.within_sd()] {
         out.push(b',');
+        number(out, v);
+    }
+    out.push(b',');
+    if let Some(v) = a.among_sd() {
         number(out, v);
     }
 }
@@ -353,6 +370,10 @@ pub fn keys_csv(results: &[MechanismRepeatability]) -> Vec<u8> {
                 }
                 out.push(b',');
                 csv_field(&mut out, species.unwrap_or(""));
+                out.push(b',');
+                if let Ok(a) = &k.anova {
+                    number(&mut out, a.var_among);
+                }
                 out.push(b'\n');
             }
         }
@@ -389,7 +410,7 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
                             "mechanism": m.mechanism, "key": k.key, "n_specimens": a.specimens,
                             "replicates": a.n0, "r": a.r, "r_se": a.r_se,
                             "me_percent": a.me_percent(), "within_sd": a.within_sd(),
-                            "among_sd": a.among_sd(),
+                            "among_sd": a.among_sd(), "var_among": a.var_among,
                         }),
                         Err(e) => json!({
                             "mechanism": m.mechanism, "key": k.key, "n_specimens": g.specimens,
@@ -415,7 +436,9 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
             })
         })
         .collect();
-    json!({"repeatability": keys, "landmarks": landmarks})
+    let mut v = json!({"repeatability": keys, "landmarks": landmarks});
+    super::survey::strip_nulls(&mut v);
+    v
 }
 
 /// One group's table of keys.
@@ -439,7 +462,7 @@ fn key_table(s: &mut String, g: &GroupRepeatability) {
                     format!("{:.3}", a.r_se),
                     format!("{:.1}", a.me_percent()),
                     format_value(a.within_sd()),
-                    format_value(a.among_sd()),
+                    a.among_sd().map_or_else(|| "-".to_owned(), format_value),
                 );
             }
             Err(e) => {
