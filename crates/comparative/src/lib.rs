@@ -1,6 +1,7 @@
 //! Statistics over specimens and reports, for any mechanism: they see `&dyn Mechanism`,
 //! `Specimen` and `Report` only, never a particular linkage, and do no I/O.
 
+pub mod contrast_check;
 pub mod decoupling;
 pub mod mean_error;
 pub mod multiple;

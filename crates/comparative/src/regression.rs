@@ -1,7 +1,10 @@
 //! Regressions of one species trait on another: ordinary least squares, phylogenetically
 //! independent contrasts through the origin (Felsenstein 1985; Garland et al. 1992), and
 //! generalized least squares under Brownian motion with the tree's covariance (PGLS;
-//! Grafen 1989), optionally with Pagel's (1999) λ fitted by maximum likelihood.
+//! Grafen 1989), optionally with Pagel's (1999) λ fitted by maximum likelihood. Each fit
+//! carries what is reported beside a slope: the intercept and its SE, R², the maximized
+//! log-likelihood and AIC, and the ML residual variance (under PGLS the Brownian rate σ²).
+//! Formulas: `docs/decoupling.md`.
 
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Mat, Par, Side};
@@ -64,6 +67,17 @@ pub enum Method {
 }
 
 impl Method {
+    /// Estimated parameters counted by AIC: intercept, slope and σ² (and λ for
+    /// [`Method::PglsLambda`]), as R's `AIC` counts them for `lm` and `nlme::gls`; `None` for
+    /// contrasts, which have no likelihood here.
+    pub fn parameters(self) -> Option<usize> {
+        match self {
+            Method::Ols | Method::PglsBrownian => Some(3),
+            Method::PglsLambda => Some(4),
+            Method::Pic | Method::PicHardPolytomies => None,
+        }
+    }
+
     /// The method's key in outputs (`ols`, `pic`, `pic_hard_polytomies`, `pgls_bm`,
     /// `pgls_lambda`).
     pub fn key(self) -> &'static str {
@@ -94,11 +108,35 @@ pub struct Fit {
     pub df: usize,
     /// Pagel's λ used (1 for Brownian motion, fitted for [`Method::PglsLambda`]).
     pub lambda: Option<f64>,
-    /// Maximized log-likelihood (PGLS only).
+    /// Maximized (ML, not REML) log-likelihood of OLS and PGLS; absent for contrasts and for a
+    /// perfect fit (unbounded).
     pub log_likelihood: Option<f64>,
+    /// SE of the intercept, from the same s² = RSS/(n − 2) as the slope's (none for
+    /// contrasts).
+    pub intercept_se: Option<f64>,
+    /// R² = 1 − RSS/RSS₀, RSS₀ that of the intercept-only model with the same covariance
+    /// (OLS: the total sum of squares; PGLS: the GLS residual sum of squares about the GLS
+    /// mean, as `caper::pgls`; contrasts: Σc_y², which equals PGLS-BM's RSS₀). Absent when
+    /// RSS₀ is 0.
+    pub r_squared: Option<f64>,
+    /// ML residual variance RSS/n: for PGLS the Brownian rate σ² per unit branch length (of
+    /// the λ-transformed tree for PGLS-λ); for OLS the residual variance; absent for
+    /// contrasts.
+    pub sigma2: Option<f64>,
 }
 
 impl Fit {
+    /// AIC = −2 log L + 2k with k [`Method::parameters`]; absent where the log-likelihood is.
+    pub fn aic(&self) -> Option<f64> {
+        let k = self.method.parameters()? as f64;
+        Some(-2.0 * self.log_likelihood? + 2.0 * k)
+    }
+
+    /// The fitted value at predictor `x`, intercept + slope·x (absent for contrasts).
+    pub fn fitted(&self, x: f64) -> Option<f64> {
+        Some(self.intercept? + self.slope * x)
+    }
+
     /// slope / SE; `None` for a perfect fit (SE zero).
     pub fn t(&self) -> Option<f64> {
         let t = self.slope / self.se;
@@ -151,16 +189,35 @@ pub fn ols(x: &[f64], y: &[f64]) -> Result<Fit, RegressionError> {
         .map(|(a, b)| (b - intercept - slope * a).powi(2))
         .sum();
     let df = n - 2;
+    let nf = n as f64;
+    let s2 = rss / df as f64;
+    let tss: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
     Ok(Fit {
         method: Method::Ols,
         n,
         slope,
         intercept: Some(intercept),
-        se: (rss / df as f64 / sxx).sqrt(),
+        se: (s2 / sxx).sqrt(),
         df,
         lambda: None,
-        log_likelihood: None,
+        log_likelihood: normal_log_likelihood(nf, rss, 0.0),
+        intercept_se: Some((s2 * (1.0 / nf + mx * mx / sxx)).sqrt()),
+        r_squared: r_squared(rss, tss),
+        sigma2: Some(rss / nf),
     })
+}
+
+/// The maximized Gaussian log-likelihood of n residuals with whitened residual sum of
+/// squares `rss` and covariance log-determinant `log_det`:
+/// −½[n(ln(2π·RSS/n) + 1) + ln|V|]; absent for a perfect fit (unbounded).
+fn normal_log_likelihood(n: f64, rss: f64, log_det: f64) -> Option<f64> {
+    let sigma2 = rss / n;
+    (sigma2 > 0.0).then(|| -0.5 * (n * ((2.0 * std::f64::consts::PI * sigma2).ln() + 1.0) + log_det))
+}
+
+/// 1 − RSS/RSS₀, absent when RSS₀ is 0.
+fn r_squared(rss: f64, rss0: f64) -> Option<f64> {
+    (rss0 > 0.0).then(|| 1.0 - rss / rss0)
 }
 
 /// Felsenstein's (1985) standardized contrasts of two traits, one per internal node (a
@@ -173,6 +230,9 @@ pub struct Contrasts {
     pub y: Vec<f64>,
     /// Each contrast's variance v₁ + v₂ (branch lengths, extended below the tips).
     pub variance: Vec<f64>,
+    /// The node of each contrast, named by one tip on each side (node indices of the tree):
+    /// the first tip written in each of the two clades it compares.
+    pub between: Vec<(usize, usize)>,
 }
 
 /// Independent contrasts of `x` and `y` on `tree`, whose tips `tips[i]` carry `x[i]`,
@@ -206,13 +266,17 @@ pub fn contrasts(
         x: Vec::with_capacity(x.len()),
         y: Vec::with_capacity(x.len()),
         variance: Vec::with_capacity(x.len()),
+        between: Vec::with_capacity(x.len()),
     };
+    // One tip of each node's clade (its first written), to name the contrasts.
+    let mut first_tip: Vec<usize> = (0..nodes.len()).collect();
     for i in (0..nodes.len()).rev() {
         let children = &nodes[i].children;
         if children.is_empty() {
             continue;
         }
         let mut acc: Option<(f64, f64, f64)> = None;
+        first_tip[i] = first_tip[children[0]];
         for &c in children {
             let Some((cx, cy, extra)) = value[c] else {
                 return Err(RegressionError::Mismatch {
@@ -230,6 +294,7 @@ pub fn contrasts(
                     out.x.push((ax - cx) / s);
                     out.y.push((ay - cy) / s);
                     out.variance.push(var);
+                    out.between.push((first_tip[i], first_tip[c]));
                     let (wa, wc) = (1.0 / av, 1.0 / v);
                     (
                         (ax * wa + cx * wc) / (wa + wc),
@@ -262,6 +327,7 @@ pub fn pic(tree: &Tree, tips: &[usize], x: &[f64], y: &[f64]) -> Result<Fit, Reg
             .map(|(a, b)| (b - slope * a).powi(2))
             .sum();
     let df = m - 1;
+    let syy: f64 = c.y.iter().map(|v| v * v).sum();
     Ok(Fit {
         method: Method::Pic,
         n: x.len(),
@@ -271,6 +337,9 @@ pub fn pic(tree: &Tree, tips: &[usize], x: &[f64], y: &[f64]) -> Result<Fit, Reg
         df,
         lambda: None,
         log_likelihood: None,
+        intercept_se: None,
+        r_squared: r_squared(rss, syy),
+        sigma2: None,
     })
 }
 
@@ -358,41 +427,59 @@ fn gls(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Gls, RegressionError> {
     let slope = (uu * wz - uw * uz) / det;
     let rss = (zz - intercept * uz - slope * wz).max(0.0);
     let log_det: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
-    let sigma2_ml = rss / n as f64;
-    let log_likelihood = if sigma2_ml > 0.0 {
-        -0.5 * (n as f64 * ((2.0 * std::f64::consts::PI * sigma2_ml).ln() + 1.0) + log_det)
-    } else {
-        f64::INFINITY
-    };
+    let log_likelihood =
+        normal_log_likelihood(n as f64, rss, log_det).unwrap_or(f64::INFINITY);
     let df = n - 2;
+    let s2 = rss / df as f64;
+    // The intercept-only model's RSS about the GLS mean uz/uu.
+    let rss0 = (zz - uz * uz / uu).max(0.0);
     Ok(Gls {
         slope,
         intercept,
-        se: (rss / df as f64 * uu / det).sqrt(),
+        se: (s2 * uu / det).sqrt(),
+        intercept_se: (s2 * ww / det).sqrt(),
         log_likelihood,
+        r_squared: r_squared(rss, rss0),
+        sigma2: rss / n as f64,
     })
 }
 
+/// A GLS fit's numbers (log-likelihood +∞ for a perfect fit).
 struct Gls {
     slope: f64,
     intercept: f64,
     se: f64,
+    intercept_se: f64,
     log_likelihood: f64,
+    r_squared: Option<f64>,
+    sigma2: f64,
+}
+
+impl Gls {
+    /// The [`Fit`] of `method` at `lambda` on `n` species.
+    fn fit(self, method: Method, n: usize, lambda: f64) -> Fit {
+        Fit {
+            method,
+            n,
+            slope: self.slope,
+            intercept: Some(self.intercept),
+            se: self.se,
+            df: n - 2,
+            lambda: Some(lambda),
+            log_likelihood: self
+                .log_likelihood
+                .is_finite()
+                .then_some(self.log_likelihood),
+            intercept_se: Some(self.intercept_se),
+            r_squared: self.r_squared,
+            sigma2: Some(self.sigma2),
+        }
+    }
 }
 
 /// PGLS under Brownian motion: GLS with `v` the tree's covariance ([`Tree::covariance`]).
 pub fn pgls(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Fit, RegressionError> {
-    let g = gls(v, x, y)?;
-    Ok(Fit {
-        method: Method::PglsBrownian,
-        n: x.len(),
-        slope: g.slope,
-        intercept: Some(g.intercept),
-        se: g.se,
-        df: x.len() - 2,
-        lambda: Some(1.0),
-        log_likelihood: g.log_likelihood.is_finite().then_some(g.log_likelihood),
-    })
+    Ok(gls(v, x, y)?.fit(Method::PglsBrownian, x.len(), 1.0))
 }
 
 /// Pagel's λ transform: off-diagonal covariances times λ, variances kept.
@@ -447,17 +534,7 @@ pub fn pgls_lambda(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Fit, Regression
     if best.1 >= eval(lambda)? {
         lambda = grid[best.0];
     }
-    let g = gls(&lambda_transform(v, lambda), x, y)?;
-    Ok(Fit {
-        method: Method::PglsLambda,
-        n: x.len(),
-        slope: g.slope,
-        intercept: Some(g.intercept),
-        se: g.se,
-        df: x.len() - 2,
-        lambda: Some(lambda),
-        log_likelihood: g.log_likelihood.is_finite().then_some(g.log_likelihood),
-    })
+    Ok(gls(&lambda_transform(v, lambda), x, y)?.fit(Method::PglsLambda, x.len(), lambda))
 }
 
 #[cfg(test)]

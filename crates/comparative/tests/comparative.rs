@@ -117,6 +117,136 @@ mod regression {
         }
     }
 
+    /// Issue 22, model output. Reference values from R 4.2.2 (ape 5.7-1, nlme 3.1-162) on
+    /// `small()`:
+    ///
+    /// ```r
+    /// t <- read.tree(text = "((A:1,B:2):0.5,(C:1,D:3):1);")
+    /// x <- c(A = 1, B = 3, C = 4, D = 8); y <- c(A = 2, B = 3, C = 7, D = 9)
+    /// m <- lm(y ~ x); s <- summary(m)
+    /// s$r.squared; logLik(m); AIC(m); coef(s)[1, 2]; sum(resid(m)^2) / 4; fitted(m)
+    /// V <- vcv(t)[names(x), names(x)]; X <- cbind(1, x); Vi <- solve(V)
+    /// b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% y); r <- y - X %*% b
+    /// rss <- as.numeric(t(r) %*% Vi %*% r); n <- 4
+    /// mu <- sum(Vi %*% y) / sum(Vi); r0 <- y - mu; rss0 <- as.numeric(t(r0) %*% Vi %*% r0)
+    /// ll <- -0.5 * (n * log(2 * pi * rss / n) + n + as.numeric(determinant(V)$modulus))
+    /// 1 - rss / rss0; ll; -2 * ll + 6; sqrt((rss / (n - 2) * solve(t(X) %*% Vi %*% X))[1, 1])
+    /// rss / n; as.numeric(r)
+    /// # the same log-likelihood and AIC from nlme:
+    /// g <- gls(y ~ x, correlation = corSymm(cov2cor(V)[lower.tri(V)], fixed = TRUE),
+    ///          weights = varFixed(~ v), data = data.frame(x, y, v = diag(V)), method = "ML")
+    /// logLik(g); AIC(g)
+    /// summary(lm(pic(y, t) ~ pic(x, t) - 1))$r.squared
+    /// ```
+    #[test]
+    fn model_output_matches_r() {
+        let (tree, tips, x, y) = small();
+        let o = ols(&x, &y).unwrap();
+        assert_relative_eq!(o.r_squared.unwrap(), 0.856_136_230_182_032, epsilon = 1e-12);
+        assert_relative_eq!(o.log_likelihood.unwrap(), -6.003_194_394_505_51, epsilon = 1e-12);
+        assert_relative_eq!(o.aic().unwrap(), 18.006_388_789_011, epsilon = 1e-11);
+        assert_relative_eq!(o.intercept_se.unwrap(), 1.427_811_769_703_61, epsilon = 1e-12);
+        assert_relative_eq!(o.sigma2.unwrap(), 1.177_884_615_384_62, epsilon = 1e-12);
+        let fitted = [2.134_615_384_615_38, 4.211_538_461_538_46, 5.25, 9.403_846_153_846_15];
+        for (xi, f) in x.iter().zip(fitted) {
+            assert_relative_eq!(o.fitted(*xi).unwrap(), f, epsilon = 1e-12);
+        }
+        let g = pgls(&tree.covariance(&tips), &x, &y).unwrap();
+        assert_relative_eq!(g.r_squared.unwrap(), 0.766_348_773_841_962, epsilon = 1e-12);
+        assert_relative_eq!(g.log_likelihood.unwrap(), -6.294_678_018_467_52, epsilon = 1e-12);
+        assert_relative_eq!(g.aic().unwrap(), 18.589_356_036_935, epsilon = 1e-11);
+        assert_relative_eq!(g.intercept_se.unwrap(), 1.436_439_826_445_93, epsilon = 1e-12);
+        assert_relative_eq!(g.sigma2.unwrap(), 0.6125, epsilon = 1e-12);
+        let residuals = [-0.525, -1.4, 1.6625, -0.0875];
+        for ((xi, yi), r) in x.iter().zip(&y).zip(residuals) {
+            assert_relative_eq!(yi - g.fitted(*xi).unwrap(), r, epsilon = 1e-12);
+        }
+        // Contrasts: R² through the origin, the same as PGLS-BM's; no likelihood here.
+        let p = pic(&tree, &tips, &x, &y).unwrap();
+        assert_relative_eq!(p.r_squared.unwrap(), 0.766_348_773_841_962, epsilon = 1e-12);
+        assert_eq!((p.log_likelihood, p.aic(), p.intercept_se, p.sigma2), (None, None, None, None));
+        assert_eq!(p.fitted(1.0), None);
+    }
+
+    /// Issue 22: R² and the intercept SE at a fixed λ, and AIC counting λ when it is fitted.
+    ///
+    /// ```r
+    /// t5 <- read.tree(text = "(((A:1,B:1):1,C:2):1,(D:2,E:2):1);")
+    /// x5 <- c(A = 1, B = 2, C = 3, D = 4, E = 5); y5 <- c(A = 2, B = 1, C = 4, D = 3, E = 6)
+    /// V5 <- vcv(t5)[names(x5), names(x5)]; V5l <- 0.5 * V5; diag(V5l) <- diag(V5)
+    /// X5 <- cbind(1, x5); Vi5 <- solve(V5l)
+    /// b5 <- solve(t(X5) %*% Vi5 %*% X5, t(X5) %*% Vi5 %*% y5); r5 <- y5 - X5 %*% b5
+    /// rss5 <- as.numeric(t(r5) %*% Vi5 %*% r5); mu5 <- sum(Vi5 %*% y5) / sum(Vi5)
+    /// 1 - rss5 / as.numeric(t(y5 - mu5) %*% Vi5 %*% (y5 - mu5))  # 0.576704137882402
+    /// sqrt((rss5 / 3 * solve(t(X5) %*% Vi5 %*% X5))[1, 1])        # 1.72533158651743
+    /// ```
+    #[test]
+    fn lambda_model_output() {
+        let tree = Tree::parse("(((A:1,B:1):1,C:2):1,(D:2,E:2):1);").unwrap();
+        let tips = tree.match_species(&["A", "B", "C", "D", "E"]).unwrap();
+        let v = tree.covariance(&tips);
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let y = [2.0, 1.0, 4.0, 3.0, 6.0];
+        let half = pgls(&lambda_transform(&v, 0.5), &x, &y).unwrap();
+        assert_relative_eq!(half.r_squared.unwrap(), 0.576_704_137_882_402, epsilon = 1e-12);
+        assert_relative_eq!(half.intercept_se.unwrap(), 1.725_331_586_517_43, epsilon = 1e-12);
+        let f = pgls_lambda(&v, &x, &y).unwrap();
+        // λ is a fourth parameter: AIC = −2 log L + 8.
+        assert_relative_eq!(
+            f.aic().unwrap(),
+            -2.0 * f.log_likelihood.unwrap() + 8.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(half.aic().unwrap(), -2.0 * (-7.571_145) + 6.0, epsilon = 1e-5);
+    }
+
+    /// Issue 22: the Garland, Harvey & Ives (1992) diagnostic against R on eight species.
+    ///
+    /// ```r
+    /// t8 <- read.tree(text = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);")
+    /// x8 <- c(a = 1.2, b = 3.4, c = 2.2, d = 2.9, e = 5.1, f = 4.0, g = 7.5, h = 3.3)
+    /// pc <- pic(x8, t8, var.contrasts = TRUE); a <- abs(pc[, 1]); s <- sqrt(pc[, 2])
+    /// cor.test(a, s)   # r 0.288536700450236, p 0.530297889412137
+    /// coef(lm(a ~ s))  # slope 0.651070294150069
+    /// # and y8 <- c(a = 0.4, b = 1.9, c = 1.0, d = 1.7, e = 2.2, f = 2.6, g = 3.9, h = 1.1):
+    /// # r 0.257920495390955, p 0.576557926849229, slope 0.381691731394622
+    /// ```
+    #[test]
+    fn contrast_diagnostic_matches_r() {
+        use comparative::contrast_check::check;
+        let tree =
+            Tree::parse("(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);")
+                .unwrap();
+        let names = ["a", "b", "c", "d", "e", "f", "g", "h"];
+        let tips = tree.match_species(&names).unwrap();
+        let x = [1.2, 3.4, 2.2, 2.9, 5.1, 4.0, 7.5, 3.3];
+        let y = [0.4, 1.9, 1.0, 1.7, 2.2, 2.6, 3.9, 1.1];
+        let c = contrasts(&tree, &tips, &x, &y).unwrap();
+        assert_eq!(c.between.len(), 7);
+        let cx = check(&c.x, &c.variance).unwrap();
+        assert_eq!(cx.n, 7);
+        assert_relative_eq!(cx.r, 0.288_536_700_450_236, epsilon = 1e-12);
+        assert_relative_eq!(cx.p, 0.530_297_889_412_137, epsilon = 1e-10);
+        assert_relative_eq!(cx.slope, 0.651_070_294_150_069, epsilon = 1e-12);
+        let cy = check(&c.y, &c.variance).unwrap();
+        assert_relative_eq!(cy.r, 0.257_920_495_390_955, epsilon = 1e-12);
+        assert_relative_eq!(cy.p, 0.576_557_926_849_229, epsilon = 1e-10);
+        assert_relative_eq!(cy.slope, 0.381_691_731_394_622, epsilon = 1e-12);
+        let named: Vec<(String, String)> = c
+            .between
+            .iter()
+            .map(|&(p, q)| (tree.tip_name(p), tree.tip_name(q)))
+            .collect();
+        // Each node by the first tip of its two clades; the root compares a's with e's.
+        let pairs = [("a", "b"), ("c", "d"), ("a", "c"), ("e", "f"), ("g", "h"), ("e", "g")];
+        for pair in pairs.into_iter().chain([("a", "e")]) {
+            assert!(
+                named.contains(&(pair.0.to_owned(), pair.1.to_owned())),
+                "{pair:?} in {named:?}"
+            );
+        }
+    }
+
     /// A random rooted binary tree of `lengths.len() / 2 + 1` tips as Newick: clades joined
     /// pairwise at `picks`, branch lengths from `lengths`.
     fn newick(n: usize, picks: &[usize], lengths: &[f64]) -> String {
