@@ -1908,6 +1908,109 @@ mod decouple {
         }
     }
 
+    /// Issue 22, model output of `difference ~ diet_breadth` on the fixture against R 4.2.2
+    /// (ape 5.7-1) from the rounded [`R_INPUT`] (hence the tolerance):
+    ///
+    /// ```r
+    /// t6 <- keep.tip(tree, sp); m <- lm(d ~ diet); s <- summary(m)
+    /// s$r.squared; logLik(m); AIC(m); coef(s)[1, 2]; sum(resid(m)^2) / 6
+    /// V <- vcv(t6)[sp, sp]; X <- cbind(1, diet); Vi <- solve(V)
+    /// b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% d); r <- d - X %*% b
+    /// rss <- as.numeric(t(r) %*% Vi %*% r); mu <- sum(Vi %*% d) / sum(Vi)
+    /// rss0 <- as.numeric(t(d - mu) %*% Vi %*% (d - mu))
+    /// ll <- -0.5 * (6 * log(2 * pi * rss / 6) + 6 + as.numeric(determinant(V)$modulus))
+    /// 1 - rss / rss0; ll; -2 * ll + 6; sqrt((rss / 4 * solve(t(X) %*% Vi %*% X))[1, 1]); rss / 6
+    /// for (v in list(diet, d)) { pc <- pic(v, t6, var.contrasts = TRUE)
+    ///   print(cor.test(abs(pc[, 1]), sqrt(pc[, 2]))) }
+    /// ```
+    #[test]
+    fn model_output_on_the_fixture_matches_r() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = decouple()
+            .args(["--tree", TREE, "--covariates", COVARIATES, "--lambda"])
+            .args(["--format", "json", "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let num = |f: &serde_json::Value, k: &str| {
+            f[k].as_f64()
+                .unwrap_or_else(|| panic!("no `{k}` in {f}"))
+        };
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 5e-5 * want.abs(), "{what}: {got} {want}");
+        };
+        let o = fit(&v, "difference", "diet_breadth", "ols");
+        for (k, want) in [
+            ("r_squared", 0.762_153_977_33),
+            ("log_likelihood", 6.963_863_120_44),
+            ("aic", -7.927_726_240_87),
+            ("intercept_se", 0.127_259_808_769),
+            ("sigma2", 0.005_746_497_310_26),
+        ] {
+            close(num(o, k), want, k);
+        }
+        let g = fit(&v, "difference", "diet_breadth", "pgls_bm");
+        for (k, want) in [
+            ("r_squared", 0.538_170_023_772),
+            ("log_likelihood", 5.237_439_145_68),
+            ("aic", -4.474_878_291_35),
+            ("intercept_se", 0.146_432_589_056),
+            ("sigma2", 0.000_159_291_963_192),
+        ] {
+            close(num(g, k), want, k);
+        }
+        // Residuals per species, R's r (in R_INPUT's order, which is the species order).
+        let residuals = [-0.059_409_83, -0.078_432_91, -0.032_233_72, 0.140_103_9, 0.129_932_5, 0.024_320_39];
+        let fitted = g["fitted"].as_array().unwrap();
+        assert_eq!(fitted.len(), 6);
+        for ((row, (name, _)), want) in fitted.iter().zip(R_INPUT).zip(residuals) {
+            assert_eq!(row["species"], *name);
+            close(num(row, "residual"), want, name);
+            let sum = num(row, "fitted") + num(row, "residual");
+            assert!((sum - num(row, "y")).abs() < 1e-12);
+        }
+        // Contrasts: R² as PGLS-BM's, the diagnostic as R's cor.test.
+        let p = fit(&v, "difference", "diet_breadth", "pic");
+        assert!((num(p, "r_squared") - num(g, "r_squared")).abs() < 1e-9);
+        assert_eq!(p["contrasts"].as_array().unwrap().len(), 5);
+        let check = &p["contrast_check"];
+        close(num(&check["x"], "r"), -0.500_748_534_817, "r_x");
+        close(num(&check["x"], "p"), 0.390_177_047_286, "p_x");
+        close(num(&check["y"], "r"), 0.757_405_558_952, "r_y");
+        close(num(&check["y"], "p"), 0.138_096_771_243, "p_y");
+        for k in ["aic", "log_likelihood", "sigma2", "intercept_se", "fitted"] {
+            assert!(p.get(k).is_none(), "pic has no {k}");
+        }
+        // λ fitted at 0 on an ultrametric tree: the OLS likelihood, AIC two more (λ counted).
+        let l = fit(&v, "difference", "diet_breadth", "pgls_lambda");
+        assert!(num(l, "lambda") < 1e-3);
+        close(num(l, "log_likelihood"), num(o, "log_likelihood"), "log L at λ = 0");
+        assert!((num(l, "aic") - num(o, "aic") - 2.0).abs() < 1e-3);
+        // The files: the earlier columns in their places, the new ones after `note`.
+        let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+        let regressions = read("regressions.csv");
+        assert!(regressions.starts_with(
+            "response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note,intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p\n"
+        ));
+        let width = 23;
+        assert!(regressions.lines().all(|l| l.split(',').count() == width), "{regressions}");
+        let fitted = read("fitted.csv");
+        assert!(fitted.starts_with("response,predictor,method,species,x,y,fitted,residual\n"));
+        // 7 analyses × (OLS, PGLS-BM, PGLS-λ); six species, five with a body length.
+        assert_eq!(fitted.lines().count(), 1 + 3 * (4 * 6 + 3 * 5));
+        let contrasts = read("contrasts.csv");
+        assert!(contrasts.starts_with(
+            "response,predictor,method,between_a,between_b,x_contrast,y_contrast,sd\n"
+        ));
+        assert_eq!(contrasts.lines().count(), 1 + 4 * 5 + 3 * 4);
+        assert!(contrasts.contains(",pic,Sciaenops ocellatus,Micropogonias undulatus,"));
+        for text in [&regressions, &fitted, &contrasts] {
+            assert!(!text.contains("NaN") && !text.contains("inf"));
+        }
+    }
+
     const R_INPUT: &[(&str, f64)] = &[
         ("Cheilinus chlorourus", 0.221953),
         ("Cichla ocellaris", 0.0992569),

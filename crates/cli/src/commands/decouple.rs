@@ -18,6 +18,7 @@ use comparative::regression::{self, Fit, Method};
 use comparative::tree::{Tree, TreeError, match_name};
 use serde_json::json;
 
+use super::model_output::{self, ContrastTable};
 use super::survey::{simulate_each, species_of, strip_nulls};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
@@ -327,6 +328,10 @@ pub struct RegressionRow {
     pub n: usize,
     /// The fit, or why there is none.
     pub fit: Result<Fit, String>,
+    /// The species' (name, predictor, response), in the fit's order.
+    pub points: Vec<(String, f64, f64)>,
+    /// The standardized contrasts and their diagnostic (independent contrasts only).
+    pub contrasts: Option<ContrastTable>,
 }
 
 /// A species left out of one analysis, and why.
@@ -380,6 +385,8 @@ fn fit_all(
         method: method.key(),
         n,
         fit,
+        points: points.to_vec(),
+        contrasts: None,
     };
     let x: Vec<f64> = points.iter().map(|p| p.1).collect();
     let y: Vec<f64> = points.iter().map(|p| p.2).collect();
@@ -400,10 +407,14 @@ fn fit_all(
             }
         }
         Ok((pruned, tips)) => {
-            out.push(row(
+            let mut pic = row(
                 Method::Pic,
                 regression::pic(&pruned, &tips, &x, &y).map_err(|e| e.to_string()),
-            ));
+            );
+            if pic.fit.is_ok() {
+                pic.contrasts = model_output::contrast_table(&pruned, &tips, &x, &y).ok();
+            }
+            out.push(pic);
             // Polytomies resolved (soft) above; read as hard, the df's lower bound.
             if pruned.has_polytomies() {
                 out.push(row(
@@ -621,7 +632,7 @@ pub fn table(d: &Decoupling) -> String {
     }
     let _ = writeln!(
         s,
-        "\nacross species (species means; {}): slope, SE, t, df, two-sided p",
+        "\nacross species (species means; {}): slope, SE, t, df, two-sided p; intercept and its SE, R², ML log-likelihood, AIC, σ² (ML residual variance; PGLS: the Brownian rate); fitted values and residuals in fitted.csv",
         if d.has_tree {
             "OLS, independent contrasts, PGLS on the tree"
         } else {
@@ -644,15 +655,31 @@ pub fn table(d: &Decoupling) -> String {
         .max(9);
     let _ = writeln!(
         s,
-        "{:<rw$}  {:<pw$}  {:<11}  {:>3}  {:>10}  {:>10}  {:>8}  {:>3}  {:>10}  {:>6}",
-        "response", "predictor", "method", "n", "slope", "se", "t", "df", "p", "lambda"
+        "{:<rw$}  {:<pw$}  {:<11}  {:>3}  {:>10}  {:>10}  {:>8}  {:>3}  {:>10}  {:>6}  {:>10}  {:>10}  {:>6}  {:>9}  {:>9}  {:>10}",
+        "response",
+        "predictor",
+        "method",
+        "n",
+        "slope",
+        "se",
+        "t",
+        "df",
+        "p",
+        "lambda",
+        "intercept",
+        "int_se",
+        "r2",
+        "logLik",
+        "AIC",
+        "sigma2"
     );
     for r in &d.regressions {
         match &r.fit {
             Ok(f) => {
+                let [intercept, int_se, r2, ll, aic, sigma2] = model_output::fit_cells(f);
                 let _ = writeln!(
                     s,
-                    "{:<rw$}  {:<pw$}  {:<11}  {:>3}  {:>10}  {:>10}  {:>8}  {:>3}  {:>10}  {:>6}",
+                    "{:<rw$}  {:<pw$}  {:<11}  {:>3}  {:>10}  {:>10}  {:>8}  {:>3}  {:>10}  {:>6}  {:>10}  {:>10}  {:>6}  {:>9}  {:>9}  {:>10}",
                     r.response,
                     r.predictor,
                     r.method,
@@ -665,6 +692,12 @@ pub fn table(d: &Decoupling) -> String {
                     f.lambda
                         .filter(|_| f.method == Method::PglsLambda)
                         .map_or_else(|| "-".to_owned(), |l| format!("{l:.3}")),
+                    intercept,
+                    int_se,
+                    r2,
+                    ll,
+                    aic,
+                    sigma2,
                 );
             }
             Err(e) => {
@@ -676,6 +709,7 @@ pub fn table(d: &Decoupling) -> String {
             }
         }
     }
+    s.push_str(&model_output::contrast_block(d));
     if !d.excluded.is_empty() {
         let _ = writeln!(s, "\nleft out:");
         for e in &d.excluded {
@@ -761,9 +795,12 @@ pub fn species_csv(d: &Decoupling) -> Vec<u8> {
 
 /// `regressions.csv`: one row per response, predictor and method.
 pub fn regressions_csv(d: &Decoupling) -> Vec<u8> {
-    let mut out =
-        b"response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note\n"
-            .to_vec();
+    // The columns after `note` came later (issue 22): the earlier ones keep their places.
+    let mut out = format!(
+        "response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note,{}\n",
+        model_output::REGRESSION_COLUMNS
+    )
+    .into_bytes();
     for r in &d.regressions {
         csv_field(&mut out, &r.response);
         out.push(b',');
@@ -786,6 +823,7 @@ pub fn regressions_csv(d: &Decoupling) -> Vec<u8> {
                 csv_field(&mut out, e);
             }
         }
+        model_output::regression_cells(&mut out, r);
         out.push(b'\n');
     }
     out
@@ -856,16 +894,22 @@ pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Valu
     let regressions: Vec<_> = d
         .regressions
         .iter()
-        .map(|r| match &r.fit {
-            Ok(f) => json!({
-                "response": r.response, "predictor": r.predictor, "method": r.method, "n": r.n,
-                "slope": f.slope, "slope_se": f.se, "t": f.t(), "df": f.df, "p": f.p(),
-                "intercept": f.intercept, "lambda": f.lambda, "log_likelihood": f.log_likelihood,
-            }),
-            Err(e) => json!({
-                "response": r.response, "predictor": r.predictor, "method": r.method, "n": r.n,
-                "note": e,
-            }),
+        .map(|r| {
+            let mut v = match &r.fit {
+                Ok(f) => json!({
+                    "response": r.response, "predictor": r.predictor, "method": r.method, "n": r.n,
+                    "slope": f.slope, "slope_se": f.se, "t": f.t(), "df": f.df, "p": f.p(),
+                    "intercept": f.intercept, "lambda": f.lambda, "log_likelihood": f.log_likelihood,
+                }),
+                Err(e) => json!({
+                    "response": r.response, "predictor": r.predictor, "method": r.method, "n": r.n,
+                    "note": e,
+                }),
+            };
+            if let Some(o) = v.as_object_mut() {
+                o.extend(model_output::regression_json(r));
+            }
+            v
         })
         .collect();
     let excluded: Vec<_> = d
@@ -1009,6 +1053,8 @@ fn write_out(
     crate::atomic::write(dir.join("species.csv"), &species_csv(d))?;
     crate::atomic::write(dir.join("regressions.csv"), &regressions_csv(d))?;
     crate::atomic::write(dir.join("excluded.csv"), &excluded_csv(d))?;
+    crate::atomic::write(dir.join("fitted.csv"), &model_output::fitted_csv(d))?;
+    crate::atomic::write(dir.join("contrasts.csv"), &model_output::contrasts_csv(d))?;
     crate::atomic::write(dir.join("decouple.json"), json)?;
     for (name, svg) in figures(d, labels, style) {
         crate::atomic::write(dir.join(name), svg.as_bytes())?;

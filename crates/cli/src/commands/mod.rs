@@ -7,6 +7,7 @@ pub mod import;
 pub mod kinematics;
 pub mod measurement_error;
 pub mod mechanisms;
+pub mod model_output;
 pub mod repeatability;
 pub mod run;
 pub mod survey;
