@@ -1935,11 +1935,13 @@ mod decouple {
         assert_eq!(out.status.code(), Some(0));
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let num = |f: &serde_json::Value, k: &str| {
-            f[k].as_f64()
-                .unwrap_or_else(|| panic!("no `{k}` in {f}"))
+            f[k].as_f64().unwrap_or_else(|| panic!("no `{k}` in {f}"))
         };
         let close = |got: f64, want: f64, what: &str| {
-            assert!((got - want).abs() < 5e-5 * want.abs(), "{what}: {got} {want}");
+            assert!(
+                (got - want).abs() < 5e-5 * want.abs(),
+                "{what}: {got} {want}"
+            );
         };
         let o = fit(&v, "difference", "diet_breadth", "ols");
         for (k, want) in [
@@ -1962,7 +1964,14 @@ mod decouple {
             close(num(g, k), want, k);
         }
         // Residuals per species, R's r (in R_INPUT's order, which is the species order).
-        let residuals = [-0.059_409_83, -0.078_432_91, -0.032_233_72, 0.140_103_9, 0.129_932_5, 0.024_320_39];
+        let residuals = [
+            -0.059_409_83,
+            -0.078_432_91,
+            -0.032_233_72,
+            0.140_103_9,
+            0.129_932_5,
+            0.024_320_39,
+        ];
         let fitted = g["fitted"].as_array().unwrap();
         assert_eq!(fitted.len(), 6);
         for ((row, (name, _)), want) in fitted.iter().zip(R_INPUT).zip(residuals) {
@@ -1986,7 +1995,11 @@ mod decouple {
         // λ fitted at 0 on an ultrametric tree: the OLS likelihood, AIC two more (λ counted).
         let l = fit(&v, "difference", "diet_breadth", "pgls_lambda");
         assert!(num(l, "lambda") < 1e-3);
-        close(num(l, "log_likelihood"), num(o, "log_likelihood"), "log L at λ = 0");
+        close(
+            num(l, "log_likelihood"),
+            num(o, "log_likelihood"),
+            "log L at λ = 0",
+        );
         assert!((num(l, "aic") - num(o, "aic") - 2.0).abs() < 1e-3);
         // The files: the earlier columns in their places, the new ones after `note`.
         let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
@@ -1995,7 +2008,10 @@ mod decouple {
             "response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note,intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p\n"
         ));
         let width = 23;
-        assert!(regressions.lines().all(|l| l.split(',').count() == width), "{regressions}");
+        assert!(
+            regressions.lines().all(|l| l.split(',').count() == width),
+            "{regressions}"
+        );
         let fitted = read("fitted.csv");
         assert!(fitted.starts_with("response,predictor,method,species,x,y,fitted,residual\n"));
         // 7 analyses × (OLS, PGLS-BM, PGLS-λ); six species, five with a body length.
@@ -2473,7 +2489,11 @@ mod uncertainty {
                 let c: Vec<&str> = l.split(',').collect();
                 let set = std::path::Path::new(c[0]).file_name().unwrap();
                 (
-                    (set.to_string_lossy().into_owned(), c[1].to_owned(), c[4].to_owned()),
+                    (
+                        set.to_string_lossy().into_owned(),
+                        c[1].to_owned(),
+                        c[4].to_owned(),
+                    ),
                     c[5..10].iter().map(|v| v.parse().ok()).collect(),
                 )
             })
@@ -2485,10 +2505,14 @@ mod uncertainty {
     #[test]
     fn specimens_with_the_same_id_in_two_sets_get_independent_errors() {
         let dir = tempfile::tempdir().unwrap();
-        let text =
-            std::fs::read_to_string(root().join("fixtures/specimens/oral-sciaenops-ocellatus.toml"))
-                .unwrap();
-        let (a, b) = (dir.path().join("site-a.toml"), dir.path().join("site-b.toml"));
+        let text = std::fs::read_to_string(
+            root().join("fixtures/specimens/oral-sciaenops-ocellatus.toml"),
+        )
+        .unwrap();
+        let (a, b) = (
+            dir.path().join("site-a.toml"),
+            dir.path().join("site-b.toml"),
+        );
         std::fs::write(&a, &text).unwrap();
         std::fs::write(&b, &text).unwrap();
         let rows = uncertainty_rows(

@@ -8,6 +8,7 @@ pub mod multiple;
 pub mod regression;
 pub mod repeatability;
 pub mod sensitivity;
+pub mod signal;
 pub mod tree;
 pub mod ttest;
 pub mod uncertainty;

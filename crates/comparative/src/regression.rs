@@ -212,7 +212,8 @@ pub fn ols(x: &[f64], y: &[f64]) -> Result<Fit, RegressionError> {
 /// −½[n(ln(2π·RSS/n) + 1) + ln|V|]; absent for a perfect fit (unbounded).
 fn normal_log_likelihood(n: f64, rss: f64, log_det: f64) -> Option<f64> {
     let sigma2 = rss / n;
-    (sigma2 > 0.0).then(|| -0.5 * (n * ((2.0 * std::f64::consts::PI * sigma2).ln() + 1.0) + log_det))
+    (sigma2 > 0.0)
+        .then(|| -0.5 * (n * ((2.0 * std::f64::consts::PI * sigma2).ln() + 1.0) + log_det))
 }
 
 /// 1 − RSS/RSS₀, absent when RSS₀ is 0.
@@ -427,8 +428,7 @@ fn gls(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Gls, RegressionError> {
     let slope = (uu * wz - uw * uz) / det;
     let rss = (zz - intercept * uz - slope * wz).max(0.0);
     let log_det: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
-    let log_likelihood =
-        normal_log_likelihood(n as f64, rss, log_det).unwrap_or(f64::INFINITY);
+    let log_likelihood = normal_log_likelihood(n as f64, rss, log_det).unwrap_or(f64::INFINITY);
     let df = n - 2;
     let s2 = rss / df as f64;
     // The intercept-only model's RSS about the GLS mean uz/uu.
@@ -500,6 +500,14 @@ pub fn pgls_lambda(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Fit, Regression
     let eval = |lambda: f64| -> Result<f64, RegressionError> {
         Ok(gls(&lambda_transform(v, lambda), x, y)?.log_likelihood)
     };
+    let (lambda, _) = maximize_on_unit(eval)?;
+    Ok(gls(&lambda_transform(v, lambda), x, y)?.fit(Method::PglsLambda, x.len(), lambda))
+}
+
+/// The maximum of `eval` over [0, 1] as (argument, value): a grid of 21 values, then
+/// golden-section search to 10⁻⁵ around the best of them (the grid value if the search ends
+/// lower). Used for Pagel's λ.
+pub(crate) fn maximize_on_unit<E>(eval: impl Fn(f64) -> Result<f64, E>) -> Result<(f64, f64), E> {
     let grid: Vec<f64> = (0..=20).map(|i| i as f64 / 20.0).collect();
     let mut best = (0usize, f64::NEG_INFINITY);
     for (i, &l) in grid.iter().enumerate() {
@@ -530,11 +538,13 @@ pub fn pgls_lambda(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Fit, Regression
             fd = eval(d)?;
         }
     }
-    let mut lambda = (a + b) / 2.0;
-    if best.1 >= eval(lambda)? {
-        lambda = grid[best.0];
-    }
-    Ok(gls(&lambda_transform(v, lambda), x, y)?.fit(Method::PglsLambda, x.len(), lambda))
+    let lambda = (a + b) / 2.0;
+    let at = eval(lambda)?;
+    Ok(if best.1 >= at {
+        (grid[best.0], best.1)
+    } else {
+        (lambda, at)
+    })
 }
 
 #[cfg(test)]

@@ -329,15 +329,22 @@ mod tests {
     /// Issue 22: Smith's SE by hand. Groups {1, 3}, {5, 7, 9}: a = 2, N = 5, n₀ = 12/5,
     /// MS_A = 30, MS_W = 10/3, s²_A = 100/9, R = 10/13. Then 2(1 − R)²/n₀² = 25/1352; the
     /// within term (1 + R(n₀ − 1))²/(N − a) = (27/13)²/3 = 243/169; the among term
-    /// (1 − R)(1 + R(2n₀ − 1)) + R²(Σn² − 2Σn³/N + (Σn²)²/N²) = 153/169 + (100/169)(13 − 14
-    /// + 6.76) = 729/169; SE² = 25/1352 · 972/169 = 6075/57122. ICCest's code:
-    /// `st.error <- sqrt((2*(1-r)^2/k^2) * ((1+r*(k-1))^2/(N-a) + ((a-1)*(1-r)*(1+r*(2*k-1))
-    /// + r^2*(sum(tmp.outj^2)-2*(1/N)*sum(tmp.outj^3)+(1/N^2)*sum(tmp.outj^2)^2))/(a-1)^2))`.
+    /// (1 − R)(1 + R(2n₀ − 1)) + R²(Σn² − 2Σn³/N + (Σn²)²/N²) = 153/169 + (100/169)·5.76
+    /// = 729/169; SE² = 25/1352 · 972/169 = 6075/57122. ICCest's code:
+    ///
+    /// ```r
+    /// st.error <- sqrt((2*(1-r)^2/k^2) * ((1+r*(k-1))^2/(N-a) + ((a-1)*(1-r)*(1+r*(2*k-1)) +
+    ///   r^2*(sum(tmp.outj^2)-2*(1/N)*sum(tmp.outj^3)+(1/N^2)*sum(tmp.outj^2)^2))/(a-1)^2))
+    /// ```
     #[test]
     fn smith_standard_error_by_hand() {
         let a = one_way(&[&[1.0, 3.0], &[5.0, 7.0, 9.0]]).unwrap();
         assert!((a.r - 10.0 / 13.0).abs() < 1e-15);
-        assert!((a.r_se.powi(2) - 6075.0 / 57122.0).abs() < 1e-14, "{}", a.r_se);
+        assert!(
+            (a.r_se.powi(2) - 6075.0 / 57122.0).abs() < 1e-14,
+            "{}",
+            a.r_se
+        );
         // Balanced, the closed form: k = 2, a = 3, R = 29/33 (groups {1,2}, {3,4}, {6,8}:
         // MS_A = 31/2, MS_W = 1).
         let b = one_way(&[&[1.0, 2.0], &[3.0, 4.0], &[6.0, 8.0]]).unwrap();

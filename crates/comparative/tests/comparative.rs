@@ -143,19 +143,40 @@ mod regression {
         let (tree, tips, x, y) = small();
         let o = ols(&x, &y).unwrap();
         assert_relative_eq!(o.r_squared.unwrap(), 0.856_136_230_182_032, epsilon = 1e-12);
-        assert_relative_eq!(o.log_likelihood.unwrap(), -6.003_194_394_505_51, epsilon = 1e-12);
+        assert_relative_eq!(
+            o.log_likelihood.unwrap(),
+            -6.003_194_394_505_51,
+            epsilon = 1e-12
+        );
         assert_relative_eq!(o.aic().unwrap(), 18.006_388_789_011, epsilon = 1e-11);
-        assert_relative_eq!(o.intercept_se.unwrap(), 1.427_811_769_703_61, epsilon = 1e-12);
+        assert_relative_eq!(
+            o.intercept_se.unwrap(),
+            1.427_811_769_703_61,
+            epsilon = 1e-12
+        );
         assert_relative_eq!(o.sigma2.unwrap(), 1.177_884_615_384_62, epsilon = 1e-12);
-        let fitted = [2.134_615_384_615_38, 4.211_538_461_538_46, 5.25, 9.403_846_153_846_15];
+        let fitted = [
+            2.134_615_384_615_38,
+            4.211_538_461_538_46,
+            5.25,
+            9.403_846_153_846_15,
+        ];
         for (xi, f) in x.iter().zip(fitted) {
             assert_relative_eq!(o.fitted(*xi).unwrap(), f, epsilon = 1e-12);
         }
         let g = pgls(&tree.covariance(&tips), &x, &y).unwrap();
         assert_relative_eq!(g.r_squared.unwrap(), 0.766_348_773_841_962, epsilon = 1e-12);
-        assert_relative_eq!(g.log_likelihood.unwrap(), -6.294_678_018_467_52, epsilon = 1e-12);
+        assert_relative_eq!(
+            g.log_likelihood.unwrap(),
+            -6.294_678_018_467_52,
+            epsilon = 1e-12
+        );
         assert_relative_eq!(g.aic().unwrap(), 18.589_356_036_935, epsilon = 1e-11);
-        assert_relative_eq!(g.intercept_se.unwrap(), 1.436_439_826_445_93, epsilon = 1e-12);
+        assert_relative_eq!(
+            g.intercept_se.unwrap(),
+            1.436_439_826_445_93,
+            epsilon = 1e-12
+        );
         assert_relative_eq!(g.sigma2.unwrap(), 0.6125, epsilon = 1e-12);
         let residuals = [-0.525, -1.4, 1.6625, -0.0875];
         for ((xi, yi), r) in x.iter().zip(&y).zip(residuals) {
@@ -164,7 +185,10 @@ mod regression {
         // Contrasts: R² through the origin, the same as PGLS-BM's; no likelihood here.
         let p = pic(&tree, &tips, &x, &y).unwrap();
         assert_relative_eq!(p.r_squared.unwrap(), 0.766_348_773_841_962, epsilon = 1e-12);
-        assert_eq!((p.log_likelihood, p.aic(), p.intercept_se, p.sigma2), (None, None, None, None));
+        assert_eq!(
+            (p.log_likelihood, p.aic(), p.intercept_se, p.sigma2),
+            (None, None, None, None)
+        );
         assert_eq!(p.fitted(1.0), None);
     }
 
@@ -188,8 +212,16 @@ mod regression {
         let x = [1.0, 2.0, 3.0, 4.0, 5.0];
         let y = [2.0, 1.0, 4.0, 3.0, 6.0];
         let half = pgls(&lambda_transform(&v, 0.5), &x, &y).unwrap();
-        assert_relative_eq!(half.r_squared.unwrap(), 0.576_704_137_882_402, epsilon = 1e-12);
-        assert_relative_eq!(half.intercept_se.unwrap(), 1.725_331_586_517_43, epsilon = 1e-12);
+        assert_relative_eq!(
+            half.r_squared.unwrap(),
+            0.576_704_137_882_402,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            half.intercept_se.unwrap(),
+            1.725_331_586_517_43,
+            epsilon = 1e-12
+        );
         let f = pgls_lambda(&v, &x, &y).unwrap();
         // λ is a fourth parameter: AIC = −2 log L + 8.
         assert_relative_eq!(
@@ -197,7 +229,11 @@ mod regression {
             -2.0 * f.log_likelihood.unwrap() + 8.0,
             epsilon = 1e-12
         );
-        assert_relative_eq!(half.aic().unwrap(), -2.0 * (-7.571_145) + 6.0, epsilon = 1e-5);
+        assert_relative_eq!(
+            half.aic().unwrap(),
+            -2.0 * (-7.571_145) + 6.0,
+            epsilon = 1e-5
+        );
     }
 
     /// Issue 22: the Garland, Harvey & Ives (1992) diagnostic against R on eight species.
@@ -238,7 +274,14 @@ mod regression {
             .map(|&(p, q)| (tree.tip_name(p), tree.tip_name(q)))
             .collect();
         // Each node by the first tip of its two clades; the root compares a's with e's.
-        let pairs = [("a", "b"), ("c", "d"), ("a", "c"), ("e", "f"), ("g", "h"), ("e", "g")];
+        let pairs = [
+            ("a", "b"),
+            ("c", "d"),
+            ("a", "c"),
+            ("e", "f"),
+            ("g", "h"),
+            ("e", "g"),
+        ];
         for pair in pairs.into_iter().chain([("a", "e")]) {
             assert!(
                 named.contains(&(pair.0.to_owned(), pair.1.to_owned())),
@@ -456,5 +499,74 @@ mod coverage {
             let p = c.paired.as_ref().unwrap().test.unwrap();
             assert!(p.p_holm.unwrap() >= p.p);
         }
+    }
+}
+
+/// Issue 22, capability 6: phylogenetic signal against phytools.
+mod signal {
+    use approx::assert_relative_eq;
+    use comparative::signal::{blomberg_k, pagel_lambda};
+    use comparative::tree::Tree;
+
+    const T8: &str = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);";
+    const NAMES: [&str; 8] = ["a", "b", "c", "d", "e", "f", "g", "h"];
+
+    fn cov(text: &str, names: &[&str]) -> faer::Mat<f64> {
+        let t = Tree::parse(text).unwrap();
+        t.covariance(&t.match_species(names).unwrap())
+    }
+
+    /// R 4.2.2, phytools 1.5-1:
+    ///
+    /// ```r
+    /// t8 <- read.tree(text = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);")
+    /// x8 <- c(a = 1.2, b = 3.4, c = 2.2, d = 2.9, e = 5.1, f = 4.0, g = 7.5, h = 3.3)
+    /// phylosig(t8, x8, method = "K")                    # 1.02358063893633
+    /// phylosig(t8, x8, method = "lambda", test = TRUE)  # lambda 0.421041424723143,
+    ///   # logL -14.5920883527581, logL0 -14.9837533208388, P 0.376124657809596
+    /// # ℓ(1) from the intercept-only GLS likelihood at λ = 1: -15.4957170507344, and
+    /// pchisq(2 * (-14.5920883527581 + 15.4957170507344), 1, lower.tail = FALSE)  # 0.17883758153101
+    /// ```
+    #[test]
+    fn k_and_lambda_match_phytools() {
+        let v = cov(T8, &NAMES);
+        let x = [1.2, 3.4, 2.2, 2.9, 5.1, 4.0, 7.5, 3.3];
+        let k = blomberg_k(&v, &x, 199, 1).unwrap();
+        assert_relative_eq!(k.k, 1.023_580_638_936_33, epsilon = 1e-12);
+        assert_eq!(k.permutations, 199);
+        assert!(k.p >= 1.0 / 200.0 && k.p <= 1.0);
+        let l = pagel_lambda(&v, &x).unwrap();
+        assert!(
+            (l.lambda - 0.421_041_424_723_143).abs() < 1e-4,
+            "{}",
+            l.lambda
+        );
+        assert_relative_eq!(l.log_likelihood, -14.592_088_352_758_1, epsilon = 1e-9);
+        assert_relative_eq!(l.log_likelihood_0, -14.983_753_320_838_8, epsilon = 1e-12);
+        assert_relative_eq!(l.log_likelihood_1, -15.495_717_050_734_4, epsilon = 1e-12);
+        assert_relative_eq!(l.p_0, 0.376_124_657_809_596, epsilon = 1e-8);
+        assert_relative_eq!(l.p_1, 0.178_837_581_531_01, epsilon = 1e-8);
+    }
+
+    /// A trait that splits the two clades of eight species has K > 1 and a small permutation
+    /// p; on a star tree with equal branches every permutation gives K = 1 again, so p = 1.
+    /// The same seed gives the same p.
+    #[test]
+    fn permutation_p_of_k() {
+        let v = cov(T8, &NAMES);
+        let clades = [1.0, 1.1, 0.9, 1.05, 10.0, 10.2, 9.9, 10.1];
+        let k = blomberg_k(&v, &clades, 999, 7).unwrap();
+        assert!(k.k > 1.0, "{}", k.k);
+        // 8 tips split 4 | 4 at the root: 2·4!·4!/8! = 1/35 of the shuffles keep the split.
+        assert!(k.p < 0.06, "{}", k.p);
+        assert_eq!(blomberg_k(&v, &clades, 999, 7).unwrap(), k);
+        let star = cov("(a:1,b:1,c:1,d:1,e:1);", &NAMES[..5]);
+        let s = blomberg_k(&star, &[1.0, 4.0, 2.0, 8.0, 3.0], 99, 3).unwrap();
+        assert_relative_eq!(s.k, 1.0, epsilon = 1e-12);
+        assert_eq!(s.p, 1.0);
+        let l = pagel_lambda(&star, &[1.0, 4.0, 2.0, 8.0, 3.0]).unwrap();
+        // On a star λ changes nothing: every test has p = 1.
+        assert_relative_eq!(l.p_0, 1.0, epsilon = 1e-9);
+        assert_relative_eq!(l.p_1, 1.0, epsilon = 1e-9);
     }
 }

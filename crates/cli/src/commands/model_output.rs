@@ -225,8 +225,18 @@ pub fn contrast_block(d: &Decoupling) -> String {
         s,
         "\nindependent contrasts: |standardized contrast| against its SD (Garland, Harvey & Ives 1992): Pearson r and p of each trait; a correlation says the branch lengths do not fit it (contrasts.csv has every contrast)"
     );
-    let rw = rows.iter().map(|r| r.response.len()).max().unwrap_or(0).max(8);
-    let pw = rows.iter().map(|r| r.predictor.len()).max().unwrap_or(0).max(9);
+    let rw = rows
+        .iter()
+        .map(|r| r.response.len())
+        .max()
+        .unwrap_or(0)
+        .max(8);
+    let pw = rows
+        .iter()
+        .map(|r| r.predictor.len())
+        .max()
+        .unwrap_or(0)
+        .max(9);
     let _ = writeln!(
         s,
         "{:<rw$}  {:<pw$}  {:>3}  {:>8}  {:>8}  {:>8}  {:>8}",
@@ -234,9 +244,8 @@ pub fn contrast_block(d: &Decoupling) -> String {
     );
     for r in rows {
         let Some(t) = &r.contrasts else { continue };
-        let r_of = |c: Option<ContrastCheck>| {
-            c.map_or_else(|| "-".to_owned(), |c| format!("{:.3}", c.r))
-        };
+        let r_of =
+            |c: Option<ContrastCheck>| c.map_or_else(|| "-".to_owned(), |c| format!("{:.3}", c.r));
         let p_of = |c: Option<ContrastCheck>| opt(c.map(|c| c.p));
         let _ = writeln!(
             s,

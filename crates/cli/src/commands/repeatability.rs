@@ -90,7 +90,11 @@ pub struct GroupRepeatability {
 impl GroupRepeatability {
     fn of<'a>(specimens: impl Iterator<Item = &'a (SpecimenKey, Vec<Digitization>)>) -> Self {
         let reports: Vec<Vec<&Report>> = specimens
-            .map(|(_, ds)| ds.iter().filter_map(|d| d.report.as_ref()).collect::<Vec<_>>())
+            .map(|(_, ds)| {
+                ds.iter()
+                    .filter_map(|d| d.report.as_ref())
+                    .collect::<Vec<_>>()
+            })
             .filter(|r| !r.is_empty())
             .collect();
         Self {
