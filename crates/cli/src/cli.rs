@@ -225,17 +225,21 @@ pub struct DecoupleArgs {
     /// covers too little at the 3-10 specimens of a survey; for comparison).
     #[arg(long, value_enum, default_value_t = IntervalArg::T)]
     pub interval: IntervalArg,
-    /// Seed of the bootstrap (with `--interval bootstrap`).
+    /// Seed of the bootstrap (with `--interval bootstrap`) and of the permutations of
+    /// Blomberg's K (with `--tree`).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Permutations of the tips for the p of Blomberg's K (with `--tree`).
+    #[arg(long, value_name = "N", default_value_t = 999)]
+    pub permutations: usize,
     /// Bootstrap resamples per species (with `--interval bootstrap`).
     #[arg(long, value_name = "N", default_value_t = 2000)]
     pub bootstrap: usize,
     /// Format of stdout.
     #[arg(long, short, value_enum, default_value_t = OutputFormat::Table)]
     pub format: OutputFormat,
-    /// Also write species.csv, regressions.csv, excluded.csv, decouple.json and SVG figures
-    /// into this directory.
+    /// Also write species.csv, regressions.csv, excluded.csv, fitted.csv, contrasts.csv,
+    /// signal.csv (with --tree), decouple.json and SVG figures into this directory.
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Figure size and font.

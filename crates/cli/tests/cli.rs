@@ -2027,6 +2027,97 @@ mod decouple {
         }
     }
 
+    /// Issue 22, capability 6: the signal of the species' mean differences against R 4.2.2
+    /// (phytools 1.5-1) from the rounded [`R_INPUT`]:
+    ///
+    /// ```r
+    /// phylosig(t6, d, method = "K")  # 1.15711829014481
+    /// C <- vcv(t6)[sp, sp]
+    /// ll <- function(lam, y) { Cl <- lam * C; diag(Cl) <- diag(C); iC <- solve(Cl)
+    ///   n <- length(y); a <- sum(iC %*% y) / sum(iC); r <- y - a
+    ///   rss <- as.numeric(t(r) %*% iC %*% r)
+    ///   -0.5 * (n * log(2 * pi * rss / n) + n + as.numeric(determinant(Cl)$modulus)) }
+    /// optimize(ll, c(0, 1), y = d, maximum = TRUE)  # λ 1 (the bound), ℓ 2.9197637283058
+    /// ll(0, d)                                      # 2.65546778567426
+    /// pchisq(2 * (2.9197637283058 - 2.65546778567426), 1, lower.tail = FALSE)  # 0.467199462438171
+    /// ```
+    ///
+    /// (phytools' own λ search runs to max(C)/max(C[upper.tri(C)]) > 1; jawlink's stops at 1.)
+    #[test]
+    fn signal_on_the_fixture_matches_r() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = |seed: &str, dir: &std::path::Path| {
+            let out = decouple()
+                .args([
+                    "--tree",
+                    TREE,
+                    "--lambda",
+                    "--seed",
+                    seed,
+                    "--permutations",
+                    "199",
+                ])
+                .args(["--format", "json", "--out"])
+                .arg(dir)
+                .output()
+                .unwrap();
+            assert_eq!(out.status.code(), Some(0));
+            serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+        };
+        let v = run("1", dir.path());
+        let signal = v["signal"].as_array().unwrap();
+        let names: Vec<&str> = signal
+            .iter()
+            .map(|r| r["quantity"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["oral:maxillary_kt", "pharyngeal:kt", "difference"]);
+        let d = &signal[2];
+        assert_eq!(d["n"], 6);
+        let close = |got: &serde_json::Value, want: f64| {
+            let got = got.as_f64().unwrap();
+            assert!((got - want).abs() < 5e-5 * want.abs(), "{got} {want}");
+        };
+        close(&d["k"]["k"], 1.157_118_290_144_81);
+        assert_eq!(d["k"]["permutations"], 199);
+        let p = d["k"]["p"].as_f64().unwrap();
+        // (1 + count) / 200.
+        assert!(
+            (p * 200.0 - (p * 200.0).round()).abs() < 1e-9 && p >= 0.005,
+            "{p}"
+        );
+        close(&d["lambda"]["lambda"], 1.0);
+        close(&d["lambda"]["log_likelihood"], 2.919_763_728_305_8);
+        close(
+            &d["lambda"]["log_likelihood_lambda_0"],
+            2.655_467_785_674_26,
+        );
+        close(&d["lambda"]["log_likelihood_lambda_1"], 2.919_763_728_305_8);
+        close(&d["lambda"]["p_lambda_0"], 0.467_199_462_438_171);
+        close(&d["lambda"]["p_lambda_1"], 1.0);
+        // Another seed, other permutations: K is the same.
+        let other = tempfile::tempdir().unwrap();
+        let w = run("2", other.path());
+        assert_eq!(w["signal"][2]["k"]["k"], d["k"]["k"]);
+        let csv = std::fs::read_to_string(dir.path().join("signal.csv")).unwrap();
+        assert!(csv.starts_with("quantity,n,k,k_p,permutations,lambda,log_likelihood,log_likelihood_lambda_0,log_likelihood_lambda_1,p_lambda_0,p_lambda_1,note\n"));
+        assert_eq!(csv.lines().count(), 4);
+        assert!(
+            csv.lines()
+                .skip(1)
+                .all(|l| l.split(',').count() == 12 && l.contains(",199,"))
+        );
+        // Without a tree there is no signal (and no signal.csv).
+        let none = tempfile::tempdir().unwrap();
+        let out = decouple().arg("--out").arg(none.path()).output().unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        assert!(!none.path().join("signal.csv").exists());
+        let out = decouple()
+            .args(["--tree", TREE, "--permutations", "0"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+    }
+
     const R_INPUT: &[(&str, f64)] = &[
         ("Cheilinus chlorourus", 0.221953),
         ("Cichla ocellaris", 0.0992569),

@@ -19,6 +19,7 @@ use comparative::tree::{Tree, TreeError, match_name};
 use serde_json::json;
 
 use super::model_output::{self, ContrastTable};
+use super::signal_output::{self, SignalRow};
 use super::survey::{simulate_each, species_of, strip_nulls};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
@@ -368,6 +369,8 @@ pub struct Decoupling {
     pub covariates: Vec<String>,
     /// Whether a tree was given.
     pub has_tree: bool,
+    /// Phylogenetic signal of a, b and the difference (with a tree).
+    pub signal: Vec<SignalRow>,
 }
 
 /// Fits OLS (and with a tree PIC, PGLS-BM and optionally PGLS-λ) of `y` on `x`.
@@ -535,6 +538,7 @@ fn analyse(
         pruned_tips,
         covariates: names,
         has_tree: tree.is_some(),
+        signal: Vec::new(),
     }
 }
 
@@ -710,6 +714,7 @@ pub fn table(d: &Decoupling) -> String {
         }
     }
     s.push_str(&model_output::contrast_block(d));
+    s.push_str(&signal_output::signal_block(d));
     if !d.excluded.is_empty() {
         let _ = writeln!(s, "\nleft out:");
         for e in &d.excluded {
@@ -931,6 +936,7 @@ pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Valu
         "excluded": excluded,
         "pruned_tips": d.pruned_tips,
         "errors": errors,
+        "signal": signal_output::signal_json(d),
     });
     strip_nulls(&mut v);
     v
@@ -1055,6 +1061,9 @@ fn write_out(
     crate::atomic::write(dir.join("excluded.csv"), &excluded_csv(d))?;
     crate::atomic::write(dir.join("fitted.csv"), &model_output::fitted_csv(d))?;
     crate::atomic::write(dir.join("contrasts.csv"), &model_output::contrasts_csv(d))?;
+    if d.has_tree {
+        crate::atomic::write(dir.join("signal.csv"), &signal_output::signal_csv(d))?;
+    }
     crate::atomic::write(dir.join("decouple.json"), json)?;
     for (name, svg) in figures(d, labels, style) {
         crate::atomic::write(dir.join(name), svg.as_bytes())?;
@@ -1095,6 +1104,9 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => return usage(ctx, e),
     };
+    if args.permutations == 0 {
+        return usage(ctx, "`--permutations` must be at least 1".to_owned());
+    }
     if args.lambda && args.tree.is_none() {
         return usage(ctx, "--lambda needs --tree".to_owned());
     }
@@ -1227,7 +1239,7 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         quantity_label(ctx.registry, &a),
         quantity_label(ctx.registry, &b),
     );
-    let result = analyse(
+    let mut result = analyse(
         a,
         b,
         &data,
@@ -1243,6 +1255,10 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
             },
         ),
     );
+    if let Some((_, t)) = &tree {
+        result.signal =
+            signal_output::signal_all(&result, t, args.permutations, args.seed, args.lambda);
+    }
     let errs: Vec<_> = errors
         .iter()
         .map(crate::writers::json::error_json)

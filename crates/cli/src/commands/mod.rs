@@ -10,6 +10,7 @@ pub mod mechanisms;
 pub mod model_output;
 pub mod repeatability;
 pub mod run;
+pub mod signal_output;
 pub mod survey;
 
 use std::io;
