@@ -1984,6 +1984,216 @@ mod decouple {
         }
     }
 
+    /// Issue 22, model output of `difference ~ diet_breadth` on the fixture against R 4.2.2
+    /// (ape 5.7-1) from the rounded [`R_INPUT`] (hence the tolerance):
+    ///
+    /// ```r
+    /// t6 <- keep.tip(tree, sp); m <- lm(d ~ diet); s <- summary(m)
+    /// s$r.squared; logLik(m); AIC(m); coef(s)[1, 2]; sum(resid(m)^2) / 6
+    /// V <- vcv(t6)[sp, sp]; X <- cbind(1, diet); Vi <- solve(V)
+    /// b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% d); r <- d - X %*% b
+    /// rss <- as.numeric(t(r) %*% Vi %*% r); mu <- sum(Vi %*% d) / sum(Vi)
+    /// rss0 <- as.numeric(t(d - mu) %*% Vi %*% (d - mu))
+    /// ll <- -0.5 * (6 * log(2 * pi * rss / 6) + 6 + as.numeric(determinant(V)$modulus))
+    /// 1 - rss / rss0; ll; -2 * ll + 6; sqrt((rss / 4 * solve(t(X) %*% Vi %*% X))[1, 1]); rss / 6
+    /// for (v in list(diet, d)) { pc <- pic(v, t6, var.contrasts = TRUE)
+    ///   print(cor.test(abs(pc[, 1]), sqrt(pc[, 2]))) }
+    /// ```
+    #[test]
+    fn model_output_on_the_fixture_matches_r() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = decouple()
+            .args(["--tree", TREE, "--covariates", COVARIATES, "--lambda"])
+            .args(["--format", "json", "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let num = |f: &serde_json::Value, k: &str| {
+            f[k].as_f64().unwrap_or_else(|| panic!("no `{k}` in {f}"))
+        };
+        let close = |got: f64, want: f64, what: &str| {
+            assert!(
+                (got - want).abs() < 5e-5 * want.abs(),
+                "{what}: {got} {want}"
+            );
+        };
+        let o = fit(&v, "difference", "diet_breadth", "ols");
+        for (k, want) in [
+            ("r_squared", 0.762_153_977_33),
+            ("log_likelihood", 6.963_863_120_44),
+            ("aic", -7.927_726_240_87),
+            ("intercept_se", 0.127_259_808_769),
+            ("sigma2", 0.005_746_497_310_26),
+        ] {
+            close(num(o, k), want, k);
+        }
+        let g = fit(&v, "difference", "diet_breadth", "pgls_bm");
+        for (k, want) in [
+            ("r_squared", 0.538_170_023_772),
+            ("log_likelihood", 5.237_439_145_68),
+            ("aic", -4.474_878_291_35),
+            ("intercept_se", 0.146_432_589_056),
+            ("sigma2", 0.000_159_291_963_192),
+        ] {
+            close(num(g, k), want, k);
+        }
+        // Residuals per species, R's r (in R_INPUT's order, which is the species order).
+        let residuals = [
+            -0.059_409_83,
+            -0.078_432_91,
+            -0.032_233_72,
+            0.140_103_9,
+            0.129_932_5,
+            0.024_320_39,
+        ];
+        let fitted = g["fitted"].as_array().unwrap();
+        assert_eq!(fitted.len(), 6);
+        for ((row, (name, _)), want) in fitted.iter().zip(R_INPUT).zip(residuals) {
+            assert_eq!(row["species"], *name);
+            close(num(row, "residual"), want, name);
+            let sum = num(row, "fitted") + num(row, "residual");
+            assert!((sum - num(row, "y")).abs() < 1e-12);
+        }
+        // Contrasts: R² as PGLS-BM's, the diagnostic as R's cor.test.
+        let p = fit(&v, "difference", "diet_breadth", "pic");
+        assert!((num(p, "r_squared") - num(g, "r_squared")).abs() < 1e-9);
+        assert_eq!(p["contrasts"].as_array().unwrap().len(), 5);
+        let check = &p["contrast_check"];
+        close(num(&check["x"], "r"), -0.500_748_534_817, "r_x");
+        close(num(&check["x"], "p"), 0.390_177_047_286, "p_x");
+        close(num(&check["y"], "r"), 0.757_405_558_952, "r_y");
+        close(num(&check["y"], "p"), 0.138_096_771_243, "p_y");
+        for k in ["aic", "log_likelihood", "sigma2", "intercept_se", "fitted"] {
+            assert!(p.get(k).is_none(), "pic has no {k}");
+        }
+        // λ fitted at 0 on an ultrametric tree: the OLS likelihood, AIC two more (λ counted).
+        let l = fit(&v, "difference", "diet_breadth", "pgls_lambda");
+        assert!(num(l, "lambda") < 1e-3);
+        close(
+            num(l, "log_likelihood"),
+            num(o, "log_likelihood"),
+            "log L at λ = 0",
+        );
+        assert!((num(l, "aic") - num(o, "aic") - 2.0).abs() < 1e-3);
+        // The files: the earlier columns in their places, the new ones after `note`.
+        let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+        let regressions = read("regressions.csv");
+        assert!(regressions.starts_with(
+            "response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note,intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p\n"
+        ));
+        let width = 23;
+        assert!(
+            regressions.lines().all(|l| l.split(',').count() == width),
+            "{regressions}"
+        );
+        let fitted = read("fitted.csv");
+        assert!(fitted.starts_with("response,predictor,method,species,x,y,fitted,residual\n"));
+        // 7 analyses × (OLS, PGLS-BM, PGLS-λ); six species, five with a body length.
+        assert_eq!(fitted.lines().count(), 1 + 3 * (4 * 6 + 3 * 5));
+        let contrasts = read("contrasts.csv");
+        assert!(contrasts.starts_with(
+            "response,predictor,method,between_a,between_b,x_contrast,y_contrast,sd\n"
+        ));
+        assert_eq!(contrasts.lines().count(), 1 + 4 * 5 + 3 * 4);
+        assert!(contrasts.contains(",pic,Sciaenops ocellatus,Micropogonias undulatus,"));
+        for text in [&regressions, &fitted, &contrasts] {
+            assert!(!text.contains("NaN") && !text.contains("inf"));
+        }
+    }
+
+    /// Issue 22, capability 6: the signal of the species' mean differences against R 4.2.2
+    /// (phytools 1.5-1) from the rounded [`R_INPUT`]:
+    ///
+    /// ```r
+    /// phylosig(t6, d, method = "K")  # 1.15711829014481
+    /// C <- vcv(t6)[sp, sp]
+    /// ll <- function(lam, y) { Cl <- lam * C; diag(Cl) <- diag(C); iC <- solve(Cl)
+    ///   n <- length(y); a <- sum(iC %*% y) / sum(iC); r <- y - a
+    ///   rss <- as.numeric(t(r) %*% iC %*% r)
+    ///   -0.5 * (n * log(2 * pi * rss / n) + n + as.numeric(determinant(Cl)$modulus)) }
+    /// optimize(ll, c(0, 1), y = d, maximum = TRUE)  # λ 1 (the bound), ℓ 2.9197637283058
+    /// ll(0, d)                                      # 2.65546778567426
+    /// pchisq(2 * (2.9197637283058 - 2.65546778567426), 1, lower.tail = FALSE)  # 0.467199462438171
+    /// ```
+    ///
+    /// (phytools' own λ search runs to max(C)/max(C[upper.tri(C)]) > 1; jawlink's stops at 1.)
+    #[test]
+    fn signal_on_the_fixture_matches_r() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = |seed: &str, dir: &std::path::Path| {
+            let out = decouple()
+                .args([
+                    "--tree",
+                    TREE,
+                    "--lambda",
+                    "--seed",
+                    seed,
+                    "--permutations",
+                    "199",
+                ])
+                .args(["--format", "json", "--out"])
+                .arg(dir)
+                .output()
+                .unwrap();
+            assert_eq!(out.status.code(), Some(0));
+            serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+        };
+        let v = run("1", dir.path());
+        let signal = v["signal"].as_array().unwrap();
+        let names: Vec<&str> = signal
+            .iter()
+            .map(|r| r["quantity"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["oral:maxillary_kt", "pharyngeal:kt", "difference"]);
+        let d = &signal[2];
+        assert_eq!(d["n"], 6);
+        let close = |got: &serde_json::Value, want: f64| {
+            let got = got.as_f64().unwrap();
+            assert!((got - want).abs() < 5e-5 * want.abs(), "{got} {want}");
+        };
+        close(&d["k"]["k"], 1.157_118_290_144_81);
+        assert_eq!(d["k"]["permutations"], 199);
+        let p = d["k"]["p"].as_f64().unwrap();
+        // (1 + count) / 200.
+        assert!(
+            (p * 200.0 - (p * 200.0).round()).abs() < 1e-9 && p >= 0.005,
+            "{p}"
+        );
+        close(&d["lambda"]["lambda"], 1.0);
+        close(&d["lambda"]["log_likelihood"], 2.919_763_728_305_8);
+        close(
+            &d["lambda"]["log_likelihood_lambda_0"],
+            2.655_467_785_674_26,
+        );
+        close(&d["lambda"]["log_likelihood_lambda_1"], 2.919_763_728_305_8);
+        close(&d["lambda"]["p_lambda_0"], 0.467_199_462_438_171);
+        close(&d["lambda"]["p_lambda_1"], 1.0);
+        // Another seed, other permutations: K is the same.
+        let other = tempfile::tempdir().unwrap();
+        let w = run("2", other.path());
+        assert_eq!(w["signal"][2]["k"]["k"], d["k"]["k"]);
+        let csv = std::fs::read_to_string(dir.path().join("signal.csv")).unwrap();
+        assert!(csv.starts_with("quantity,n,k,k_p,permutations,lambda,log_likelihood,log_likelihood_lambda_0,log_likelihood_lambda_1,p_lambda_0,p_lambda_1,note\n"));
+        assert_eq!(csv.lines().count(), 4);
+        assert!(
+            csv.lines()
+                .skip(1)
+                .all(|l| l.split(',').count() == 12 && l.contains(",199,"))
+        );
+        // Without a tree there is no signal (and no signal.csv).
+        let none = tempfile::tempdir().unwrap();
+        let out = decouple().arg("--out").arg(none.path()).output().unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        assert!(!none.path().join("signal.csv").exists());
+        let out = decouple()
+            .args(["--tree", TREE, "--permutations", "0"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+    }
+
     const R_INPUT: &[(&str, f64)] = &[
         ("Cheilinus chlorourus", 0.221953),
         ("Cichla ocellaris", 0.0992569),
@@ -2418,6 +2628,166 @@ mod uncertainty {
         }
     }
 
+    /// The `uncertainty.csv` rows of `run FILES --digitization-error … --out`, by (set file
+    /// name, specimen, key): the statistics cells, parsed.
+    fn uncertainty_rows(
+        files: &[&std::path::Path],
+        extra: &[&str],
+    ) -> std::collections::BTreeMap<(String, String, String), Vec<Option<f64>>> {
+        let dir = tempfile::tempdir().unwrap();
+        let out = jawlink()
+            .arg("run")
+            .args(files)
+            .args(extra)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        read(&dir, "uncertainty.csv")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                let set = std::path::Path::new(c[0]).file_name().unwrap();
+                (
+                    (
+                        set.to_string_lossy().into_owned(),
+                        c[1].to_owned(),
+                        c[4].to_owned(),
+                    ),
+                    c[5..10].iter().map(|v| v.parse().ok()).collect(),
+                )
+            })
+            .collect()
+    }
+
+    /// Issue 22: two files that number their fish alike (every bundled set does) gave each
+    /// fish 1 the same errors, since the streams were seeded by the id alone.
+    #[test]
+    fn specimens_with_the_same_id_in_two_sets_get_independent_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = std::fs::read_to_string(
+            root().join("fixtures/specimens/oral-sciaenops-ocellatus.toml"),
+        )
+        .unwrap();
+        let (a, b) = (
+            dir.path().join("site-a.toml"),
+            dir.path().join("site-b.toml"),
+        );
+        std::fs::write(&a, &text).unwrap();
+        std::fs::write(&b, &text).unwrap();
+        let rows = uncertainty_rows(
+            &[&a, &b],
+            &["--digitization-error", "0.02", "--replicates", "40"],
+        );
+        let mut compared = 0;
+        for ((set, id, key), v) in &rows {
+            if set != "site-a.toml" {
+                continue;
+            }
+            let other = &rows[&("site-b.toml".to_owned(), id.clone(), key.clone())];
+            // The same estimate, other replicates: the means differ.
+            assert_eq!(v[0], other[0], "{id} {key}");
+            if key == "kt" {
+                assert_ne!(v[1], other[1], "{id}: mean of the replicates");
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 3);
+    }
+
+    /// Issue 22: `--length-sd landmarks` reads the SD as the per-coordinate SD of a caliper
+    /// length's two end landmarks, so the length takes √2·SD: on the same streams the run
+    /// equals one with the SD √2·0.01 given as the lengths' own.
+    #[test]
+    fn caliper_lengths_take_the_sd_implied_by_landmarks() {
+        let set = root().join("fixtures/specimens/oral-cheilinus-chlorourus-lengths.toml");
+        let base = ["--replicates", "200", "--seed", "3", "--digitization-error"];
+        let implied = uncertainty_rows(
+            &[&set],
+            &[&base[..], &["0.01", "--length-sd", "landmarks"]].concat(),
+        );
+        let scaled = uncertainty_rows(&[&set], &[&base[..], &["0.0141421356237309505"]].concat());
+        let given = uncertainty_rows(&[&set], &[&base[..], &["0.01"]].concat());
+        assert!(!implied.is_empty());
+        let mut larger = 0;
+        for (k, v) in &implied {
+            let (w, g) = (&scaled[k], &given[k]);
+            assert_eq!(v.len(), w.len(), "{k:?}");
+            for (x, y) in v.iter().zip(w) {
+                match (x, y) {
+                    (Some(x), Some(y)) => {
+                        assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{k:?}: {x} {y}")
+                    }
+                    _ => assert_eq!(x, y, "{k:?}"),
+                }
+            }
+            if let (Some(a), Some(b)) = (v[2], g[2]) {
+                if a > b * 1.3 {
+                    larger += 1;
+                }
+            }
+        }
+        assert!(larger > 0, "some SD grows by about √2");
+    }
+
+    /// Issue 22: a digitization whose linkage cannot be simulated (here its input link has
+    /// zero length) still measured its landmarks: it counts in the per-landmark SD. By hand:
+    /// `input_coupler` at (0, 1) and (0, 0) in fish a, twice at (0, 1) in fish b: SS_y =
+    /// 0.5 over df 2, so sd_y = 0.5, sd_x = 0 and the isotropic sd √(0.5/4) = 0.353553.
+    #[test]
+    fn digitizations_that_fail_to_simulate_keep_their_coordinates() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("reps.csv");
+        let mut csv = String::from("specimen,replicate,landmark,x,y\n");
+        let joints = jawlink_fixtures::oral_hyoid::CRANK_ROCKER_JOINTS;
+        for (fish, rep) in [("a", 1), ("a", 2), ("b", 1), ("b", 2)] {
+            for (l, [x, y]) in joints.iter().enumerate() {
+                let (x, y) = if (fish, rep, l) == ("a", 2, 1) {
+                    (0.0, 0.0)
+                } else {
+                    (*x, *y)
+                };
+                csv += &format!("{fish},{rep},{},{x},{y}\n", l + 1);
+            }
+        }
+        std::fs::write(&input, csv).unwrap();
+        let out_dir = dir.path().join("out");
+        let out = jawlink()
+            .arg("repeatability")
+            .arg(&input)
+            .args(["-m", "four-bar", "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        // The failed digitization is reported (exit 1), the others analysed.
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("`a`"), "{stderr}");
+        let sds = std::fs::read_to_string(out_dir.join("digitization-error.csv")).unwrap();
+        let row: Vec<&str> = sds
+            .lines()
+            .find(|l| l.starts_with("four-bar,input_coupler,"))
+            .unwrap()
+            .split(',')
+            .collect();
+        let num = |i: usize| row[i].parse::<f64>().unwrap();
+        assert!((num(2) - 0.125f64.sqrt()).abs() < 1e-12, "{row:?}");
+        assert_eq!((num(3), num(4)), (0.0, 0.5), "{row:?}");
+        assert_eq!((row[5], row[6]), ("2", "2"), "{row:?}");
+        let pivot = sds
+            .lines()
+            .find(|l| l.starts_with("four-bar,input_pivot,"))
+            .unwrap();
+        assert!(pivot.ends_with(",2,2"), "{pivot}");
+    }
+
     /// Table 3 digitized `k` times with deterministic pseudo-random jitter of `amplitude`
     /// (zero: identical replicates), as a landmark CSV with a `replicate` column.
     fn replicate_csv(k: usize, amplitude: f64) -> String {
@@ -2825,7 +3195,7 @@ mod uncertainty {
         );
         let keys = std::fs::read_to_string(out_dir.join("repeatability.csv")).unwrap();
         assert!(keys.starts_with(
-            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n"
+            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,var_among\n"
         ));
         let kt: Vec<&str> = keys
             .lines()

@@ -7,8 +7,10 @@ pub mod import;
 pub mod kinematics;
 pub mod measurement_error;
 pub mod mechanisms;
+pub mod model_output;
 pub mod repeatability;
 pub mod run;
+pub mod signal_output;
 pub mod survey;
 
 use std::io;
