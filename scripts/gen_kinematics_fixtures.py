@@ -19,6 +19,14 @@ padded over it, `x`, `y` only, the index-name row pandas writes for a named inde
 images in a shuffled order) and tank1DLC_resnet50_jawsDec17shuffle1_100000_el.csv (a
 multi-animal DeepLabCut video analysis: strike 1 as individual fish_a, the same shifted as
 fish_b, and one unique body part `tank_mark` under `single`).
+
+lab-strikes.tps is a strike file in the layout of a published one (181 strikes x 10 tpsDig
+records, no SCALE=): four strikes of two species, the records of strike <s> named
+<Genus>_<species>_<fish>_<s>_1 ... _9, then _99 (the frame-name gap of the published file),
+and one image name with a typo (..._23_12tif.tif); lab-strikes-table.csv gives each strike's
+species and scale (pixels per cm) by its name. Its own seed, so the other files stay as they
+are. `--study FILE` writes a study-sized file of the same layout (181 strikes) to FILE instead
+(not bundled).
 """
 
 import math
@@ -189,5 +197,52 @@ def main():
             f.write(",".join(cells) + "\n")
 
 
+# (species, fish, strike, peak depression in degrees) of lab-strikes.tps.
+LAB = [
+    ("Lepomis_gibbosus", "LG01", 12, 24.0),
+    ("Lepomis_gibbosus", "LG01", 13, 26.0),
+    ("Lepomis_macrochirus", "LM02", 23, 32.0),
+    ("Lepomis_macrochirus", "LM02", 24, 30.0),
+]
+
+
+def lab_tps(path, strikes, rng, typo):
+    """tpsDig records named as the published strike file names them (pixels, y up)."""
+    with open(path, "w", newline="\n") as f:
+        for species, fish, number, peak in strikes:
+            for i, pts in enumerate(strike(peak, 10, rng)):
+                frame = "99" if i == 9 else str(i + 1)
+                name = f"{species}_{fish}_{number}_{frame}"
+                if (species, fish, number, i) == typo:
+                    name = f"{species}_{fish}_{number}_12tif"
+                f.write(f"LM={len(pts)}\n")
+                for x, y in pts:
+                    f.write(f"{num(x)} {num(y)}\n")
+                f.write(f"IMAGE=D:\\strikes\\{name}.tif\nID={number * 100 + i}\n")
+
+
+def lab():
+    rng = random.Random(21)
+    lab_tps("fixtures/kinematics/lab-strikes.tps", LAB, rng, ("Lepomis_macrochirus", "LM02", 23, 1))
+    with open("fixtures/kinematics/lab-strikes-table.csv", "w", newline="\n") as f:
+        f.write("strike,species,scale\n")
+        for species, fish, number, _ in LAB:
+            f.write(f"{species}_{fish}_{number},{species.replace('_', ' ')},{PX:g}\n")
+
+
+def study(path):
+    """181 strikes of 10 records in the published layout, for a look at study size."""
+    rng = random.Random(181)
+    species = ["Lepomis_gibbosus", "Lepomis_macrochirus", "Micropterus_salmoides"]
+    strikes = [(species[k % 3], f"F{k // 6:02d}", k, 18.0 + (k % 7) * 2.0) for k in range(181)]
+    lab_tps(path, strikes, rng, (species[23 % 3], f"F{23 // 6:02d}", 23, 1))
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if len(sys.argv) == 3 and sys.argv[1] == "--study":
+        study(sys.argv[2])
+    else:
+        main()
+        lab()

@@ -282,13 +282,22 @@ pub struct KinematicsArgs {
     /// Cut every file's frames into strikes of N frames, in file order.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub frames_per_strike: Option<u32>,
-    /// A CSV of strikes: `strike,first_frame,last_frame` and optionally `file`.
+    /// A CSV of strikes: `strike` and `first_frame,last_frame` to cut them, optionally
+    /// `file`, `individual`, `scale` (pixels per unit) and group columns such as `species`
+    /// (without the frame columns it only gives each strike these by name).
     #[arg(long, value_name = "FILE")]
     pub strike_table: Option<PathBuf>,
     /// tpsDig: a regular expression on each record's image name (else ID) whose `strike`
-    /// group names its strike and optional `frame` group its frame number.
+    /// group names its strike and optional `frame` group its frame number; other named
+    /// groups (`species`, `individual`) become output columns. Default: the strike is the
+    /// name up to its last `_`, frames are numbered by record order.
     #[arg(long, value_name = "REGEX")]
     pub strike_pattern: Option<String>,
+    /// Summaries per group (a `--strike-pattern` group, a strike-table column, `individual`
+    /// or `file`) on stdout and in groups.csv: n strikes, mean and SD of every series'
+    /// range, ratio and KT. Repeatable.
+    #[arg(long, value_name = "GROUP")]
+    pub by: Vec<String>,
     /// tpsDig: negative coordinates mark missing points (otherwise they are data).
     #[arg(long)]
     pub tps_negative_missing: bool,

@@ -3040,7 +3040,12 @@ mod kinematics {
         let frames = read("frames.csv");
         // 20 frames × (4 measurements + 3 rotations + 4 lengths), and the header.
         assert_eq!(frames.lines().count(), 20 * 11 + 1);
-        assert_eq!(read("summary.csv").lines().count(), 2 * 11 + 1);
+        // 2 strikes × (11 series + the ratio + kt_range, kt_slope, model_kt), and the header.
+        let summary = read("summary.csv");
+        assert_eq!(summary.lines().count(), 2 * (11 + 4) + 1);
+        assert!(summary.starts_with(
+            "file,strike,measurement,unit,first,min,max,range,peak_frame,frames,value\n"
+        ));
         let strikes = read("strikes.csv");
         assert!(
             strikes.starts_with("file,strike,frames,first_frame,last_frame,kt_in_vivo,kt_range,")
@@ -3280,21 +3285,23 @@ mod kinematics {
         assert_eq!(stderr.matches("  x ").count(), 1, "{stderr}");
         assert!(stderr.contains("no row of the strike"), "{stderr}");
         assert_eq!(json["errors"].as_array().unwrap().len(), 1);
-        // A landmark the file's header lacks fails every individual alike: once.
+        // A landmark the file's header lacks is a scheme error checked once against the
+        // file (issue 21): one error for the file, exit 2, not one per individual.
         let text = std::fs::read_to_string(root().join(TANK)).unwrap();
         let renamed = dir
             .path()
             .join("tank2DLC_resnet50_jawsDec17shuffle1_100000.csv");
         std::fs::write(&renamed, text.replace("lower_jaw_tip", "lower_jaw_tp")).unwrap();
         let (code, json, stderr) = json_of(&[renamed.to_str().unwrap()], &[]);
-        assert_eq!(code, Some(1), "{stderr}");
+        assert_eq!(code, Some(2), "{stderr}");
         assert_eq!(stderr.matches("  x ").count(), 1, "{stderr}");
+        assert!(stderr.contains("did you mean `lower_jaw_tp`?"), "{stderr}");
         let errors = json["errors"].as_array().unwrap();
         assert_eq!(errors.len(), 1, "{errors:?}");
-        assert_eq!(errors[0]["strike"], "tank2");
+        assert_eq!(errors[0]["strike"], serde_json::Value::Null);
         assert_eq!(
             errors[0]["message"],
-            "no landmark `lower_jaw_tip` (needed by `gape`) (the same for `fish_a`, `fish_b`)"
+            "the scheme names landmark `lower_jaw_tip` (needed by `gape`) that no strike of this file has"
         );
         assert_eq!(errors[0]["line"], 5);
     }
@@ -3412,6 +3419,350 @@ mod kinematics {
         );
         let strikes = std::fs::read_to_string(out.join("strikes.csv")).unwrap();
         assert!(strikes.contains(",tank1-1:fish_b,"), "{strikes}");
+    }
+
+    const LAB: &str = "fixtures/kinematics/lab-strikes.tps";
+    const LAB_TABLE: &str = "fixtures/kinematics/lab-strikes-table.csv";
+    const SPECIES: &str = r"^(?P<species>[A-Z][a-z]+_[a-z]+)_(?P<strike>.+)_[^_]*$";
+
+    fn run_in(dir: &Path, args: &[&str]) -> std::process::Output {
+        jawlink()
+            .arg("kinematics")
+            .args(args)
+            .args(["--scheme", SCHEME, "--out"])
+            .arg(dir)
+            .output()
+            .unwrap()
+    }
+
+    /// Issue 21: records `<strike>_1` ... `_9`, `_99` with a typo'd name in one strike group
+    /// into strikes of ten frames numbered by record order, with warnings, never a split.
+    #[test]
+    fn strike_files_group_as_labs_name_them() {
+        let (code, json, stderr) = json_of(&[LAB], &[]);
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(
+            ids(&json),
+            [
+                "Lepomis_gibbosus_LG01_12",
+                "Lepomis_gibbosus_LG01_13",
+                "Lepomis_macrochirus_LM02_23",
+                "Lepomis_macrochirus_LM02_24"
+            ]
+        );
+        for s in json["strikes"].as_array().unwrap() {
+            assert_eq!(
+                s["frames"],
+                serde_json::json!([1, 2, 3, 4, 5, 6, 7, 8, 9, 10])
+            );
+            let w = s["warnings"][0].as_str().unwrap();
+            assert!(w.contains("`99` (frame 10)"), "{w}");
+        }
+        let typo = strike(&json, "Lepomis_macrochirus_LM02_23");
+        assert!(
+            typo["warnings"][0]
+                .as_str()
+                .unwrap()
+                .contains("`12tif` (frame 2)"),
+            "{typo}"
+        );
+        assert!(typo["series"]["gape"]["range"].as_f64().unwrap() > 10.0);
+        assert!(
+            stderr.contains("warning: fixtures/kinematics/lab-strikes.tps: strike `Lepomis_macrochirus_LM02_23`: frame names out of step"),
+            "{stderr}"
+        );
+        // The existing strike file keeps its frames 0 to 10 and needs no warning.
+        let (_, tps, _) = json_of(&["fixtures/kinematics/fish1.tps"], &[]);
+        let s1 = strike(&tps, "fish1_s1");
+        assert_eq!(s1["frames"][0], 0);
+        assert_eq!(s1["frames"][10], 10);
+        assert_eq!(s1["warnings"], serde_json::json!([]));
+    }
+
+    /// A study's every strike has the gap: stderr says the first few, the outputs all.
+    #[test]
+    fn reading_warnings_of_a_study_are_said_a_few_times() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = std::fs::read_to_string(root().join(LAB)).unwrap();
+        let study = dir.path().join("study.tps");
+        std::fs::write(
+            &study,
+            format!(
+                "{text}{}",
+                text.replace("_LG01_", "_LG09_").replace("_LM02_", "_LM08_")
+            ),
+        )
+        .unwrap();
+        let (code, json, stderr) = json_of(&[study.to_str().unwrap()], &[]);
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(json["strikes"].as_array().unwrap().len(), 8);
+        assert_eq!(
+            stderr.matches("frame names out of step").count(),
+            3,
+            "{stderr}"
+        );
+        assert!(
+            stderr.contains(": 5 more strikes with such warnings"),
+            "{stderr}"
+        );
+        assert!(
+            json["strikes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|s| s["warnings"][0].as_str().unwrap().contains("out of step"))
+        );
+    }
+
+    /// A pattern's `species` group is a column of every output; `--by species` summarizes.
+    #[test]
+    fn pattern_groups_are_columns_and_by_summarizes_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = run_in(
+            dir.path(),
+            &[
+                LAB,
+                "--strike-pattern",
+                SPECIES,
+                "--by",
+                "species",
+                "-f",
+                "csv",
+            ],
+        );
+        assert_eq!(out.status.code(), Some(0));
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        let mut lines = stdout.lines();
+        assert_eq!(lines.next(), Some("species,measurement,n,mean,sd"));
+        let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+        assert_eq!(read("groups.csv"), stdout);
+        let row = |species: &str, m: &str| -> Vec<String> {
+            stdout
+                .lines()
+                .find(|l| l.starts_with(&format!("{species},{m},")))
+                .unwrap_or_else(|| panic!("no {species} {m} in {stdout}"))
+                .split(',')
+                .map(str::to_owned)
+                .collect()
+        };
+        // Two strikes each; the mean is the strikes' own values' mean.
+        let json: serde_json::Value = serde_json::from_str(&read("kinematics.json")).unwrap();
+        let kt = |id: &str| strike(&json, id)["ratios"]["kt_in_vivo"].as_f64().unwrap();
+        let r = row("Lepomis_macrochirus", "kt_in_vivo");
+        assert_eq!(r[2], "2");
+        let mean: f64 = r[3].parse().unwrap();
+        assert!(
+            (mean - (kt("LM02_23") + kt("LM02_24")) / 2.0).abs() < 1e-12,
+            "{r:?}"
+        );
+        let sd: f64 = r[4].parse().unwrap();
+        assert!((sd - (kt("LM02_23") - kt("LM02_24")).abs() / 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(row("Lepomis_gibbosus", "lower_jaw_angle_range")[2], "2");
+        assert_eq!(strike(&json, "LG01_12")["species"], "Lepomis_gibbosus");
+        assert_eq!(json["by"], serde_json::json!(["species"]));
+        assert_eq!(
+            json["groups"].as_array().unwrap().len(),
+            stdout.lines().count() - 1
+        );
+        // The column in every table.
+        for (name, header_end) in [
+            ("frames.csv", ",value,species"),
+            ("summary.csv", ",frames,value,species"),
+            ("strikes.csv", ",individual,scorer,species"),
+        ] {
+            let t = read(name);
+            let header = t.lines().next().unwrap();
+            assert!(header.ends_with(header_end), "{name}: {header}");
+            assert!(
+                t.lines().nth(1).unwrap().ends_with(",Lepomis_gibbosus"),
+                "{name}"
+            );
+        }
+        // An `individual` group fills the `individual` column.
+        let (_, json, _) = json_of(
+            &[LAB],
+            &[
+                "--strike-pattern",
+                r"^(?P<species>[A-Z][a-z]+_[a-z]+)_(?P<individual>[^_]+)_(?P<strike>[^_]+)_[^_]*$",
+            ],
+        );
+        assert_eq!(strike(&json, "23")["individual"], "LM02");
+        assert_eq!(strike(&json, "23")["species"], "Lepomis_macrochirus");
+        // Groups by table: text with the group's own name.
+        let out = jawlink()
+            .args([
+                "kinematics",
+                LAB,
+                "--scheme",
+                SCHEME,
+                "--strike-pattern",
+                SPECIES,
+                "--by",
+                "species",
+            ])
+            .output()
+            .unwrap();
+        let table = String::from_utf8(out.stdout).unwrap();
+        assert!(table.starts_with("species  "), "{table}");
+        assert!(table.contains("kt_in_vivo"), "{table}");
+    }
+
+    #[test]
+    fn groups_and_by_are_checked_before_reading() {
+        for (extra, says) in [
+            (
+                vec!["--by", "species"],
+                "`species` is not a group of the strikes",
+            ),
+            (
+                vec!["--strike-pattern", SPECIES, "--by", "specie"],
+                "did you mean `species`?",
+            ),
+            (
+                vec!["--strike-pattern", r"^(?P<unit>x)?(?P<strike>.*)_\d+$"],
+                "the group `unit` would take the name of an output column",
+            ),
+            (
+                vec![
+                    "--strike-pattern",
+                    r"^(?P<kt_in_vivo>x)?(?P<strike>.*)_\d+$",
+                ],
+                "the group `kt_in_vivo`",
+            ),
+        ] {
+            let (code, _, stderr) = json_of(&[LAB], &extra);
+            assert_eq!(code, Some(2), "{extra:?}: {stderr}");
+            assert!(stderr.contains(says), "{extra:?}: {stderr}");
+        }
+    }
+
+    /// A strike table gives each strike its species and scale (pixels per unit) by name.
+    #[test]
+    fn a_strike_table_gives_species_and_scale_by_strike_name() {
+        let (code, plain, _) = json_of(&[LAB], &[]);
+        assert_eq!(code, Some(0));
+        let (code, json, stderr) =
+            json_of(&[LAB], &["--strike-table", LAB_TABLE, "--by", "species"]);
+        assert_eq!(code, Some(0), "{stderr}");
+        let id = "Lepomis_gibbosus_LG01_12";
+        let gape =
+            |j: &serde_json::Value| strike(j, id)["series"]["gape"]["range"].as_f64().unwrap();
+        assert!((gape(&plain) / 100.0 - gape(&json)).abs() < 1e-12);
+        let angle = |j: &serde_json::Value| {
+            strike(j, id)["series"]["lower_jaw_angle"]["range"]
+                .as_f64()
+                .unwrap()
+        };
+        assert!((angle(&plain) - angle(&json)).abs() < 1e-9);
+        assert_eq!(strike(&json, id)["species"], "Lepomis gibbosus");
+        assert_eq!(json["groups"][0]["species"], "Lepomis gibbosus");
+        assert_eq!(json["groups"][0]["measurement"], "gape_range");
+        // A strike the table does not name is said; a scale on SCALE= data fails the strike.
+        let dir = tempfile::tempdir().unwrap();
+        let table = dir.path().join("t.csv");
+        std::fs::write(&table, "strike,species,scale\nLepomis_gibbosus_LG01_12,Lepomis gibbosus,100\nfish1_s1,Cheilinus,100\n").unwrap();
+        let (_, json, _) = json_of(&[LAB], &["--strike-table", table.to_str().unwrap()]);
+        let w = &strike(&json, "Lepomis_gibbosus_LG01_13")["warnings"];
+        assert!(
+            w.to_string()
+                .contains("the strike table has no row for strike"),
+            "{w}"
+        );
+        let (code, json, stderr) = json_of(
+            &["fixtures/kinematics/fish1.tps"],
+            &["--strike-table", table.to_str().unwrap()],
+        );
+        assert_eq!(code, Some(1), "{stderr}");
+        assert!(stderr.contains("already carry `SCALE=`"), "{stderr}");
+        assert_eq!(json["errors"][0]["strike"], "fish1_s1");
+        assert_eq!(strike(&json, "fish1_s2")["frames"][0], 0);
+    }
+
+    /// A scheme error met by every strike is one error for the file (exit 2).
+    #[test]
+    fn a_scheme_error_is_one_error_for_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let scheme = std::fs::read_to_string(root().join(SCHEME)).unwrap();
+        let typo = dir.path().join("typo.toml");
+        std::fs::write(
+            &typo,
+            scheme.replace("premaxilla_tip\", \"lower", "premaxila_tip\", \"lower"),
+        )
+        .unwrap();
+        let extra = dir.path().join("extra.toml");
+        std::fs::write(
+            &extra,
+            scheme.replace(
+                "\"neurocranium_dorsal\",\n]",
+                "\"neurocranium_dorsal\",\n    \"eye\",\n]",
+            ),
+        )
+        .unwrap();
+        for (path, says) in [
+            (
+                &typo,
+                "the scheme names landmark `premaxila_tip` (needed by `gape`) that no strike of this file has",
+            ),
+            (
+                &extra,
+                "the scheme's `landmarks` names 8 points, but every record has 7 points",
+            ),
+        ] {
+            let out = jawlink()
+                .args(["kinematics", LAB, "--scheme"])
+                .arg(path)
+                .args(["-f", "json"])
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{stderr}");
+            assert_eq!(stderr.matches("  x ").count(), 1, "{stderr}");
+            assert!(stderr.contains("lab-strikes.tps:1"), "{stderr}");
+            let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert_eq!(json["errors"].as_array().unwrap().len(), 1);
+            assert_eq!(json["errors"][0]["message"], says);
+        }
+    }
+
+    /// `-f csv` carries the ratios (in-vivo KT) and the four-bar's KTs.
+    #[test]
+    fn csv_output_includes_the_ratios() {
+        let (_, json, _) = json_of(&["fixtures/kinematics/fish1.tps"], &[]);
+        let out = jawlink()
+            .args([
+                "kinematics",
+                "fixtures/kinematics/fish1.tps",
+                "--scheme",
+                SCHEME,
+                "-f",
+                "csv",
+            ])
+            .output()
+            .unwrap();
+        let csv = String::from_utf8(out.stdout).unwrap();
+        for (key, want) in [
+            (
+                "kt_in_vivo",
+                strike(&json, "fish1_s1")["ratios"]["kt_in_vivo"].as_f64(),
+            ),
+            (
+                "kt_range",
+                strike(&json, "fish1_s1")["four_bar"]["kt_range"].as_f64(),
+            ),
+            (
+                "model_kt",
+                strike(&json, "fish1_s1")["four_bar"]["model_kt"].as_f64(),
+            ),
+        ] {
+            let row = csv
+                .lines()
+                .find(|l| l.contains(&format!(",fish1_s1,{key},")))
+                .unwrap_or_else(|| panic!("no {key} in {csv}"));
+            let cells: Vec<&str> = row.split(',').collect();
+            assert_eq!(cells[3], "ratio", "{row}");
+            let got: f64 = cells[10].parse().unwrap();
+            assert!((got - want.unwrap()).abs() < 1e-12, "{row}");
+        }
     }
 
     /// Reads any bytes as a frame file and measures what comes out: must never panic.

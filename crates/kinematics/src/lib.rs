@@ -30,6 +30,7 @@
 //! ```
 
 pub mod error;
+pub mod groups;
 pub mod in_vivo;
 pub mod measure;
 pub mod scheme;
@@ -89,6 +90,12 @@ pub enum Warning {
         /// Frame numbers left out.
         frames: Vec<i64>,
     },
+    /// Something the reader of the strike's file noticed (frame names out of step with the
+    /// record order, no row in the strike table): the results are still given.
+    Input {
+        /// What, in a sentence.
+        message: String,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -125,6 +132,7 @@ impl fmt::Display for Warning {
                     list.join(", ")
                 )
             }
+            Self::Input { message } => f.write_str(message),
         }
     }
 }

@@ -22,8 +22,11 @@ use formats::Failure;
 use formats::error::suggest;
 use formats::frames::scheme::{self, SchemeInput};
 use formats::frames::split::{StrikeTable, merge_repeated};
-use formats::frames::{self, FrameOptions, ReadStrike, tps_frames};
+use formats::frames::{self, FrameOptions, ReadStrike};
 use formats::set::{Loc, SourceFile};
+
+/// Strikes of a file whose reading warnings are said on stderr; the rest are counted.
+const INPUT_WARNINGS_SAID: usize = 3;
 
 /// Reads a small text file (scheme, strike table); `Err` is a fatal failure.
 fn read_text(path: &Path) -> Result<Arc<SourceFile>, Failure> {
@@ -190,26 +193,69 @@ fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions), Failure> 
         }
         None => None,
     };
+    let usage =
+        |what: &str, m: String| Failure::fatal(&SourceFile::streamed(what), Loc::Unknown, m);
     let strike_pattern = match &args.strike_pattern {
         Some(p) => {
-            let re = regex::Regex::new(p).map_err(|e| {
-                Failure::fatal(
-                    &SourceFile::streamed("--strike-pattern"),
-                    Loc::Unknown,
-                    format!("not a regular expression: {e}"),
-                )
-            })?;
+            let re = regex::Regex::new(p)
+                .map_err(|e| usage("--strike-pattern", format!("not a regular expression: {e}")))?;
             if re.capture_names().flatten().all(|n| n != "strike") {
-                return Err(Failure::fatal(
-                    &SourceFile::streamed("--strike-pattern"),
-                    Loc::Unknown,
-                    "the pattern needs a `(?P<strike>...)` group",
+                return Err(usage(
+                    "--strike-pattern",
+                    "the pattern needs a `(?P<strike>...)` group".into(),
                 ));
             }
-            re
+            Some(re)
         }
-        None => tps_frames::default_pattern(),
+        None => None,
     };
+    // Groups become output columns: none may take an existing column's name.
+    let reserved = reserved_columns(&scheme.scheme);
+    let pattern_groups: Vec<String> = strike_pattern
+        .iter()
+        .flat_map(|re| {
+            re.capture_names()
+                .flatten()
+                .map(str::to_owned)
+                .collect::<Vec<_>>()
+        })
+        .filter(|n| n != "strike" && n != "frame")
+        .collect();
+    let table_groups: Vec<String> = strike_table
+        .as_ref()
+        .map(|t| t.groups().to_vec())
+        .unwrap_or_default();
+    for (what, name) in pattern_groups
+        .iter()
+        .map(|n| ("--strike-pattern", n))
+        .chain(table_groups.iter().map(|n| ("--strike-table", n)))
+    {
+        if reserved.contains(name) {
+            return Err(usage(
+                what,
+                format!("the group `{name}` would take the name of an output column"),
+            )
+            .with_help("rename the group (it becomes a column of every output)"));
+        }
+    }
+    let mut known: Vec<&str> = pattern_groups
+        .iter()
+        .chain(&table_groups)
+        .map(String::as_str)
+        .collect();
+    known.extend(["individual", "file"]);
+    for by in &args.by {
+        if !known.contains(&by.as_str()) {
+            return Err(usage(
+                "--by",
+                format!("`{by}` is not a group of the strikes"),
+            )
+            .with_help(format!(
+                "{} (groups are the named groups of `--strike-pattern` and the columns of `--strike-table`)",
+                suggest(by, "group", &known)
+            )));
+        }
+    }
     if !(args.min_score.is_finite()) {
         return Err(Failure::fatal(
             &SourceFile::streamed("--min-score"),
@@ -226,6 +272,98 @@ fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions), Failure> 
         tps_landmarks: scheme.tps_landmarks.clone(),
     };
     Ok((scheme, opts))
+}
+
+/// Names a group may not take: the columns and keys of the outputs (`individual` is a
+/// group: a pattern's `individual` fills the `individual` column).
+fn reserved_columns(scheme: &kinematics::scheme::Scheme) -> Vec<String> {
+    let mut out: Vec<String> = [
+        "file",
+        "strike",
+        "frame",
+        "frames",
+        "measurement",
+        "unit",
+        "value",
+        "first",
+        "min",
+        "max",
+        "range",
+        "peak_frame",
+        "first_frame",
+        "last_frame",
+        "warnings",
+        "scorer",
+        "series",
+        "ratios",
+        "four_bar",
+        "n",
+        "mean",
+        "sd",
+    ]
+    .map(str::to_owned)
+    .to_vec();
+    out.extend(
+        out::strike_columns(scheme)
+            .into_iter()
+            .filter(|c| c != "individual"),
+    );
+    out
+}
+
+/// The scheme checked once against a file's landmarks: a landmark no strike of the file
+/// has (a typo in the scheme or the file's header) is one error for the file (exit 2), not
+/// one per strike.
+fn check_landmarks(
+    source: &Arc<SourceFile>,
+    strikes: &formats::frames::Strikes,
+    scheme: &kinematics::scheme::Scheme,
+) -> Result<(), Failure> {
+    let read: Vec<&ReadStrike> = strikes.iter().flatten().collect();
+    let Some(first) = read.first() else {
+        return Ok(());
+    };
+    let mut has: Vec<&str> = Vec::new();
+    for r in &read {
+        for l in r.strike.landmarks().iter() {
+            if !has.contains(&l.as_str()) {
+                has.push(l);
+            }
+        }
+    }
+    let missing: Vec<&str> = scheme
+        .landmarks()
+        .into_iter()
+        .filter(|l| !has.contains(l))
+        .collect();
+    let Some(&lack) = missing.first() else {
+        return Ok(());
+    };
+    let needed_by = |l: &str| {
+        scheme
+            .measurements()
+            .iter()
+            .find(|m| m.kind.landmarks().contains(&l))
+            .map_or_else(|| "the four-bar".to_owned(), |m| format!("`{}`", m.name))
+    };
+    let list: Vec<String> = missing
+        .iter()
+        .map(|l| format!("`{l}` (needed by {})", needed_by(l)))
+        .collect();
+    let (word, also) = if missing.len() == 1 {
+        ("landmark", "")
+    } else {
+        ("landmarks", " (each checked once for the file)")
+    };
+    Err(Failure::fatal(
+        source,
+        first.loc.clone(),
+        format!(
+            "the scheme names {word} {} that no strike of this file has{also}",
+            list.join(", ")
+        ),
+    )
+    .with_help(suggest(lack, "landmark", &has)))
 }
 
 /// A measurement error as a failure at the strike, with the closest landmark as help. A
@@ -283,6 +421,11 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                 continue;
             }
         };
+        if let Err(f) = check_landmarks(&file.source, &file.strikes, scheme) {
+            ctx.fail(&f);
+            failures.push(f);
+            continue;
+        }
         let mut file_notes = file.notes;
         let strikes = match &windowing {
             Some(w) => cut_windows(
@@ -311,11 +454,17 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                     Err(f) => return Ok(Err(f)),
                 };
                 measure(scheme, &read.strike)
-                    .map(|kinematics| {
+                    .map(|mut kinematics| {
+                        let input = read
+                            .warnings
+                            .iter()
+                            .map(|w| kinematics::Warning::Input { message: w.clone() });
+                        kinematics.warnings.splice(0..0, input);
                         Ok(Measured {
                             file: path.clone(),
                             individual: read.individual.clone(),
                             scorer: read.scorer.clone(),
+                            groups: read.groups.clone(),
                             kinematics,
                         })
                     })
@@ -323,10 +472,25 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             })
             .collect();
         let results = merge_repeated(results, |f| Some((f.message.clone(), f.help.clone())));
+        // Warnings about how the file was read (frame names out of step in a study's every
+        // strike) are said for the first few strikes on stderr; the outputs keep them all.
+        let mut input_said = 0usize;
+        let mut input_unsaid = 0usize;
         for r in results.into_iter().map(|r| r.and_then(|inner| inner)) {
             match r {
                 Ok(m) => {
+                    let input = m
+                        .kinematics
+                        .warnings
+                        .iter()
+                        .any(|w| matches!(w, kinematics::Warning::Input { .. }));
+                    let quiet = input && input_said >= INPUT_WARNINGS_SAID;
+                    input_said += usize::from(input && !quiet);
+                    input_unsaid += usize::from(quiet);
                     for w in &m.kinematics.warnings {
+                        if quiet && matches!(w, kinematics::Warning::Input { .. }) {
+                            continue;
+                        }
                         say!("warning: {path}: strike `{}`: {w}", m.kinematics.id);
                     }
                     measured.push(m);
@@ -337,11 +501,29 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                 }
             }
         }
+        if input_unsaid > 0 {
+            say!(
+                "warning: {path}: {input_unsaid} more strikes with such warnings (each strike's `warnings` in the outputs names them)"
+            );
+        }
     }
-    let stdout = match args.format {
-        OutputFormat::Table => out::table(&measured, units).into_bytes(),
-        OutputFormat::Csv => out::summary_csv(&measured, units),
-        OutputFormat::Json => out::json_document(&measured, scheme, units, &failures, &notes),
+    let by = (!args.by.is_empty()).then(|| out::by_groups(&measured, &args.by));
+    let doc = || {
+        out::json_document(
+            &measured,
+            scheme,
+            units,
+            &failures,
+            &notes,
+            by.as_ref().map(|rows| (&args.by[..], &rows[..])),
+        )
+    };
+    let stdout = match (&by, args.format) {
+        (None, OutputFormat::Table) => out::table(&measured, units).into_bytes(),
+        (None, OutputFormat::Csv) => out::summary_csv(&measured, units),
+        (Some(rows), OutputFormat::Table) => out::groups_table(&args.by, rows, units).into_bytes(),
+        (Some(rows), OutputFormat::Csv) => out::groups_csv(&args.by, rows, units),
+        (_, OutputFormat::Json) => doc(),
     };
     let mut lock = io::stdout().lock();
     if let Err(e) = lock.write_all(&stdout).and_then(|()| lock.flush()) {
@@ -349,14 +531,19 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
     }
     if let Some(dir) = &args.out {
         let windows = windowing.as_ref().map(|_| windows_csv(&window_rows));
-        if let Err(e) =
-            write_out(dir, &measured, scheme, units, &failures, &notes).and_then(
-                |()| match &windows {
-                    Some(w) => crate::atomic::write(dir.join("windows.csv"), w),
-                    None => Ok(()),
-                },
-            )
-        {
+        let groups = by
+            .as_ref()
+            .map(|rows| out::groups_csv(&args.by, rows, units));
+        let written = write_out(dir, &measured, scheme, units, &doc())
+            .and_then(|()| match &windows {
+                Some(w) => crate::atomic::write(dir.join("windows.csv"), w),
+                None => Ok(()),
+            })
+            .and_then(|()| match &groups {
+                Some(g) => crate::atomic::write(dir.join("groups.csv"), g),
+                None => Ok(()),
+            });
+        if let Err(e) = written {
             ctx.output_error(&dir.display().to_string(), &e);
         }
     }
@@ -369,17 +556,13 @@ fn write_out(
     measured: &[Measured],
     scheme: &kinematics::scheme::Scheme,
     units: &str,
-    failures: &[Failure],
-    notes: &[(String, String)],
+    json: &[u8],
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("frames.csv"), &out::frames_csv(measured, units))?;
     crate::atomic::write(dir.join("summary.csv"), &out::summary_csv(measured, units))?;
     crate::atomic::write(dir.join("strikes.csv"), &out::strikes_csv(measured, scheme))?;
-    crate::atomic::write(
-        dir.join("kinematics.json"),
-        &out::json_document(measured, scheme, units, failures, notes),
-    )?;
+    crate::atomic::write(dir.join("kinematics.json"), json)?;
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures)?;
     let strikes: Vec<&kinematics::StrikeKinematics> =

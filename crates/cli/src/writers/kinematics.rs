@@ -1,10 +1,13 @@
 //! Outputs of `jawlink kinematics`: the table on stdout, `frames.csv` (tidy: one row per
 //! strike, frame and series), `summary.csv` (one row per strike and series), `strikes.csv`
-//! (one row per strike: ratios and the four-bar) and `kinematics.json`. Angles in degrees;
-//! an absent value is an empty cell, an omitted JSON key or a `null` in a per-frame array.
+//! (one row per strike: ratios and the four-bar), `kinematics.json` and, with `--by`,
+//! `groups.csv` (per-group summaries). The strikes' group values (`species`, ...) are the last
+//! columns of every table and keys of every JSON strike. Angles in degrees; an absent value is
+//! an empty cell, an omitted JSON key or a `null` in a per-frame array.
 
 use std::fmt::Write as _;
 
+use kinematics::groups::{self, GroupRow};
 use kinematics::measure::Series;
 use kinematics::scheme::{MeasurementKind, Scheme, Unit};
 use kinematics::{StrikeKinematics, Warning};
@@ -23,8 +26,55 @@ pub struct Measured {
     pub individual: Option<String>,
     /// DeepLabCut's scorer (the network, or the labeller of labelled data).
     pub scorer: Option<String>,
+    /// Named values (`--strike-pattern` groups, strike-table columns such as `species`).
+    pub groups: Vec<(String, String)>,
     /// The results.
     pub kinematics: StrikeKinematics,
+}
+
+impl Measured {
+    /// The strike's value of a group: a named value, else `individual` or `file`.
+    pub fn group(&self, name: &str) -> Option<&str> {
+        self.groups
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+            .or(match name {
+                "individual" => self.individual.as_deref(),
+                "file" => Some(self.file.as_str()),
+                _ => None,
+            })
+    }
+}
+
+/// The group columns of a run: every named value of any strike, in order of first
+/// appearance.
+pub fn group_names(strikes: &[Measured]) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for m in strikes {
+        for (n, _) in &m.groups {
+            if !out.contains(&n.as_str()) {
+                out.push(n);
+            }
+        }
+    }
+    out
+}
+
+/// `,name...` for a header.
+fn group_header(out: &mut Vec<u8>, names: &[&str]) {
+    for n in names {
+        out.push(b',');
+        csv_field(out, n);
+    }
+}
+
+/// `,value...` of a strike's groups (empty where it has none).
+fn group_cells(out: &mut Vec<u8>, m: &Measured, names: &[&str]) {
+    for n in names {
+        out.push(b',');
+        csv_field(out, m.group(n).unwrap_or(""));
+    }
 }
 
 /// A series value at the edge: degrees for angles.
@@ -57,7 +107,10 @@ fn int(out: &mut Vec<u8>, v: Option<i64>) {
 
 /// `frames.csv`: `file,strike,frame,measurement,unit,value`.
 pub fn frames_csv(strikes: &[Measured], units: &str) -> Vec<u8> {
-    let mut out = b"file,strike,frame,measurement,unit,value\n".to_vec();
+    let names = group_names(strikes);
+    let mut out = b"file,strike,frame,measurement,unit,value".to_vec();
+    group_header(&mut out, &names);
+    out.push(b'\n');
     for m in strikes {
         let k = &m.kinematics;
         for (f, frame) in k.frames.iter().enumerate() {
@@ -73,6 +126,7 @@ pub fn frames_csv(strikes: &[Measured], units: &str) -> Vec<u8> {
                 csv_field(&mut out, unit_label(s, units));
                 out.push(b',');
                 opt(&mut out, s.values[f].map(|v| edge(s, v)));
+                group_cells(&mut out, m, &names);
                 out.push(b'\n');
             }
         }
@@ -80,19 +134,29 @@ pub fn frames_csv(strikes: &[Measured], units: &str) -> Vec<u8> {
     out
 }
 
-/// `summary.csv`: `file,strike,measurement,unit,first,min,max,range,peak_frame,frames`.
+/// `summary.csv`: `file,strike,measurement,unit,first,min,max,range,peak_frame,frames,value`
+/// and the group columns: one row per strike and series, then one per ratio and (with a
+/// four-bar) for `kt_range`, `kt_slope`, `model_kt`, whose value is in `value` (unit
+/// `ratio`).
 pub fn summary_csv(strikes: &[Measured], units: &str) -> Vec<u8> {
-    let mut out = b"file,strike,measurement,unit,first,min,max,range,peak_frame,frames\n".to_vec();
+    let names = group_names(strikes);
+    let mut out =
+        b"file,strike,measurement,unit,first,min,max,range,peak_frame,frames,value".to_vec();
+    group_header(&mut out, &names);
+    out.push(b'\n');
+    let start = |out: &mut Vec<u8>, m: &Measured, name: &str, unit: &str| {
+        csv_field(out, &m.file);
+        out.push(b',');
+        csv_field(out, &m.kinematics.id);
+        out.push(b',');
+        csv_field(out, name);
+        out.push(b',');
+        csv_field(out, unit);
+    };
     for m in strikes {
         for s in &m.kinematics.series {
             let e = |v: Option<f64>| v.map(|v| edge(s, v));
-            csv_field(&mut out, &m.file);
-            out.push(b',');
-            csv_field(&mut out, &m.kinematics.id);
-            out.push(b',');
-            csv_field(&mut out, &s.name);
-            out.push(b',');
-            csv_field(&mut out, unit_label(s, units));
+            start(&mut out, m, &s.name, unit_label(s, units));
             for v in [
                 s.summary.first,
                 s.summary.min,
@@ -106,6 +170,28 @@ pub fn summary_csv(strikes: &[Measured], units: &str) -> Vec<u8> {
             int(&mut out, s.summary.peak_frame);
             out.push(b',');
             int(&mut out, Some(s.summary.frames as i64));
+            out.push(b',');
+            group_cells(&mut out, m, &names);
+            out.push(b'\n');
+        }
+        let k = &m.kinematics;
+        let mut ratios: Vec<(&str, Option<f64>)> = k
+            .ratios
+            .iter()
+            .map(|r| (r.name.as_str(), r.value))
+            .collect();
+        if let Some(f) = &k.four_bar {
+            ratios.extend([
+                ("kt_range", f.kt_range),
+                ("kt_slope", f.kt_slope),
+                ("model_kt", f.model_kt),
+            ]);
+        }
+        for (name, value) in ratios {
+            start(&mut out, m, name, "ratio");
+            out.extend_from_slice(b",,,,,,,");
+            opt(&mut out, value.filter(|v| v.is_finite()));
+            group_cells(&mut out, m, &names);
             out.push(b'\n');
         }
     }
@@ -164,11 +250,17 @@ fn rigid(k: &StrikeKinematics) -> bool {
 
 /// `strikes.csv`: one row per strike.
 pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
+    // `individual` has its column already.
+    let names: Vec<&str> = group_names(strikes)
+        .into_iter()
+        .filter(|n| *n != "individual")
+        .collect();
     let mut out = b"file,strike,frames,first_frame,last_frame".to_vec();
     for c in strike_columns(scheme) {
         out.push(b',');
         csv_field(&mut out, &c);
     }
+    group_header(&mut out, &names);
     out.push(b'\n');
     for m in strikes {
         let k = &m.kinematics;
@@ -215,6 +307,7 @@ pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
         csv_field(&mut out, m.individual.as_deref().unwrap_or(""));
         out.push(b',');
         csv_field(&mut out, m.scorer.as_deref().unwrap_or(""));
+        group_cells(&mut out, m, &names);
         out.push(b'\n');
     }
     out
@@ -293,6 +386,9 @@ fn strike_json(m: &Measured, units: &str) -> Value {
     if let Some(s) = &m.scorer {
         out["scorer"] = json!(s);
     }
+    for (name, value) in &m.groups {
+        out[name.as_str()] = json!(value);
+    }
     if let Some(f) = &k.four_bar {
         let mut o = Map::new();
         put(&mut o, "kt_range", f.kt_range);
@@ -338,6 +434,7 @@ pub fn json_document(
     units: &str,
     errors: &[Failure],
     notes: &[(String, String)],
+    by: Option<(&[String], &[GroupRow])>,
 ) -> Vec<u8> {
     let errors: Vec<Value> = errors
         .iter()
@@ -352,13 +449,17 @@ pub fn json_document(
             e
         })
         .collect();
-    let doc = json!({
+    let mut doc = json!({
         "scheme": scheme_json(scheme),
         "units": units,
         "strikes": strikes.iter().map(|m| strike_json(m, units)).collect::<Vec<_>>(),
         "errors": errors,
         "notes": notes.iter().map(|(file, note)| json!({"file": file, "note": note})).collect::<Vec<_>>(),
     });
+    if let Some((names, rows)) = by {
+        doc["by"] = json!(names);
+        doc["groups"] = Value::Array(rows.iter().map(|r| group_json(names, r, units)).collect());
+    }
     let mut out = serde_json::to_vec_pretty(&doc).unwrap_or_default();
     out.push(b'\n');
     out
@@ -377,9 +478,10 @@ pub fn table(strikes: &[Measured], units: &str) -> String {
             k.frames.first().copied().unwrap_or(0),
             k.frames.last().copied().unwrap_or(0),
         );
+        let groups: String = m.groups.iter().map(|(n, v)| format!("; {n} {v}")).collect();
         let _ = writeln!(
             out,
-            "strike {} ({}: {} frames, {first} to {last})",
+            "strike {} ({}: {} frames, {first} to {last}{groups})",
             k.id,
             m.file,
             k.frames.len()
@@ -445,6 +547,116 @@ pub fn table(strikes: &[Measured], units: &str) -> String {
             let _ = writeln!(out, "  warning: {w}");
         }
         out.push('\n');
+    }
+    out
+}
+
+/// Per-group summaries of the strikes by the groups `by` (see [`kinematics::groups`]): a
+/// strike without a value for a group counts under an empty one.
+pub fn by_groups(strikes: &[Measured], by: &[String]) -> Vec<GroupRow> {
+    groups::summarize(strikes.iter().map(|m| {
+        let key = by
+            .iter()
+            .map(|b| m.group(b).unwrap_or("").to_owned())
+            .collect();
+        (key, &m.kinematics)
+    }))
+}
+
+/// A group row's mean and SD at the edge (degrees for angles) and its unit label.
+fn group_edge(row: &GroupRow, units: &str) -> (Option<f64>, Option<f64>, String) {
+    let to = |v: Option<f64>| match row.unit {
+        Some(Unit::Angle) => v.map(f64::to_degrees),
+        _ => v,
+    };
+    let unit = match row.unit {
+        Some(Unit::Angle) => "deg",
+        Some(Unit::Length) => units,
+        None => "ratio",
+    };
+    (to(row.mean), to(row.sd), unit.to_owned())
+}
+
+/// `groups.csv`: a column per group of `by` (named by it, such as `species`), then
+/// `measurement,n,mean,sd`: strikes with a value, their mean and sample SD.
+pub fn groups_csv(by: &[String], rows: &[GroupRow], units: &str) -> Vec<u8> {
+    let mut out = Vec::new();
+    for b in by {
+        csv_field(&mut out, b);
+        out.push(b',');
+    }
+    out.extend_from_slice(b"measurement,n,mean,sd\n");
+    for r in rows {
+        for g in &r.group {
+            csv_field(&mut out, g);
+            out.push(b',');
+        }
+        csv_field(&mut out, &r.measurement);
+        out.extend_from_slice(format!(",{},", r.n).as_bytes());
+        let (mean, sd, _) = group_edge(r, units);
+        opt(&mut out, mean);
+        out.push(b',');
+        opt(&mut out, sd);
+        out.push(b'\n');
+    }
+    out
+}
+
+fn group_json(by: &[String], r: &GroupRow, units: &str) -> Value {
+    let mut o = Map::new();
+    for (b, g) in by.iter().zip(&r.group) {
+        o.insert(b.clone(), json!(g));
+    }
+    let (mean, sd, unit) = group_edge(r, units);
+    o.insert("measurement".into(), json!(r.measurement));
+    o.insert("unit".into(), json!(unit));
+    o.insert("n".into(), json!(r.n));
+    put(&mut o, "mean", mean);
+    put(&mut o, "sd", sd);
+    Value::Object(o)
+}
+
+/// The readable per-group table: the groups, then measurement, unit, n, mean and SD.
+pub fn groups_table(by: &[String], rows: &[GroupRow], units: &str) -> String {
+    let mut widths: Vec<usize> = by.iter().map(|b| b.chars().count()).collect();
+    let mut mw = "measurement".len();
+    for r in rows {
+        for (w, g) in widths.iter_mut().zip(&r.group) {
+            *w = (*w).max(g.chars().count());
+        }
+        mw = mw.max(r.measurement.chars().count());
+    }
+    let mut out = String::new();
+    let line = |out: &mut String, groups: &[&str], cells: [&str; 5]| {
+        for (g, w) in groups.iter().zip(&widths) {
+            let _ = write!(out, "{g:<w$}  ");
+        }
+        let _ = writeln!(
+            out,
+            "{:<mw$}  {:<6}  {:>4}  {:>11}  {:>11}",
+            cells[0], cells[1], cells[2], cells[3], cells[4]
+        );
+    };
+    let header: Vec<&str> = by.iter().map(String::as_str).collect();
+    line(
+        &mut out,
+        &header,
+        ["measurement", "unit", "n", "mean", "sd"],
+    );
+    for r in rows {
+        let (mean, sd, unit) = group_edge(r, units);
+        let groups: Vec<&str> = r.group.iter().map(String::as_str).collect();
+        line(
+            &mut out,
+            &groups,
+            [
+                &r.measurement,
+                &unit,
+                &r.n.to_string(),
+                &cell(mean),
+                &cell(sd),
+            ],
+        );
     }
     out
 }

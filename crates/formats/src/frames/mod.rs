@@ -11,6 +11,7 @@
 //! never guessed or interpolated. How a file is cut into strikes is in [`split`].
 
 pub mod dlc;
+pub mod naming;
 pub mod scheme;
 pub mod sleap;
 pub mod split;
@@ -37,8 +38,9 @@ pub struct FrameOptions {
     pub frames_per_strike: Option<usize>,
     /// A strike table: which frames of which file form which strike.
     pub strike_table: Option<Arc<split::StrikeTable>>,
-    /// tpsDig: the pattern that gives a record's strike (and frame) from its IMAGE (or ID).
-    pub strike_pattern: regex::Regex,
+    /// tpsDig: the pattern that gives a record's strike (and frame, and named groups such as
+    /// `species`) from its IMAGE (or ID); `None`: the default rule of [`naming`].
+    pub strike_pattern: Option<regex::Regex>,
     /// tpsDig: negative coordinates mark missing points (otherwise they are ordinary data).
     pub tps_negative_missing: bool,
     /// tpsDig: names of the points in order (the scheme's `landmarks`), else `1`, `2`, ...
@@ -51,7 +53,7 @@ impl Default for FrameOptions {
             min_score: DEFAULT_MIN_SCORE,
             frames_per_strike: None,
             strike_table: None,
-            strike_pattern: tps_frames::default_pattern(),
+            strike_pattern: None,
             tps_negative_missing: false,
             tps_landmarks: None,
         }
@@ -71,6 +73,42 @@ pub struct ReadStrike {
     /// Who made the points: DeepLabCut's `scorer` row (the network of an analysed video,
     /// the labeller of labelled data).
     pub scorer: Option<String>,
+    /// Named values the strike carries (the groups of `--strike-pattern` other than
+    /// `strike` and `frame`, the strike table's other columns, such as `species`), in order.
+    pub groups: Vec<(String, String)>,
+    /// Warnings about how the strike was read (frame names out of step), results still given.
+    pub warnings: Vec<String>,
+    /// The file scaled the coordinates already (a tpsDig `SCALE=`).
+    pub scaled: bool,
+}
+
+impl ReadStrike {
+    /// A strike with nothing but its first location.
+    pub fn new(strike: Strike, loc: Loc) -> Self {
+        Self {
+            strike,
+            loc,
+            individual: None,
+            scorer: None,
+            groups: Vec::new(),
+            warnings: Vec::new(),
+            scaled: false,
+        }
+    }
+
+    /// The value of the group `name` (a named group or table column; `individual` also the
+    /// DeepLabCut individual or SLEAP track).
+    pub fn group(&self, name: &str) -> Option<&str> {
+        self.groups
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+            .or_else(|| {
+                (name == "individual")
+                    .then_some(self.individual.as_deref())
+                    .flatten()
+            })
+    }
 }
 
 /// One frame file as read: its source (for later errors), its strikes and the notes about
@@ -170,6 +208,19 @@ pub fn read(path: &str, opts: &FrameOptions) -> Result<FrameFile, Failure> {
         FrameFormat::Tps => SourceFile::with_text(path, text.as_ref()),
         _ => SourceFile::streamed(path),
     };
+    // A strike table without frame columns cuts nothing: it only gives values by name.
+    let table = opts.strike_table.clone();
+    let cutting;
+    let opts = match &table {
+        Some(t) if !t.cuts() => {
+            cutting = FrameOptions {
+                strike_table: None,
+                ..opts.clone()
+            };
+            &cutting
+        }
+        _ => opts,
+    };
     let cut = match format {
         FrameFormat::Tps => tps_frames::read(&source, opts).map(|strikes| split::Cut {
             strikes,
@@ -192,11 +243,76 @@ pub fn read(path: &str, opts: &FrameOptions) -> Result<FrameFile, Failure> {
         FrameFormat::DeepLabCut => dlc::read(&source, text.as_bytes(), opts),
         FrameFormat::Sleap => sleap::read(&source, text.as_bytes(), opts),
     }?;
+    let strikes = match &table {
+        Some(t) => cut
+            .strikes
+            .into_iter()
+            .map(|r| r.and_then(|s| with_table_values(&source, s, t, !t.cuts())))
+            .collect(),
+        None => cut.strikes,
+    };
     Ok(FrameFile {
         source,
-        strikes: cut.strikes,
+        strikes,
         notes: cut.notes,
     })
+}
+
+/// A strike with what the strike table gives it by name: its group values and its scale
+/// (coordinates divided by pixels per unit). A strike the table does not name gets a
+/// warning when the table only gives values (`by_name`); a table scale on coordinates the
+/// file already scaled (tpsDig `SCALE=`) fails the strike.
+fn with_table_values(
+    source: &Arc<SourceFile>,
+    mut read: ReadStrike,
+    table: &split::StrikeTable,
+    by_name: bool,
+) -> Result<ReadStrike, Failure> {
+    let Some(values) = table.values(&source.name, &read.strike.id) else {
+        if by_name {
+            read.warnings.push(format!(
+                "the strike table has no row for strike `{}`: no scale or groups from it",
+                read.strike.id
+            ));
+        }
+        return Ok(read);
+    };
+    for (name, value) in values.groups {
+        match read.groups.iter_mut().find(|(n, _)| n == name) {
+            Some((_, v)) => v.clone_from(value),
+            None => read.groups.push((name.clone(), value.clone())),
+        }
+    }
+    let Some(scale) = values.scale else {
+        return Ok(read);
+    };
+    if read.scaled {
+        return Err(Failure::new(
+            source,
+            read.loc.clone(),
+            format!(
+                "the strike table gives a scale of {scale} pixels per unit, but the file's records already carry `SCALE=`"
+            ),
+        )
+        .for_specimen(read.strike.id)
+        .with_help("give the scale in one place: drop the table's `scale` or the records' `SCALE=`"));
+    }
+    let old = &read.strike;
+    let mut scaled = Strike::new(old.id.clone(), Arc::clone(old.landmarks()));
+    let n = old.landmarks().len();
+    for (f, &number) in old.frames().iter().enumerate() {
+        // The same frames in the same order: pushing them again cannot fail.
+        let _ = scaled.push_frame(
+            number,
+            (0..n).map(|l| {
+                old.point(f, l)
+                    .map(|p| linkage_core::geometry::Point::new(p.x / scale, p.y / scale))
+            }),
+        );
+    }
+    read.strike = scaled;
+    read.scaled = true;
+    Ok(read)
 }
 
 #[cfg(test)]

@@ -92,14 +92,42 @@ struct TableRow {
     file: Option<String>,
     individual: Option<String>,
     strike: String,
-    first: i64,
-    last: i64,
+    /// `first_frame..=last_frame`, when the table cuts strikes.
+    frames: Option<(i64, i64)>,
+    /// Pixels per unit.
+    scale: Option<f64>,
+    /// Values of the table's group columns (empty cells left out).
+    groups: Vec<(String, String)>,
 }
 
-/// A strike table: which frames of which file form which strike.
+/// A strike table: which frames of which file form which strike (columns `first_frame`,
+/// `last_frame`), and what each strike carries by its name: a `scale` in pixels per unit
+/// and any other column (`species`, `lake`, ...) as a group. A table without the frame
+/// columns cuts nothing: strikes are cut as without it and take its values by name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StrikeTable {
     rows: Vec<TableRow>,
+    cuts: bool,
+    groups: Vec<String>,
+}
+
+/// The columns of a strike table that are not groups.
+const TABLE_ROLES: [&str; 6] = [
+    "file",
+    "strike",
+    "first_frame",
+    "last_frame",
+    "individual",
+    "scale",
+];
+
+/// What a strike table gives one strike: its scale (pixels per unit) and group values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrikeValues<'a> {
+    /// Pixels per unit (coordinates are divided by it).
+    pub scale: Option<f64>,
+    /// Group values (`species`, ...), in the table's column order.
+    pub groups: &'a [(String, String)],
 }
 
 impl StrikeTable {
@@ -117,17 +145,32 @@ impl StrikeTable {
             .map(str::to_ascii_lowercase)
             .collect();
         let col = |name: &str| header.iter().position(|h| h == name);
-        let (Some(s), Some(f), Some(l)) = (col("strike"), col("first_frame"), col("last_frame"))
-        else {
-            return Err(bad(1, "a strike table needs the columns `strike`, `first_frame`, `last_frame` (and optionally `file`, `individual`)".into()));
+        let needs = "a strike table needs the column `strike`, and `first_frame`, `last_frame` to cut strikes (optionally `file`, `individual`, `scale` and group columns such as `species`)";
+        let Some(s) = col("strike") else {
+            return Err(bad(1, needs.into()));
+        };
+        let frame_cols = match (col("first_frame"), col("last_frame")) {
+            (Some(f), Some(l)) => Some((f, l)),
+            (None, None) => None,
+            _ => return Err(bad(1, needs.into())),
         };
         let file = col("file");
         let individual = col("individual");
+        let scale = col("scale");
+        let group_cols: Vec<usize> = (0..header.len())
+            .filter(|&i| !header[i].is_empty() && !TABLE_ROLES.contains(&header[i].as_str()))
+            .collect();
+        if frame_cols.is_none() && scale.is_none() && group_cols.is_empty() {
+            return Err(bad(1, needs.into()));
+        }
         let mut rows = Vec::new();
         for record in reader.records() {
             let record = record.map_err(|e| bad(0, format!("unreadable CSV: {e}")))?;
             let line = record.position().map_or(0, |p| p.line() as usize);
             let cell = |i: usize| record.get(i).unwrap_or("");
+            if record.iter().all(str::is_empty) {
+                continue;
+            }
             let frame = |i: usize| {
                 cell(i).parse::<i64>().map_err(|_| {
                     bad(
@@ -140,16 +183,37 @@ impl StrikeTable {
                     )
                 })
             };
-            let (first, last) = (frame(f)?, frame(l)?);
+            let frames = match frame_cols {
+                Some((f, l)) => {
+                    let (first, last) = (frame(f)?, frame(l)?);
+                    if last < first {
+                        return Err(bad(
+                            line,
+                            format!("last_frame {last} is before first_frame {first}"),
+                        ));
+                    }
+                    Some((first, last))
+                }
+                None => None,
+            };
             if cell(s).is_empty() {
                 return Err(bad(line, "empty `strike` cell".into()));
             }
-            if last < first {
-                return Err(bad(
-                    line,
-                    format!("last_frame {last} is before first_frame {first}"),
-                ));
-            }
+            let scale = match scale.map(cell).filter(|c| !c.is_empty()) {
+                None => None,
+                Some(c) => match c.parse::<f64>() {
+                    Ok(v) if v.is_finite() && v > 0.0 => Some(v),
+                    _ => {
+                        return Err(bad(
+                            line,
+                            format!(
+                                "strike `{}`: `scale` must be a positive number of pixels per unit, found `{c}`",
+                                cell(s)
+                            ),
+                        ));
+                    }
+                },
+            };
             rows.push(TableRow {
                 file: file.map(cell).filter(|c| !c.is_empty()).map(str::to_owned),
                 individual: individual
@@ -157,11 +221,52 @@ impl StrikeTable {
                     .filter(|c| !c.is_empty())
                     .map(str::to_owned),
                 strike: cell(s).to_owned(),
-                first,
-                last,
+                frames,
+                scale,
+                groups: group_cols
+                    .iter()
+                    .filter(|&&i| !cell(i).is_empty())
+                    .map(|&i| (header[i].clone(), cell(i).to_owned()))
+                    .collect(),
             });
         }
-        Ok(Self { rows })
+        Ok(Self {
+            rows,
+            cuts: frame_cols.is_some(),
+            groups: group_cols.iter().map(|&i| header[i].clone()).collect(),
+        })
+    }
+
+    /// Whether the table cuts strikes (it has `first_frame` and `last_frame`).
+    pub fn cuts(&self) -> bool {
+        self.cuts
+    }
+
+    /// The table's group columns (`species`, ...), lower-cased, in column order.
+    pub fn groups(&self) -> &[String] {
+        &self.groups
+    }
+
+    /// What the table gives the strike `id` of the file at `path`: the row naming the
+    /// strike (or, for `<strike>:<individual>`, its strike and individual, or its strike).
+    pub fn values(&self, path: &str, id: &str) -> Option<StrikeValues<'_>> {
+        let split = id.rsplit_once(':');
+        let row = self
+            .rows
+            .iter()
+            .filter(|r| Self::applies(r, path))
+            .find(|r| r.strike == id)
+            .or_else(|| {
+                let (base, part) = split?;
+                self.rows
+                    .iter()
+                    .filter(|r| Self::applies(r, path) && r.strike == base)
+                    .find(|r| r.individual.is_none() || r.individual.as_deref() == Some(part))
+            })?;
+        Some(StrikeValues {
+            scale: row.scale,
+            groups: &row.groups,
+        })
     }
 
     /// Whether any row applies to the file at `path`.
@@ -202,12 +307,7 @@ pub fn build(
     let Some(loc) = loc else {
         return Err(Failure::new(source, Loc::Unknown, "no frames").for_specimen(strike.id));
     };
-    Ok(ReadStrike {
-        strike,
-        loc,
-        individual: None,
-        scorer: None,
-    })
+    Ok(ReadStrike::new(strike, loc))
 }
 
 /// Cuts every sequence of a file into strikes (see the module documentation): the file-level
@@ -356,16 +456,18 @@ pub fn split(
                 let frames = seq
                     .frames
                     .iter()
-                    .filter(|f| (r.first..=r.last).contains(&f.number))
+                    .filter(|f| r.frames.is_some_and(|(a, b)| (a..=b).contains(&f.number)))
                     .cloned();
                 let built =
                     build(source, table_name(r, part), &seq.landmarks, frames).map_err(|f| {
                         if f.loc == Loc::Unknown {
                             Failure {
-                                message: format!(
-                                    "no frames numbered {} to {} in this file",
-                                    r.first, r.last
-                                ),
+                                message: match r.frames {
+                                    Some((a, b)) => {
+                                        format!("no frames numbered {a} to {b} in this file")
+                                    }
+                                    None => "no frames in this file".into(),
+                                },
                                 ..f
                             }
                         } else {
@@ -535,5 +637,33 @@ mod tests {
             "strike,first_frame,last_frame\ns,4,x\n",
         );
         assert_eq!(bad.unwrap_err().loc, Loc::Line(2));
+    }
+
+    #[test]
+    fn a_table_without_frames_gives_values_by_strike_name() {
+        let t = table(
+            "strike,Species,scale,lake\ns1,Lepomis gibbosus,20,\n\ns2,Lepomis macrochirus,,Erie\nv,Lp,,\n",
+        );
+        assert!(!t.cuts());
+        assert_eq!(t.groups(), ["species", "lake"]);
+        let v = t.values("a.tps", "s1").unwrap();
+        assert_eq!(v.scale, Some(20.0));
+        assert_eq!(
+            v.groups,
+            [("species".to_owned(), "Lepomis gibbosus".to_owned())]
+        );
+        assert_eq!(t.values("a.tps", "s2").unwrap().groups.len(), 2);
+        // `<video>:<individual>` takes the video's row.
+        assert_eq!(t.values("a.csv", "v:f1").unwrap().groups[0].1, "Lp");
+        assert_eq!(t.values("a.tps", "s3"), None);
+        let bad = StrikeTable::parse(
+            &SourceFile::streamed("t.csv"),
+            "strike,scale\ns1,20\ns2,-3\n",
+        )
+        .unwrap_err();
+        assert_eq!(bad.loc, Loc::Line(3));
+        assert!(bad.message.contains("strike `s2`: `scale`"), "{bad}");
+        let only = StrikeTable::parse(&SourceFile::streamed("t.csv"), "strike,first_frame\n");
+        assert!(only.unwrap_err().message.contains("needs the column"));
     }
 }
