@@ -273,7 +273,8 @@ pub struct KinematicsArgs {
     /// Format of stdout (`csv` is the summary.csv layout).
     #[arg(long, short, value_enum, default_value_t = OutputFormat::Table)]
     pub format: OutputFormat,
-    /// Also write frames.csv, summary.csv, strikes.csv, kinematics.json and figures/ here.
+    /// Also write frames.csv, summary.csv, strikes.csv, kinematics.json and figures/ here
+    /// (and groups.csv with --by).
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Points with a DeepLabCut likelihood or SLEAP score below this are missing.

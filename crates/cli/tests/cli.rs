@@ -3607,6 +3607,28 @@ mod kinematics {
         assert!(table.contains("kt_in_vivo"), "{table}");
     }
 
+    /// The docs' example: the bundled lab strike file by species from its strike table.
+    #[test]
+    fn groups_table_of_the_lab_strikes() {
+        insta::assert_snapshot!(
+            "kinematics_lab_strikes_by_species",
+            rounded_output(jawlink().args([
+                "kinematics",
+                LAB,
+                "--scheme",
+                SCHEME,
+                "--strike-table",
+                LAB_TABLE,
+                "--by",
+                "species",
+                "--units",
+                "cm",
+                "-f",
+                "csv",
+            ]))
+        );
+    }
+
     #[test]
     fn groups_and_by_are_checked_before_reading() {
         for (extra, says) in [

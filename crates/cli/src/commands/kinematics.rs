@@ -502,8 +502,13 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             }
         }
         if input_unsaid > 0 {
+            let strikes = if input_unsaid == 1 {
+                "strike"
+            } else {
+                "strikes"
+            };
             say!(
-                "warning: {path}: {input_unsaid} more strikes with such warnings (each strike's `warnings` in the outputs names them)"
+                "warning: {path}: {input_unsaid} more {strikes} with such warnings (each strike's `warnings` in the outputs names them)"
             );
         }
     }

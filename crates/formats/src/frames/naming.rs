@@ -41,12 +41,13 @@ pub fn split_name(name: &str) -> (&str, Option<&str>) {
     }
 }
 
-/// The frame number a name's frame part gives: whole digits only (`0041` is 41).
+/// The frame number a name's frame part gives: whole digits only (`0041` is 41), below
+/// 2^40 (a longer run of digits is no frame number, and counting on from it cannot overflow).
 pub fn frame_number(part: &str) -> Option<i64> {
     if part.is_empty() || !part.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
-    part.parse().ok()
+    part.parse().ok().filter(|n| *n < 1 << 40)
 }
 
 /// Frame numbers for the records of one strike by their order, from the frame parts of
@@ -103,6 +104,7 @@ mod tests {
         assert_eq!(frame_number("12tif"), None);
         assert_eq!(frame_number(""), None);
         assert_eq!(frame_number("-3"), None);
+        assert_eq!(frame_number("9223372036854775807"), None);
     }
 
     #[test]
