@@ -9,7 +9,7 @@
 //!   last `-`, space or `.`, else before its trailing digits). Records of one strike are
 //!   consecutive and share this name;
 //! - **frame**: the record's place in the strike ([`number_frames`]), counted from the number
-//!   the strike's names give their first record (so `_0000` … `_0010` stay frames 0 to 10 and
+//!   (digits, after letters if any: `frame0041`) the strike's names give their first record (so `_0000` … `_0010` stay frames 0 to 10 and
 //!   `_1` … `_9`, `_99` become 1 to 10). A name whose number is out of step with its place
 //!   (`_99` as the tenth record), or that gives no number (`12tif`), is a warning naming it,
 //!   never a new strike.
@@ -41,13 +41,15 @@ pub fn split_name(name: &str) -> (&str, Option<&str>) {
     }
 }
 
-/// The frame number a name's frame part gives: whole digits only (`0041` is 41), below
-/// 2^40 (a longer run of digits is no frame number, and counting on from it cannot overflow).
+/// The frame number a name's frame part gives: its digits, after letters if any (`0041`
+/// and `frame0041` are 41; `12tif` is none), below 2^40 (a longer run of digits is no frame
+/// number, and counting on from it cannot overflow).
 pub fn frame_number(part: &str) -> Option<i64> {
-    if part.is_empty() || !part.bytes().all(|b| b.is_ascii_digit()) {
+    let digits = part.trim_start_matches(|c: char| c.is_ascii_alphabetic());
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
-    part.parse().ok().filter(|n| *n < 1 << 40)
+    digits.parse().ok().filter(|n| *n < 1 << 40)
 }
 
 /// Frame numbers for the records of one strike by their order, from the frame parts of
@@ -102,6 +104,8 @@ mod tests {
         assert_eq!(split_name("a b.7"), ("a b", Some("7")));
         assert_eq!(frame_number("0041"), Some(41));
         assert_eq!(frame_number("12tif"), None);
+        assert_eq!(frame_number("frame0041"), Some(41));
+        assert_eq!(frame_number("frame"), None);
         assert_eq!(frame_number(""), None);
         assert_eq!(frame_number("-3"), None);
         assert_eq!(frame_number("9223372036854775807"), None);
