@@ -7,10 +7,16 @@ use std::sync::Arc;
 use csv::ByteRecord;
 
 use crate::error::Failure;
+use crate::input::ColumnNames;
 use crate::set::{Loc, SourceFile};
 
-/// The optional species column.
-const SPECIES: &str = "species";
+/// The words the literature names a four-bar's links by (Westneat 1990, the opercular KT code
+/// of Thompson et al. 2017: `Fixed, In, Coupler, Out, Diagonal`). A column named so is a
+/// length, never a grouping column: which parameter it is must be said
+/// (`[input.columns]`), because the roles are not jawlink's in every mechanism.
+pub const ROLE_WORDS: &[&str] = &[
+    "fixed", "input", "in", "coupler", "output", "out", "diagonal",
+];
 /// The optional column labelling repeated digitizations or measurements of one specimen
 /// (landmark CSV and parameter tables).
 pub const REPLICATE: &str = "replicate";
@@ -36,21 +42,61 @@ impl GroupColumns {
         original: &[String],
         required: &[&str],
     ) -> Result<Self, Failure> {
+        Self::from_header_named(source, original, required, &ColumnNames::default())
+    }
+
+    /// [`GroupColumns::from_header`] with the species and replicate columns named as the
+    /// map's `[input]` says. A column named like a link of the literature
+    /// ([`ROLE_WORDS`]) or like a landmark coordinate (`7_x`, `LM3_y`) is an error saying how
+    /// to map it, not a grouping column.
+    pub fn from_header_named(
+        source: &Arc<SourceFile>,
+        original: &[String],
+        required: &[&str],
+        names: &ColumnNames,
+    ) -> Result<Self, Failure> {
         let mut out = Self::default();
+        let species = names.species.to_ascii_lowercase();
+        let replicate = names.replicate.to_ascii_lowercase();
         for (i, written) in original.iter().enumerate() {
             let name = written.to_ascii_lowercase();
             if required.contains(&name.as_str()) {
                 continue;
             }
-            if name == SPECIES {
+            if name == species {
                 out.species = Some(i);
                 continue;
+            }
+            if ROLE_WORDS.contains(&name.as_str()) {
+                return Err(Failure::fatal(
+                    source,
+                    Loc::Line(1),
+                    format!(
+                        "column `{written}` names a link as the literature does (fixed, input, coupler, output, diagonal), which is not a parameter of this mechanism by that name"
+                    ),
+                )
+                .with_help(format!(
+                    "say which parameter it is, by its anatomical name (`jawlink mechanisms`), in the `[input.columns]` table of a map file given with `--map FILE`:\n  [input.columns]\n  suspensorium_length = \"{written}\"\n(link roles differ between papers and mechanisms, so jawlink does not guess)"
+                )));
+            }
+            if let Some((landmark, _)) = crate::landmark_wide::coordinate(written) {
+                return Err(Failure::fatal(
+                    source,
+                    Loc::Line(1),
+                    format!(
+                        "column `{written}` looks like a coordinate of landmark {landmark}, but this file is not read as a wide landmark table"
+                    ),
+                )
+                .with_help(
+                    "a wide table has an id column and only coordinate columns in pairs (`1_x`, `1_y`, ...) besides grouping columns; a long table has `specimen,landmark,x,y`. Rename the column if it is a grouping column",
+                ));
             }
             let known = required
                 .iter()
                 .copied()
-                .chain([SPECIES])
-                .chain(PASSED_THROUGH);
+                .chain([species.as_str()])
+                .chain(PASSED_THROUGH)
+                .chain([replicate.as_str()]);
             if let Some(k) = known
                 .filter(|k| *k != name)
                 .filter(|k| k.len() >= 5)
@@ -62,7 +108,7 @@ impl GroupColumns {
                     format!("column `{written}` looks like a misspelling of `{k}`"),
                 )
                 .with_help(format!(
-                    "name it `{k}`; columns other than {} and `species` are grouping columns passed through to the outputs",
+                    "name it `{k}`; columns other than {} and `{species}` are grouping columns passed through to the outputs",
                     required.join(", ")
                 )));
             }

@@ -12,7 +12,8 @@ use std::sync::Arc;
 
 use csv::ByteRecord;
 
-use super::group_columns::{GroupColumns, REPLICATE};
+use super::group_columns::GroupColumns;
+use crate::input::ColumnNames;
 use crate::error::{Failure, Severity};
 use crate::set::{At, Loc, RawLandmark, RawSpecimen, SourceFile};
 
@@ -67,23 +68,40 @@ impl CsvSpecimens {
         reader: csv::Reader<Box<dyn Read + Send>>,
         original: &[String],
     ) -> Result<Self, Failure> {
+        Self::new_named(source, reader, original, &ColumnNames::default())
+    }
+
+    /// [`CsvSpecimens::new`] with the id, species and replicate columns named as the map's
+    /// `[input]` says.
+    pub fn new_named(
+        source: &Arc<SourceFile>,
+        reader: csv::Reader<Box<dyn Read + Send>>,
+        original: &[String],
+        column_names: &ColumnNames,
+    ) -> Result<Self, Failure> {
         let names: Vec<String> = original.iter().map(|h| h.to_ascii_lowercase()).collect();
+        let specimen = column_names.specimen.to_ascii_lowercase();
+        let wanted = [specimen.as_str(), COLUMNS[1], COLUMNS[2], COLUMNS[3]];
         // `replicate` is also passed through as a grouping column, so that every output row
         // says which digitization it is.
-        let extra = GroupColumns::from_header(source, original, &COLUMNS)?;
+        let extra = GroupColumns::from_header_named(source, original, &wanted, column_names)?;
         let mut columns = [0; 4];
-        for (slot, want) in columns.iter_mut().zip(COLUMNS) {
+        for (slot, want) in columns.iter_mut().zip(wanted) {
             *slot = names.iter().position(|n| n == want).ok_or_else(|| {
                 Failure::fatal(source, Loc::Line(1), format!("missing column `{want}`"))
-                    .with_help("the header must be `specimen,landmark,x,y`")
+                    .with_help(format!(
+                        "the header must be `{},landmark,x,y`",
+                        column_names.specimen
+                    ))
             })?;
         }
+        let replicate = column_names.replicate.to_ascii_lowercase();
         Ok(Self {
             source: Arc::clone(source),
             reader,
             columns,
             extra,
-            replicate: names.iter().position(|n| n == REPLICATE),
+            replicate: names.iter().position(|n| *n == replicate),
             record: ByteRecord::new(),
             pending: None,
             done: false,

@@ -22,7 +22,9 @@
 pub mod error;
 pub mod frames;
 pub mod group_columns;
+pub mod input;
 pub mod landmark_csv;
+pub mod landmark_wide;
 pub mod parameter_table;
 pub mod set;
 pub mod toml_set;
@@ -46,6 +48,12 @@ pub struct ReadOptions {
     pub negative_missing: bool,
     /// The mechanism's parameter keys and aliases: the columns a parameter table may have.
     pub parameter_keys: Vec<String>,
+    /// The mechanism's (anatomical name, parameter key) pairs, for the help of a parameter
+    /// table column named by a link's role (`Fixed`, `In`).
+    pub parameter_aliases: Vec<(String, String)>,
+    /// The map file's `[input]` table: how the file reads (its id, species and scale
+    /// columns, scale, units, y axis and parameter columns; [`input`]).
+    pub input: Option<std::sync::Arc<input::InputSpec>>,
 }
 
 /// A CSV reader as every CSV input is read: `#` comments, ragged rows allowed (reported per
@@ -128,7 +136,8 @@ pub fn file_stem(path: &str) -> String {
         .map_or_else(|| path.to_owned(), |s| s.to_string_lossy().into_owned())
 }
 
-/// Reads a landmark-map file (`--map`). `Err` is a file-level failure (exit 2).
+/// Reads a landmark-map file (`--map`) that must hold `[map.<mechanism>]` tables. `Err` is a
+/// file-level failure (exit 2).
 pub fn read_map(path: &str) -> Result<std::sync::Arc<crate::set::LandmarkMap>, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         Failure::fatal(
@@ -139,6 +148,28 @@ pub fn read_map(path: &str) -> Result<std::sync::Arc<crate::set::LandmarkMap>, F
     })?;
     let source = SourceFile::with_text(path, text);
     toml_set::parse_map(&source).map(std::sync::Arc::new)
+}
+
+/// Reads a map file (`--map`): its landmark map and its `[input]` table, either of which may
+/// be absent. `Err` is a file-level failure (exit 2).
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/maps/stickleback-lateral-25.toml");
+/// let file = formats::read_map_file(path).unwrap();
+/// let input = file.input.unwrap();
+/// assert_eq!(input.specimen.unwrap().value, "FishEc");
+/// assert!(file.map.is_some());
+/// ```
+pub fn read_map_file(path: &str) -> Result<toml_set::MapFile, Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Failure::fatal(
+            &SourceFile::streamed(path),
+            Loc::Unknown,
+            format!("cannot read the landmark map: {e}"),
+        )
+    })?;
+    let source = SourceFile::with_text(path, text);
+    toml_set::parse_map_file(&source)
 }
 
 /// Opens `path`. `Err` is a file-level failure (exit 2).
@@ -177,8 +208,23 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         .with_help("list the registered ids with `jawlink mechanisms`"));
     };
     let mut extra = group_columns::GroupColumns::default();
+    let mut header_names: Vec<String> = Vec::new();
+    // A parameter table: lengths, which neither a scale nor the y axis changes.
+    let mut table = false;
     let (source, specimens): (_, SpecimenStream) = match format {
         Format::Tps => {
+            if let Some(c) = opts.input.as_ref().and_then(|i| i.scale_column()) {
+                let input = opts.input.as_ref().expect("checked");
+                let loc = input.scale.as_ref().map_or(Loc::Unknown, |s| s.loc.clone());
+                return Err(input
+                    .fatal(
+                        &loc,
+                        format!("[input] `scale = \"{c}\"` is a column, and a tpsDig file has none"),
+                    )
+                    .with_help(format!(
+                        "{path}: give the scale as a number (`scale = 0.01` with `scale_is`), or tpsDig's own SCALE= lines"
+                    )));
+            }
             let bytes = std::fs::read(path).map_err(unreadable)?;
             let source = SourceFile::with_text(path, String::from_utf8_lossy(&bytes));
             let specimens = tps::parse(
@@ -194,28 +240,99 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             let source = SourceFile::streamed(path);
             let mut reader = csv_reader(Box::new(std::io::BufReader::with_capacity(1 << 16, file)));
             let header = csv_header(&source, &mut reader)?;
+            let names = opts
+                .input
+                .as_ref()
+                .map(|i| i.column_names())
+                .unwrap_or_default();
             let landmarks = ["landmark", "x", "y"]
                 .iter()
                 .any(|c| header.iter().any(|h| h.eq_ignore_ascii_case(c)));
-            if landmarks {
-                let stream = landmark_csv::CsvSpecimens::new(&source, reader, &header)?;
-                extra = stream.extra().clone();
-                (source, Box::new(stream) as SpecimenStream)
+            // Columns that are something else whatever their name: parameters and the
+            // columns `[input]` declares.
+            let skip: Vec<usize> = header
+                .iter()
+                .enumerate()
+                .filter(|(_, h)| {
+                    opts.parameter_keys.iter().any(|k| k.eq_ignore_ascii_case(h))
+                        || [&names.specimen, &names.species, &names.replicate]
+                            .iter()
+                            .any(|n| n.eq_ignore_ascii_case(h))
+                        || opts.input.as_ref().is_some_and(|i| {
+                            i.scale_column().is_some_and(|c| c.eq_ignore_ascii_case(h))
+                                || i.columns.iter().any(|(_, c)| c.value.eq_ignore_ascii_case(h))
+                        })
+                })
+                .map(|(i, _)| i)
+                .collect();
+            let wide = if landmarks {
+                None
             } else {
-                let stream = parameter_table::ParameterSpecimens::new(
+                landmark_wide::layout(&source, &header, &skip)?
+            };
+            if landmarks || wide.is_some() {
+                names.check_declared(&source, &header)?;
+            }
+            let stream: SpecimenStream = if landmarks {
+                let stream = landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)?;
+                extra = stream.extra().clone();
+                Box::new(stream)
+            } else if let Some(pairs) = wide {
+                let stream =
+                    landmark_wide::WideSpecimens::new(&source, reader, &header, pairs, &names)?;
+                extra = stream.extra().clone();
+                Box::new(stream)
+            } else {
+                if let Some((input, scale)) = opts
+                    .input
+                    .as_ref()
+                    .and_then(|i| Some((i, i.scale.as_ref()?)))
+                {
+                    return Err(input
+                        .fatal(
+                            &scale.loc,
+                            format!(
+                                "{path} is a parameter table (lengths, no coordinates): [input] `scale` applies to landmark coordinates"
+                            ),
+                        )
+                        .with_help("give the table's lengths in `units`, or use a map without `scale` for it"));
+                }
+                table = true;
+                let stream = parameter_table::ParameterSpecimens::new_declared(
                     &source,
                     reader,
                     &header,
                     &opts.parameter_keys,
+                    &opts.parameter_aliases,
+                    opts.input.as_deref(),
                 )?;
                 extra = stream.extra().clone();
-                (source, Box::new(stream) as SpecimenStream)
-            }
+                Box::new(stream)
+            };
+            header_names = header;
+            (source, stream)
         }
+    };
+    if let Some(input) = &opts.input {
+        input.check(opts.units.as_deref(), table)?;
+    }
+    let specimens = match opts.input.as_ref().filter(|i| i.transforms() && !table) {
+        Some(input) => Box::new(input::Declared::new(
+            specimens,
+            &source,
+            input,
+            extra.names(),
+            &header_names,
+        )?) as SpecimenStream,
+        None => specimens,
     };
     let mut header = SetHeader::new(source, At::new(mechanism, Loc::Unknown));
     header.species = opts.species.clone();
-    header.units = opts.units.clone();
+    header.units = match &opts.input {
+        Some(input) if !table => input.units(opts.units.as_deref()),
+        Some(input) => input.units.as_ref().map(|u| u.value.clone()).or_else(|| opts.units.clone()),
+        None => opts.units.clone(),
+    };
     header.positional = format == Format::Tps;
     header.group_columns = extra.names().to_vec();
     header.species_column = extra.has_species();

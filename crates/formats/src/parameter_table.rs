@@ -13,12 +13,10 @@ use std::sync::Arc;
 use csv::{ByteRecord, Reader};
 use linkage_core::mechanism::ParamValue;
 
-use super::group_columns::{GroupColumns, REPLICATE};
+use super::group_columns::GroupColumns;
+use crate::input::{ColumnNames, InputSpec};
 use crate::error::{Failure, Severity};
 use crate::set::{At, Loc, RawParam, RawSpecimen, SourceFile};
-
-/// The column naming the specimen.
-const SPECIMEN: &str = "specimen";
 
 /// Specimens of a parameter table.
 pub struct ParameterSpecimens {
@@ -52,32 +50,93 @@ impl ParameterSpecimens {
         original: &[String],
         known: &[String],
     ) -> Result<Self, Failure> {
+        Self::new_declared(source, reader, original, known, &[], None)
+    }
+
+    /// [`ParameterSpecimens::new`] under a map's `[input]` table: its id, species and
+    /// replicate columns, and its `[input.columns]` (parameter = the file's column). A
+    /// column matches a parameter key or anatomical name case-insensitively
+    /// (`Diagonal`, `Suspensorium_Length`). `aliases` are the mechanism's (anatomical name,
+    /// key) pairs, for the help of a column named by a link's role (`Fixed`, `In`).
+    pub fn new_declared(
+        source: &Arc<SourceFile>,
+        reader: Reader<Box<dyn Read + Send>>,
+        original: &[String],
+        known: &[String],
+        aliases: &[(String, String)],
+        input: Option<&InputSpec>,
+    ) -> Result<Self, Failure> {
         let fatal = |msg: String| Failure::fatal(source, Loc::Line(1), msg);
+        let column_names = input.map(InputSpec::column_names).unwrap_or_default();
+        column_names.check_declared(source, original)?;
         let names: Vec<String> = original.iter().map(|h| h.to_ascii_lowercase()).collect();
-        let specimen = names.iter().position(|n| n == SPECIMEN).ok_or_else(|| {
-            fatal("missing column `specimen`".into()).with_help(
-                "a parameter table has one row per specimen: `specimen`, optional `species`, then parameters such as `ground_length`",
+        let specimen = ColumnNames::find(original, &column_names.specimen).ok_or_else(|| {
+            fatal(format!("missing column `{}`", column_names.specimen)).with_help(
+                "a parameter table has one row per specimen: `specimen`, optional `species`, then parameters such as `ground_length` (another id column: `[input] specimen = \"COLUMN\"` in a map file given with `--map`)",
             )
         })?;
-        let mut parameters = Vec::new();
+        let known_key = |name: &str| known.iter().find(|k| k.eq_ignore_ascii_case(name.trim()));
+        // `[input.columns]`: declared columns first.
+        let mut declared: Vec<(usize, Arc<str>)> = Vec::new();
+        if let Some(input) = input {
+            for (param, column) in &input.columns {
+                let Some(key) = known_key(&param.value) else {
+                    let refs: Vec<&str> = known.iter().map(String::as_str).collect();
+                    return Err(input
+                        .fatal(
+                            &param.loc,
+                            format!(
+                                "[input.columns] `{}` is not a parameter of the mechanism",
+                                param.value
+                            ),
+                        )
+                        .with_help(crate::error::suggest(&param.value, "parameter", &refs)));
+                };
+                let Some(i) = ColumnNames::find(original, &column.value) else {
+                    return Err(crate::input::missing_column(
+                        source,
+                        &format!("columns.{}", param.value),
+                        &column.value,
+                        original,
+                    ));
+                };
+                declared.push((i, Arc::from(key.as_str())));
+            }
+        }
+        let mut parameters: Vec<(usize, Arc<str>)> = Vec::new();
         let mut others = Vec::new();
         for (i, name) in original.iter().enumerate() {
             if i == specimen {
                 continue;
             }
-            if known.iter().any(|k| k == name) {
-                if parameters
-                    .iter()
-                    .any(|(_, k): &(usize, Arc<str>)| **k == **name)
-                {
-                    return Err(fatal(format!("column `{name}` is given twice")));
+            let key = match declared.iter().find(|(c, _)| *c == i) {
+                Some((_, key)) => Some(Arc::clone(key)),
+                None => known_key(name).map(|k| Arc::from(k.as_str())),
+            };
+            if let Some(key) = key {
+                if let Some((j, _)) = parameters.iter().find(|(_, k)| **k == *key) {
+                    return Err(fatal(format!(
+                        "columns `{}` and `{name}` are both parameter `{key}`",
+                        original[*j]
+                    ))
+                    .with_help("give each parameter once"));
                 }
-                parameters.push((i, Arc::from(name.as_str())));
+                parameters.push((i, key));
             } else {
                 others.push(names[i].clone());
             }
         }
         let known_refs: Vec<&str> = known.iter().map(String::as_str).collect();
+        let roles: Vec<&str> = original
+            .iter()
+            .zip(&names)
+            .filter(|(_, n)| others.contains(n))
+            .filter(|(_, n)| crate::group_columns::ROLE_WORDS.contains(&n.as_str()))
+            .map(|(w, _)| w.as_str())
+            .collect();
+        if !roles.is_empty() {
+            return Err(role_columns(source, &roles, aliases));
+        }
         for other in &others {
             if let Some(k) = known_refs.iter().find(|k| looks_like(other, k)) {
                 return Err(fatal(format!(
@@ -91,14 +150,14 @@ impl ParameterSpecimens {
         let required: Vec<&str> = parameters
             .iter()
             .map(|(i, _)| names[*i].as_str())
-            .chain([SPECIMEN])
+            .chain([names[specimen].as_str()])
             .collect();
-        let extra = GroupColumns::from_header(source, original, &required)?;
+        let extra = GroupColumns::from_header_named(source, original, &required, &column_names)?;
         Ok(Self {
             source: Arc::clone(source),
             reader,
             specimen,
-            replicate: names.iter().position(|n| n == REPLICATE),
+            replicate: ColumnNames::find(original, &column_names.replicate),
             parameters,
             extra,
             record: ByteRecord::new(),
@@ -154,6 +213,45 @@ impl ParameterSpecimens {
         }
         Ok(raw)
     }
+}
+
+/// The error for columns named by a link's role in the literature (`Fixed`, `In`,
+/// `Coupler`, `Out`, `Diagonal`) that are not parameters of the mechanism by those names: the
+/// help gives the `[input.columns]` lines, naming each role's parameter in jawlink's terms by
+/// its anatomical name.
+fn role_columns(source: &Arc<SourceFile>, written: &[&str], aliases: &[(String, String)]) -> Failure {
+    let mut lines = Vec::new();
+    for w in written {
+        let key = match w.to_ascii_lowercase().as_str() {
+            "fixed" => "ground_length",
+            "input" | "in" => "input_length",
+            "coupler" => "coupler_length",
+            "output" | "out" => "output_length",
+            _ => "diagonal",
+        };
+        let name = aliases
+            .iter()
+            .find(|(alias, k)| k == key && alias != "fixed_length")
+            .map_or(key, |(alias, _)| alias.as_str());
+        lines.push(format!("  {name} = \"{w}\""));
+    }
+    let quoted: Vec<String> = written.iter().map(|w| format!("`{w}`")).collect();
+    let (columns, name) = if written.len() == 1 {
+        (format!("column {}", quoted[0]), "names a link")
+    } else {
+        (format!("columns {}", quoted.join(", ")), "name links")
+    };
+    Failure::fatal(
+        source,
+        Loc::Line(1),
+        format!(
+            "{columns} {name} by role, as the literature does, not by parameters of the mechanism; as grouping columns they would leave every specimen without those lengths"
+        ),
+    )
+    .with_help(format!(
+        "say which length each is in the `[input.columns]` table of a map file given with `--map FILE`, for example\n  [input.columns]\n{}\nCheck these against the paper's figure: papers assign the roles differently (`jawlink mechanisms` lists the anatomical names)",
+        lines.join("\n")
+    ))
 }
 
 /// Whether `column` looks like a misspelling of parameter `key` (`coupler` for

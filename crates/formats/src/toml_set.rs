@@ -9,6 +9,7 @@ use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
 use crate::error::{Failure, suggest};
+use crate::input::{INPUT_KEYS, InputSpec, Scale, ScaleIs, YAxis};
 use crate::set::{
     At, FileLandmark, LandmarkMap, Loc, MapEntry, MechanismMap, RawLandmark, RawParam, RawSpecimen,
     SetHeader, SourceFile,
@@ -26,7 +27,7 @@ const SET_KEYS: &[&str] = &[
     "specimens",
 ];
 /// Top-level keys of a landmark-map file.
-const MAP_FILE_KEYS: &[&str] = &["name", "source", "map"];
+const MAP_FILE_KEYS: &[&str] = &["name", "source", "input", "map"];
 /// Keys of one `[[specimens]]` entry.
 const SPECIMEN_KEYS: &[&str] = &["id", "landmarks", "parameters", "image", "tps_scale"];
 
@@ -206,8 +207,35 @@ fn header(cx: &Cx<'_>, doc: &DeTable<'_>) -> Result<SetHeader, Failure> {
     Ok(header)
 }
 
-/// Parses a landmark-map file: `name`, `source` and the `[map.<mechanism>]` tables.
+/// A map file as read: its `[map.<mechanism>]` tables and its `[input]` table, either of
+/// which may be absent (not both).
+#[derive(Debug, Clone)]
+pub struct MapFile {
+    /// The landmark map, when the file has `[map.<mechanism>]` tables.
+    pub map: Option<LandmarkMap>,
+    /// How the lab's files read (`[input]`).
+    pub input: Option<InputSpec>,
+}
+
+/// Parses a landmark-map file: `name`, `source` and the `[map.<mechanism>]` tables; an error
+/// when it has none (use [`parse_map_file`] for a file that may hold only `[input]`).
 pub fn parse_map(source: &Arc<SourceFile>) -> Result<LandmarkMap, Failure> {
+    let file = parse_map_file(source)?;
+    file.map.ok_or_else(|| no_map_tables(source))
+}
+
+fn no_map_tables(source: &Arc<SourceFile>) -> Failure {
+    Failure::fatal(
+        source,
+        Loc::Unknown,
+        "a landmark map needs `[map.<mechanism>]` tables",
+    )
+    .with_help("for example `[map.opercular]` then `opercle_hyomandibula = 7`, one line per landmark")
+}
+
+/// Parses a map file: `name`, `source`, `[input]` and the `[map.<mechanism>]` tables. A file
+/// with neither `[input]` nor a map table is an error.
+pub fn parse_map_file(source: &Arc<SourceFile>) -> Result<MapFile, Failure> {
     let text = source.text.as_deref().unwrap_or("");
     let doc = DeTable::parse(text).map_err(|e| syntax(source, &e))?;
     let cx = Cx { source, offset: 0 };
@@ -222,17 +250,142 @@ pub fn parse_map(source: &Arc<SourceFile>) -> Result<LandmarkMap, Failure> {
             .with_help(suggest(key.get_ref(), "map key", MAP_FILE_KEYS)));
         }
     }
-    let Some(tables) = doc.get("map") else {
-        return Err(Failure::fatal(
-            source,
-            Loc::Unknown,
-            "a landmark map needs `[map.<mechanism>]` tables",
-        )
-        .with_help(
-            "for example `[map.opercular]` then `opercle_hyomandibula = 7`, one line per landmark",
-        ));
+    let input = match doc.get("input") {
+        Some(v) => Some(input_table(&cx, v)?),
+        None => None,
     };
-    map_table(&cx, tables, text_field(&cx, doc, "name")?)
+    let map = match doc.get("map") {
+        Some(tables) => Some(map_table(&cx, tables, text_field(&cx, doc, "name")?)?),
+        None if input.is_some() => None,
+        None => {
+            return Err(no_map_tables(source).with_help(
+                "for example `[map.opercular]` then `opercle_hyomandibula = 7`, one line per landmark; or an `[input]` table saying how the files read",
+            ));
+        }
+    };
+    Ok(MapFile { map, input })
+}
+
+/// The `[input]` table (`crate::input`).
+fn input_table(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<InputSpec, Failure> {
+    let table = table_of(cx, v, "input").map_err(fatalize)?;
+    let mut spec = InputSpec::new(cx.source, cx.span(v));
+    let fatal = |loc: Loc, msg: String| Failure::fatal(cx.source, loc, msg);
+    let string = |key: &str, v: &Spanned<DeValue<'_>>| -> Result<At<String>, Failure> {
+        match v.get_ref() {
+            DeValue::String(s) if !s.trim().is_empty() => {
+                Ok(At::new(s.trim().to_owned(), cx.span(v)))
+            }
+            other => Err(fatal(
+                cx.span(v),
+                format!(
+                    "[input] `{key}` must be a non-empty string, found {}",
+                    other.type_str()
+                ),
+            )),
+        }
+    };
+    for (key, value) in table.iter() {
+        let k: &str = key.get_ref();
+        match k {
+            "specimen" => spec.specimen = Some(string(k, value)?),
+            "species" => spec.species = Some(string(k, value)?),
+            "replicate" => spec.replicate = Some(string(k, value)?),
+            "units" => spec.units = Some(string(k, value)?),
+            "scale" => {
+                let scale = match value.get_ref() {
+                    DeValue::String(_) => {
+                        let s = string(k, value)?;
+                        match s.value.parse::<f64>() {
+                            Ok(x) => Scale::Value(x),
+                            Err(_) => Scale::Column(s.value),
+                        }
+                    }
+                    other => match as_number(other) {
+                        Some(x) => Scale::Value(x),
+                        None => {
+                            return Err(fatal(
+                                cx.span(value),
+                                format!(
+                                    "[input] `scale` must be a column name or a number, found {}",
+                                    other.type_str()
+                                ),
+                            ));
+                        }
+                    },
+                };
+                if let Scale::Value(x) = scale {
+                    if !(x.is_finite() && x > 0.0) {
+                        return Err(fatal(
+                            cx.span(value),
+                            format!("[input] `scale` is {x}: a scale must be a positive number"),
+                        ));
+                    }
+                }
+                spec.scale = Some(At::new(scale, cx.span(value)));
+            }
+            "scale_is" => {
+                let s = string(k, value)?;
+                let how = match s.value.as_str() {
+                    "pixels_per_unit" => ScaleIs::PixelsPerUnit,
+                    "units_per_pixel" => ScaleIs::UnitsPerPixel,
+                    other => {
+                        return Err(fatal(
+                            s.loc,
+                            format!("[input] `scale_is` is `{other}`"),
+                        )
+                        .with_help(
+                            "`pixels_per_unit` (a ruler photographed with the fish: pixels per mm) or `units_per_pixel` (tpsDig's SCALE=)",
+                        ));
+                    }
+                };
+                spec.scale_is = Some(At::new(how, s.loc));
+            }
+            "y" => {
+                let s = string(k, value)?;
+                let y = match s.value.as_str() {
+                    "up" => YAxis::Up,
+                    "down" => YAxis::Down,
+                    other => {
+                        return Err(fatal(s.loc, format!("[input] `y` is `{other}`")).with_help(
+                            "`down` for image rows (pixel coordinates from the top of the photo), `up` as tpsDig (the default)",
+                        ));
+                    }
+                };
+                spec.y = At::new(y, s.loc);
+            }
+            "columns" => {
+                let columns = table_of(cx, value, "input.columns").map_err(fatalize)?;
+                for (param, column) in columns.iter() {
+                    let column = string(&format!("columns.{}", param.get_ref()), column)?;
+                    if let Some((p, _)) = spec
+                        .columns
+                        .iter()
+                        .find(|(_, c)| c.value.eq_ignore_ascii_case(&column.value))
+                    {
+                        return Err(fatal(
+                            column.loc,
+                            format!(
+                                "[input.columns] column `{}` is already `{}`",
+                                column.value, p.value
+                            ),
+                        ));
+                    }
+                    spec.columns.push((
+                        At::new(param.get_ref().to_string(), cx.span(param)),
+                        column,
+                    ));
+                }
+            }
+            _ => {
+                return Err(
+                    fatal(cx.span(key), format!("unknown key `{k}` in [input]"))
+                        .with_help(suggest(k, "[input] key", INPUT_KEYS)),
+                );
+            }
+        }
+    }
+    Ok(spec)
 }
 
 /// The `map` table: one sub-table per mechanism, each line `mechanism landmark = file

@@ -113,15 +113,19 @@ impl Context {
             units: args.units.clone(),
             negative_missing: args.negative_missing,
             parameter_keys: Vec::new(),
+            parameter_aliases: Vec::new(),
+            input: None,
         };
-        let map = match args.map.as_deref().map(formats::read_map).transpose() {
-            Ok(m) => m,
+        let (map, input) = match args.map.as_deref().map(formats::read_map_file).transpose() {
+            Ok(Some(file)) => (file.map.map(Arc::new), file.input.map(Arc::new)),
+            Ok(None) => (None, None),
             Err(f) => {
                 self.fail(&f);
                 self.load_failures.push(f);
                 return Vec::new();
             }
         };
+        let opts = ReadOptions { input, ..opts };
         let mut out = Vec::new();
         for path in &args.files {
             let file_map = map
@@ -138,12 +142,13 @@ impl Context {
                 },
                 None => args.mechanism.clone(),
             };
-            let parameter_keys = self.parameter_keys(first.as_deref());
+            let (parameter_keys, parameter_aliases) = self.parameter_keys(first.as_deref());
             let input = match formats::open(
                 path,
                 &ReadOptions {
                     mechanism: first,
                     parameter_keys,
+                    parameter_aliases,
                     ..opts.clone()
                 },
             ) {
@@ -176,13 +181,15 @@ impl Context {
             for id in ids {
                 let mut input = match input.take() {
                     Some(i) => i,
-                    None => match formats::open(
-                        path,
-                        &ReadOptions {
+                    None => match formats::open(path, &{
+                        let (parameter_keys, parameter_aliases) = self.parameter_keys(Some(&id));
+                        ReadOptions {
                             mechanism: Some(id.clone()),
+                            parameter_keys,
+                            parameter_aliases,
                             ..opts.clone()
-                        },
-                    ) {
+                        }
+                    }) {
                         Ok(i) => i,
                         Err(f) => {
                             self.fail(&f);
@@ -203,16 +210,24 @@ impl Context {
         out
     }
 
-    /// The parameter keys and aliases of mechanism `id` (the columns of a parameter table).
-    fn parameter_keys(&self, id: Option<&str>) -> Vec<String> {
+    /// The parameter keys and aliases of mechanism `id` (the columns of a parameter table),
+    /// and its (alias, key) pairs.
+    fn parameter_keys(&self, id: Option<&str>) -> (Vec<String>, Vec<(String, String)>) {
         let Some(m) = id.and_then(|id| crate::registry::find(self.registry, id)) else {
-            return Vec::new();
+            return (Vec::new(), Vec::new());
         };
-        m.parameters()
+        let keys = m
+            .parameters()
             .iter()
             .map(|p| p.key.to_string())
             .chain(m.parameter_aliases().iter().map(|a| a.alias.to_string()))
-            .collect()
+            .collect();
+        let aliases = m
+            .parameter_aliases()
+            .iter()
+            .map(|a| (a.alias.to_string(), a.key.to_string()))
+            .collect();
+        (keys, aliases)
     }
 
     /// Prepares one opened input, or records why it cannot run.
