@@ -10,6 +10,7 @@ use jawlink_fixtures::snapshot::sig6;
 use proptest::prelude::*;
 
 mod lab_data;
+mod wide_tables;
 
 /// The workspace root (fixture paths in outputs are relative to it).
 fn root() -> PathBuf {

@@ -131,6 +131,7 @@ impl InputSpec {
             declared_specimen: self.specimen.is_some(),
             declared_species: self.species.is_some(),
             declared_replicate: self.replicate.is_some(),
+            map: self.source.name.clone(),
         }
     }
 
@@ -184,7 +185,10 @@ impl InputSpec {
         if let Some(s) = &self.scale {
             if units.or(cli_units).is_none() {
                 return Err(self
-                    .fatal(&s.loc, "[input] `scale` converts pixels to a unit, but no unit is given")
+                    .fatal(
+                        &s.loc,
+                        "[input] `scale` converts pixels to a unit, but no unit is given",
+                    )
                     .with_help("add `units = \"mm\"` (the unit of the scale) to [input]"));
             }
         }
@@ -241,6 +245,8 @@ pub struct ColumnNames {
     pub declared_species: bool,
     /// `replicate` was declared in `[input]` (a file without it is an error).
     pub declared_replicate: bool,
+    /// The map file that declared them (empty when none did).
+    pub map: String,
 }
 
 impl Default for ColumnNames {
@@ -252,6 +258,7 @@ impl Default for ColumnNames {
             declared_specimen: false,
             declared_species: false,
             declared_replicate: false,
+            map: String::new(),
         }
     }
 }
@@ -276,7 +283,7 @@ impl ColumnNames {
             (self.declared_replicate, "replicate", &self.replicate),
         ] {
             if declared && Self::find(header, name).is_none() {
-                return Err(missing_column(source, key, name, header));
+                return Err(missing_column(source, &self.map, key, name, header));
             }
         }
         Ok(())
@@ -286,19 +293,36 @@ impl ColumnNames {
 /// The error for a column `[input]` names that the file's header lacks.
 pub fn missing_column(
     source: &Arc<SourceFile>,
+    map: &str,
     key: &str,
     name: &str,
     header: &[String],
 ) -> Failure {
-    let known: Vec<&str> = header.iter().map(String::as_str).collect();
-    let help = match crate::error::closest(name, known.iter().copied()) {
-        Some(k) => format!("did you mean `{k}`? The header has {}", list(&known)),
-        None => format!("the header has {}", list(&known)),
+    // Coordinate columns are counted, not listed: the other columns are the candidates.
+    let known: Vec<&str> = header
+        .iter()
+        .map(String::as_str)
+        .filter(|h| crate::landmark_wide::coordinate(h).is_none())
+        .collect();
+    let coordinates = header.len() - known.len();
+    let listed = match coordinates {
+        0 => list(&known),
+        n => format!("{} and {n} coordinate columns", list(&known)),
+    };
+    let lower = name.to_ascii_lowercase();
+    let near = known
+        .iter()
+        .copied()
+        .find(|k| strsim::levenshtein(&k.to_ascii_lowercase(), &lower) <= 1)
+        .or_else(|| crate::error::closest(name, known.iter().copied()));
+    let help = match near {
+        Some(k) => format!("did you mean `{k}`? The header has {listed}"),
+        None => format!("the header has {listed}"),
     };
     Failure::fatal(
         source,
         Loc::Line(1),
-        format!("the map's [input] says `{key}` is column `{name}`, which this file lacks"),
+        format!("the map's [input] ({map}) says `{key}` is column `{name}`, which this file lacks"),
     )
     .with_help(help)
 }
@@ -349,7 +373,7 @@ impl<I> Declared<I> {
                 groups
                     .iter()
                     .position(|g| g.eq_ignore_ascii_case(c))
-                    .ok_or_else(|| missing_column(source, "scale", c, header))?,
+                    .ok_or_else(|| missing_column(source, &spec.source.name, "scale", c, header))?,
             ),
         };
         Ok(Self {
@@ -444,5 +468,103 @@ impl<I: Iterator<Item = Result<RawSpecimen, Failure>>> Iterator for Declared<I> 
 
     fn size_hint(&self) -> (usize, Option<usize>) {
         self.inner.size_hint()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::set::RawLandmark;
+
+    fn spec(text: &str) -> Arc<InputSpec> {
+        let src = SourceFile::with_text("m.toml", text);
+        Arc::new(
+            crate::toml_set::parse_map_file(&src)
+                .unwrap()
+                .input
+                .unwrap(),
+        )
+    }
+
+    fn specimen(id: &str, scale: &str, at: Option<[f64; 2]>) -> Result<RawSpecimen, Failure> {
+        Ok(RawSpecimen {
+            id: id.into(),
+            groups: vec![scale.into()],
+            landmarks: vec![RawLandmark {
+                key: At::new("1".into(), Loc::Unknown),
+                at,
+            }],
+            ..RawSpecimen::default()
+        })
+    }
+
+    #[test]
+    fn scale_and_y_down_give_units_in_y_up_and_a_bad_cell_fails_alone() {
+        let s = spec(
+            "[input]\nscale = \"V2\"\nscale_is = \"pixels_per_unit\"\nunits = \"mm\"\ny = \"down\"\n",
+        );
+        s.check(None, false).unwrap();
+        let src = SourceFile::streamed("t.csv");
+        let header = ["specimen".to_owned(), "v2".to_owned()];
+        let inner = vec![
+            specimen("a", "10", Some([20.0, 30.0])),
+            specimen("b", "x", Some([1.0, 1.0])),
+            specimen("c", "4", None),
+            specimen("d", "2", Some([4.0, 0.0])),
+        ];
+        let out: Vec<_> = Declared::new(inner.into_iter(), &src, &s, &["V2".into()], &header)
+            .unwrap()
+            .collect();
+        let a = out[0].as_ref().unwrap();
+        assert_eq!(a.landmarks[0].at, Some([2.0, -3.0]));
+        assert_eq!(a.scale, Some(0.1));
+        let e = out[1].as_ref().unwrap_err();
+        assert_eq!(e.specimen.as_deref(), Some("b"));
+        assert!(
+            e.message.contains("scale column `V2` is `x`"),
+            "{}",
+            e.message
+        );
+        assert_eq!(out[2].as_ref().unwrap().landmarks[0].at, None);
+        let d = out[3].as_ref().unwrap().landmarks[0].at.unwrap();
+        assert!(d[1].is_sign_positive(), "no -0");
+        assert!(
+            Declared::new(
+                std::iter::empty::<Result<RawSpecimen, Failure>>(),
+                &src,
+                &s,
+                &[],
+                &header
+            )
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn units_and_scale_must_agree() {
+        let units_per_pixel =
+            spec("[input]\nscale = 0.1\nscale_is = \"units_per_pixel\"\nunits = \"cm\"\n");
+        units_per_pixel.check(None, false).unwrap();
+        assert!(units_per_pixel.check(Some("mm"), false).is_err());
+        assert_eq!(units_per_pixel.units(None).as_deref(), Some("cm"));
+        assert!(
+            spec("[input]\nscale = 0.1\n")
+                .check(Some("mm"), false)
+                .is_err()
+        );
+        assert!(
+            spec("[input]\nscale = 0.1\nscale_is = \"units_per_pixel\"\n")
+                .check(None, false)
+                .is_err()
+        );
+        let pixels = spec("[input]\ny = \"down\"\nunits = \"mm\"\n");
+        let e = pixels.check(None, false).unwrap_err();
+        assert!(e.message.contains("image pixels"), "{}", e.message);
+        // A parameter table's lengths are not pixels.
+        pixels.check(None, true).unwrap();
+        assert_eq!(
+            spec("[input]\ny = \"down\"\n").units(None).as_deref(),
+            Some("px")
+        );
     }
 }

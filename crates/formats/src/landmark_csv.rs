@@ -13,8 +13,8 @@ use std::sync::Arc;
 use csv::ByteRecord;
 
 use super::group_columns::GroupColumns;
-use crate::input::ColumnNames;
 use crate::error::{Failure, Severity};
+use crate::input::ColumnNames;
 use crate::set::{At, Loc, RawLandmark, RawSpecimen, SourceFile};
 
 /// Required columns.
@@ -88,11 +88,12 @@ impl CsvSpecimens {
         let mut columns = [0; 4];
         for (slot, want) in columns.iter_mut().zip(wanted) {
             *slot = names.iter().position(|n| n == want).ok_or_else(|| {
-                Failure::fatal(source, Loc::Line(1), format!("missing column `{want}`"))
-                    .with_help(format!(
+                Failure::fatal(source, Loc::Line(1), format!("missing column `{want}`")).with_help(
+                    format!(
                         "the header must be `{},landmark,x,y`",
                         column_names.specimen
-                    ))
+                    ),
+                )
             })?;
         }
         let replicate = column_names.replicate.to_ascii_lowercase();

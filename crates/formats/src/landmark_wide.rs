@@ -16,6 +16,25 @@
 //! required; `species`, `replicate` and every other column are read as in the long layout
 //! ([`crate::landmark_csv`]). An empty cell marks the landmark missing. Read as a stream: one
 //! record at a time. A row whose cells are all empty is skipped.
+//!
+//! ```
+//! let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures");
+//! let map = formats::read_map_file(&format!("{root}/maps/stickleback-lateral-25.toml")).unwrap();
+//! let opts = formats::ReadOptions {
+//!     mechanism: Some("oral".into()),
+//!     input: map.input.map(std::sync::Arc::new),
+//!     ..Default::default()
+//! };
+//! let input = formats::open(&format!("{root}/csv/stickleback-lateral-25.csv"), &opts).unwrap();
+//! assert_eq!(input.header.units.as_deref(), Some("mm"));
+//! assert_eq!(input.header.group_columns, ["Lake", "Quality", "V1", "V2"]);
+//! let fish: Vec<_> = input.specimens.collect::<Result<_, _>>().unwrap();
+//! assert_eq!(fish.len(), 8);
+//! assert_eq!((fish[0].id.as_str(), fish[0].landmarks.len()), ("FE-0101", 25));
+//! // Pixels from the top of the photo, 9.577 px/mm: mm, y up.
+//! let [x, y] = fish[0].landmarks[0].at.unwrap();
+//! assert!((x - 424.8 / 9.577).abs() < 1e-9 && (y + 914.8 / 9.577).abs() < 1e-9);
+//! ```
 
 use std::io::Read;
 use std::sync::Arc;
@@ -418,7 +437,10 @@ mod tests {
             assert_eq!(keys(s[0].as_ref().unwrap()), want, "{text}");
         }
         let s = read("specimen,jaw_tip_x,jaw_tip_y\na,1,2\n").unwrap();
-        assert_eq!(keys(s[0].as_ref().unwrap()), [("jaw_tip", Some([1.0, 2.0]))]);
+        assert_eq!(
+            keys(s[0].as_ref().unwrap()),
+            [("jaw_tip", Some([1.0, 2.0]))]
+        );
     }
 
     #[test]
@@ -448,14 +470,23 @@ mod tests {
     #[test]
     fn half_pairs_gaps_and_ambiguous_headers_name_the_columns() {
         let e = read("specimen,1_x,1_y,2_x\n").unwrap_err();
-        assert!(e.message.contains("`2_x` (no y column for landmark 2)"), "{}", e.message);
-        let e = read("specimen,1_x,1_y,2_x,2_y,4_x,4_y\n").unwrap_err();
         assert!(
-            e.message.contains("jump from 2 (`2_x`, `2_y`) to 4 (`4_x`, `4_y`)"),
+            e.message.contains("`2_x` (no y column for landmark 2)"),
             "{}",
             e.message
         );
-        assert!(e.message.contains("landmark 3 has no columns"), "{}", e.message);
+        let e = read("specimen,1_x,1_y,2_x,2_y,4_x,4_y\n").unwrap_err();
+        assert!(
+            e.message
+                .contains("jump from 2 (`2_x`, `2_y`) to 4 (`4_x`, `4_y`)"),
+            "{}",
+            e.message
+        );
+        assert!(
+            e.message.contains("landmark 3 has no columns"),
+            "{}",
+            e.message
+        );
         let e = read("specimen,1_x,1_y,X1\n").unwrap_err();
         assert!(e.message.contains("`1_x` and `X1`"), "{}", e.message);
         let e = read("1_x,1_y\n1,2\n").unwrap_err();
@@ -464,7 +495,9 @@ mod tests {
 
     #[test]
     fn coordinate_ignores_other_columns() {
-        for c in ["V1", "V2", "Quality", "FishEc", "x", "y", "_x", "1x", "xy1", "x1a"] {
+        for c in [
+            "V1", "V2", "Quality", "FishEc", "x", "y", "_x", "1x", "xy1", "x1a",
+        ] {
             assert_eq!(coordinate(c), None, "{c}");
         }
     }

@@ -254,13 +254,17 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                 .iter()
                 .enumerate()
                 .filter(|(_, h)| {
-                    opts.parameter_keys.iter().any(|k| k.eq_ignore_ascii_case(h))
+                    opts.parameter_keys
+                        .iter()
+                        .any(|k| k.eq_ignore_ascii_case(h))
                         || [&names.specimen, &names.species, &names.replicate]
                             .iter()
                             .any(|n| n.eq_ignore_ascii_case(h))
                         || opts.input.as_ref().is_some_and(|i| {
                             i.scale_column().is_some_and(|c| c.eq_ignore_ascii_case(h))
-                                || i.columns.iter().any(|(_, c)| c.value.eq_ignore_ascii_case(h))
+                                || i.columns
+                                    .iter()
+                                    .any(|(_, c)| c.value.eq_ignore_ascii_case(h))
                         })
                 })
                 .map(|(i, _)| i)
@@ -274,7 +278,8 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                 names.check_declared(&source, &header)?;
             }
             let stream: SpecimenStream = if landmarks {
-                let stream = landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)?;
+                let stream =
+                    landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)?;
                 extra = stream.extra().clone();
                 Box::new(stream)
             } else if let Some(pairs) = wide {
@@ -330,7 +335,11 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
     header.species = opts.species.clone();
     header.units = match &opts.input {
         Some(input) if !table => input.units(opts.units.as_deref()),
-        Some(input) => input.units.as_ref().map(|u| u.value.clone()).or_else(|| opts.units.clone()),
+        Some(input) => input
+            .units
+            .as_ref()
+            .map(|u| u.value.clone())
+            .or_else(|| opts.units.clone()),
         None => opts.units.clone(),
     };
     header.positional = format == Format::Tps;

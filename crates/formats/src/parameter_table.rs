@@ -14,8 +14,8 @@ use csv::{ByteRecord, Reader};
 use linkage_core::mechanism::ParamValue;
 
 use super::group_columns::GroupColumns;
-use crate::input::{ColumnNames, InputSpec};
 use crate::error::{Failure, Severity};
+use crate::input::{ColumnNames, InputSpec};
 use crate::set::{At, Loc, RawParam, RawSpecimen, SourceFile};
 
 /// Specimens of a parameter table.
@@ -95,6 +95,7 @@ impl ParameterSpecimens {
                 let Some(i) = ColumnNames::find(original, &column.value) else {
                     return Err(crate::input::missing_column(
                         source,
+                        &input.source.name,
                         &format!("columns.{}", param.value),
                         &column.value,
                         original,
@@ -219,7 +220,11 @@ impl ParameterSpecimens {
 /// `Coupler`, `Out`, `Diagonal`) that are not parameters of the mechanism by those names: the
 /// help gives the `[input.columns]` lines, naming each role's parameter in jawlink's terms by
 /// its anatomical name.
-fn role_columns(source: &Arc<SourceFile>, written: &[&str], aliases: &[(String, String)]) -> Failure {
+fn role_columns(
+    source: &Arc<SourceFile>,
+    written: &[&str],
+    aliases: &[(String, String)],
+) -> Failure {
     let mut lines = Vec::new();
     for w in written {
         let key = match w.to_ascii_lowercase().as_str() {
@@ -344,6 +349,71 @@ mod tests {
         assert_eq!(a.id, "a");
         assert_eq!(a.parameters[0].value, ParamValue::Number(2.5));
         assert_eq!(a.parameters[1].value, ParamValue::Number(1.0));
+    }
+
+    #[test]
+    fn columns_match_parameters_in_any_case_and_role_words_say_how_to_map_them() {
+        let s = read("Specimen,Diagonal,Ground_Length\na,1,2\n").unwrap();
+        let keys: Vec<&str> = s[0]
+            .as_ref()
+            .unwrap()
+            .parameters
+            .iter()
+            .map(|p| &*p.key.value)
+            .collect();
+        assert_eq!(keys, ["diagonal", "ground_length"]);
+        let e = read("specimen,Fixed,In,diagonal\na,1,2,3\n").unwrap_err();
+        assert!(
+            e.message
+                .contains("columns `Fixed`, `In` name links by role"),
+            "{}",
+            e.message
+        );
+        let help = e.help.unwrap();
+        assert!(
+            help.contains("ground_length = \"Fixed\"") && help.contains("input_length = \"In\""),
+            "{help}"
+        );
+    }
+
+    #[test]
+    fn input_columns_declare_the_id_and_parameter_columns() {
+        let map = SourceFile::with_text(
+            "m.toml",
+            "[input]\nspecimen = \"FishEc\"\n[input.columns]\nmaxilla_length = \"Max\"\n",
+        );
+        let input = crate::toml_set::parse_map_file(&map)
+            .unwrap()
+            .input
+            .unwrap();
+        let src = SourceFile::streamed("t.csv");
+        let read = |text: &'static str| {
+            let mut reader = super::super::csv_reader(Box::new(text.as_bytes()));
+            let header = super::super::csv_header(&src, &mut reader).unwrap();
+            let known = ["maxilla_length", "diagonal"].map(String::from);
+            ParameterSpecimens::new_declared(&src, reader, &header, &known, &[], Some(&input))
+                .map(|s| s.collect::<Vec<_>>())
+        };
+        let s = read("FishEc,Max,Lake\nf1,0.6,Myvatn\n").unwrap();
+        let f = s[0].as_ref().unwrap();
+        assert_eq!(
+            (f.id.as_str(), &*f.parameters[0].key.value),
+            ("f1", "maxilla_length")
+        );
+        assert_eq!(f.groups, ["Myvatn"]);
+        let e = read("FishEc,Maxilla\nf1,0.6\n").unwrap_err();
+        assert!(
+            e.message
+                .contains("(m.toml) says `columns.maxilla_length` is column `Max`"),
+            "{}",
+            e.message
+        );
+        let e = read("specimen,Max\nf1,0.6\n").unwrap_err();
+        assert!(
+            e.message.contains("`specimen` is column `FishEc`"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]

@@ -230,7 +230,9 @@ fn no_map_tables(source: &Arc<SourceFile>) -> Failure {
         Loc::Unknown,
         "a landmark map needs `[map.<mechanism>]` tables",
     )
-    .with_help("for example `[map.opercular]` then `opercle_hyomandibula = 7`, one line per landmark")
+    .with_help(
+        "for example `[map.opercular]` then `opercle_hyomandibula = 7`, one line per landmark",
+    )
 }
 
 /// Parses a map file: `name`, `source`, `[input]` and the `[map.<mechanism>]` tables. A file
@@ -371,17 +373,13 @@ fn input_table(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<InputSpec, Failu
                             ),
                         ));
                     }
-                    spec.columns.push((
-                        At::new(param.get_ref().to_string(), cx.span(param)),
-                        column,
-                    ));
+                    spec.columns
+                        .push((At::new(param.get_ref().to_string(), cx.span(param)), column));
                 }
             }
             _ => {
-                return Err(
-                    fatal(cx.span(key), format!("unknown key `{k}` in [input]"))
-                        .with_help(suggest(k, "[input] key", INPUT_KEYS)),
-                );
+                return Err(fatal(cx.span(key), format!("unknown key `{k}` in [input]"))
+                    .with_help(suggest(k, "[input] key", INPUT_KEYS)));
             }
         }
     }
@@ -694,6 +692,59 @@ mod tests {
         .unwrap();
         assert!(s[0].is_err());
         assert!(s[1].is_ok());
+    }
+
+    fn map_file(text: &str) -> Result<MapFile, Failure> {
+        parse_map_file(&SourceFile::with_text("m.toml", text))
+    }
+
+    #[test]
+    fn a_map_file_may_hold_only_an_input_table() {
+        let f = map_file(
+            "[input]\nspecimen = \"FishEc\"\nscale = \"V2\"\nscale_is = \"pixels_per_unit\"\nunits = \"mm\"\ny = \"down\"\n",
+        )
+        .unwrap();
+        assert!(f.map.is_none());
+        let i = f.input.unwrap();
+        assert_eq!(i.scale.unwrap().value, Scale::Column("V2".into()));
+        assert_eq!(i.scale_is.unwrap().value, ScaleIs::PixelsPerUnit);
+        assert_eq!(i.y.value, YAxis::Down);
+        assert_eq!(
+            map_file("[input]\nscale = 0.01\n")
+                .unwrap()
+                .input
+                .unwrap()
+                .scale
+                .unwrap()
+                .value,
+            Scale::Value(0.01)
+        );
+        // `parse_map` still wants map tables; an empty file is an error either way.
+        assert!(parse_map(&SourceFile::with_text("m.toml", "[input]\n")).is_err());
+        assert!(map_file("name = \"x\"\n").is_err());
+    }
+
+    #[test]
+    fn input_errors_point_at_the_key() {
+        for (text, wanted) in [
+            ("[input]\nunit = \"mm\"\n", "unknown key `unit` in [input]"),
+            ("[input]\ny = \"upwards\"\n", "[input] `y` is `upwards`"),
+            ("[input]\nscale_is = \"px\"\n", "[input] `scale_is` is `px`"),
+            ("[input]\nscale = -2\n", "a scale must be a positive number"),
+            ("[input]\nscale = true\n", "a column name or a number"),
+            (
+                "[input]\nspecimen = 3\n",
+                "`specimen` must be a non-empty string",
+            ),
+            (
+                "[input.columns]\na = \"X\"\nb = \"x\"\n",
+                "column `x` is already `a`",
+            ),
+        ] {
+            let e = map_file(text).unwrap_err();
+            assert!(e.message.contains(wanted), "{text}: {}", e.message);
+            assert!(matches!(e.loc, Loc::Span(_)), "{text}");
+        }
     }
 
     fn big_set(n: usize, tail: &str) -> String {
