@@ -56,7 +56,9 @@ pub struct InputArgs {
     #[arg(long = "param", short, value_name = "KEY=VALUE", value_parser = parse_override)]
     pub params: Vec<Override>,
     /// Landmark map for .tps and .csv inputs: run every mechanism it names on every specimen,
-    /// its landmarks taken from the file's as the map says (docs/specimen-sets.md).
+    /// its landmarks taken from the file's as the map says; its [input] table says how the
+    /// files read (id, species and scale columns, units, y down, parameter columns;
+    /// docs/specimen-sets.md).
     #[arg(long, value_name = "FILE")]
     pub map: Option<String>,
     /// Read negative tpsDig coordinates as missing landmarks (tpsDig's `-1 -1`; geomorph's

@@ -183,23 +183,38 @@ fn a_y_down_table_gives_the_signed_angles_and_kt_of_the_same_photos_in_y_up() {
         }
     }
     assert!(compared > 300, "{compared}");
-    // Signed angles are compared, not only magnitudes: the oral maxilla turns clockwise.
-    let r = row(&wide, "FE-0101", "oral");
-    assert!(number(r, "maxilla_rotation_deg") != 0.0);
-    // Read as y up, the same file is the mirror image: its signed rotations change sign.
+    // The mechanisms measure rotations in each linkage's opening sense, so a mirror image
+    // has the same summary; the orientation of every link is what y = "down" must get
+    // right: `check`'s link angles (counterclockwise from +x) are those of the tpsDig file.
+    let links = |args: &[&str]| -> Vec<String> {
+        let (_, out, err) = run(jawlink().arg("check").args(args));
+        let rows: Vec<String> = out
+            .lines()
+            .filter(|l| l.starts_with("  ") && !l.contains("angle_deg"))
+            .map(str::to_owned)
+            .collect();
+        assert!(rows.len() > 100, "{err}");
+        rows
+    };
+    let down = links(&[WIDE, "--map", WIDE_MAP]);
+    let tpsdig = links(&[&tps, "--map", &map, "--units", "mm", "--negative-missing"]);
+    assert_eq!(down, tpsdig);
+    // Read as y up, the same file is the mirror image: every link angle changes sign.
     let up_map = std::fs::read_to_string(root().join(WIDE_MAP))
         .unwrap()
         .replace("y = \"down\"", "y = \"up\"");
     let up_map = write(&dir, "up.toml", &up_map);
-    let (_, mirrored, _) = run(jawlink().args(["run", WIDE, "--map", &up_map, "-f", "csv"]));
-    let m = table(&mirrored);
-    let (a, b) = (
-        number(row(&wide, "FE-0101", "hyoid"), "hyoid_rotation_deg"),
-        number(row(&m, "FE-0101", "hyoid"), "hyoid_rotation_deg"),
-    );
-    assert!(a.abs() > 1.0 && b.abs() > 1.0, "{a} {b}");
-    let jaw = |t: &[BTreeMap<String, String>]| number(row(t, "FE-0101", "oral"), "kt");
-    assert!((jaw(&wide) - jaw(&m)).abs() < 1e-9);
+    let mirrored = links(&[WIDE, "--map", &up_map]);
+    assert_eq!(mirrored.len(), down.len());
+    assert_ne!(mirrored, down);
+    let angle = |row: &str| -> f64 { row.split_whitespace().last().unwrap().parse().unwrap() };
+    for (a, b) in down.iter().zip(&mirrored) {
+        let (a, b) = (angle(a), angle(b));
+        assert!(
+            (a + b).abs() < 0.011 || (a.abs() - 180.0).abs() < 0.011,
+            "{a} {b}"
+        );
+    }
 }
 
 #[test]
