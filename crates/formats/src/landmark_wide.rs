@@ -104,6 +104,9 @@ pub fn coordinate(column: &str) -> Option<(FileLandmark, Axis)> {
     None
 }
 
+/// One landmark's columns in a wide header: the landmark, its x column, its y column.
+pub type Pair = (FileLandmark, usize, usize);
+
 /// The coordinate columns of a header: one `(landmark, x column, y column)` per landmark,
 /// numbered landmarks first in number order, then named ones in file order. `Ok(None)` when
 /// the header has no coordinate column (not a wide table); `skip` are columns that are
@@ -112,7 +115,7 @@ pub fn layout(
     source: &Arc<SourceFile>,
     header: &[String],
     skip: &[usize],
-) -> Result<Option<Vec<(FileLandmark, usize, usize)>>, Failure> {
+) -> Result<Option<Vec<Pair>>, Failure> {
     let fatal = |msg: String| Failure::fatal(source, Loc::Line(1), msg);
     // (landmark, x, y) as found.
     let mut found: Vec<(FileLandmark, Option<usize>, Option<usize>)> = Vec::new();
@@ -172,7 +175,7 @@ pub fn layout(
             "a wide table has two columns per landmark (`1_x`, `1_y`; `x1`, `y1`; `LM1_x`, `LM1_y`; `name_x`, `name_y`)",
         ));
     }
-    let mut pairs: Vec<(FileLandmark, usize, usize)> = found
+    let mut pairs: Vec<Pair> = found
         .into_iter()
         .map(|(l, x, y)| (l, x.unwrap_or(0), y.unwrap_or(0)))
         .collect();
@@ -181,7 +184,7 @@ pub fn layout(
         FileLandmark::Number(n) => (0, *n),
         FileLandmark::Name(_) => (1, 0),
     });
-    let numbers: Vec<&(FileLandmark, usize, usize)> = pairs
+    let numbers: Vec<&Pair> = pairs
         .iter()
         .filter(|(l, _, _)| matches!(l, FileLandmark::Number(_)))
         .collect();
@@ -248,7 +251,7 @@ impl WideSpecimens {
         source: &Arc<SourceFile>,
         reader: csv::Reader<Box<dyn Read + Send>>,
         original: &[String],
-        pairs: Vec<(FileLandmark, usize, usize)>,
+        pairs: Vec<Pair>,
         names: &ColumnNames,
     ) -> Result<Self, Failure> {
         let specimen = ColumnNames::find(original, &names.specimen).ok_or_else(|| {

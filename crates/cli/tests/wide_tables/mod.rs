@@ -300,8 +300,7 @@ fn input_errors_name_the_map_and_what_to_write() {
     let map = std::fs::read_to_string(root().join(WIDE_MAP)).unwrap();
     let cases = [
         (
-            map.replace("scale = \"V2\"", "scale = \"V3\"")
-                .replace("\nscale_is", "\nscale_is"),
+            map.replace("scale = \"V2\"", "scale = \"V3\""),
             "says `scale` is column `V3`, which this file lacks",
             "The header has `FishEc`, `Lake`, `Quality`, `V1`, `V2` and 50 coordinate columns",
         ),
