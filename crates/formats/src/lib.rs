@@ -82,6 +82,23 @@ pub fn csv_header(
         .collect())
 }
 
+/// The 1-based line of a CSV's header, once [`csv_header`] has read it (after `#` comment
+/// lines, it is not line 1): the reader stands at the start of the line after it (the csv
+/// crate's header record says line 1 whatever comments precede it). A header without a line
+/// end after it (a file of only a header) is reported a line early.
+pub fn csv_header_line(reader: &csv::Reader<Box<dyn std::io::Read + Send>>) -> usize {
+    (reader.position().line() as usize).saturating_sub(1).max(1)
+}
+
+/// `f` with the header's line in place of line 1 when it is about `source`'s header (the
+/// readers say line 1 for their header).
+fn at_header(mut f: Failure, source: &std::sync::Arc<SourceFile>, line: usize) -> Failure {
+    if std::sync::Arc::ptr_eq(&f.source, source) && f.loc == Loc::Line(1) {
+        f.loc = Loc::Line(line);
+    }
+    f
+}
+
 /// The raw specimens of one input, in file order.
 pub type SpecimenStream = Box<dyn Iterator<Item = Result<RawSpecimen, Failure>> + Send>;
 
@@ -209,6 +226,7 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
     };
     let mut extra = group_columns::GroupColumns::default();
     let mut header_names: Vec<String> = Vec::new();
+    let mut header_line = 1;
     // A parameter table: lengths, which neither a scale nor the y axis changes.
     let mut table = false;
     let (source, specimens): (_, SpecimenStream) = match format {
@@ -240,6 +258,8 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             let source = SourceFile::streamed(path);
             let mut reader = csv_reader(Box::new(std::io::BufReader::with_capacity(1 << 16, file)));
             let header = csv_header(&source, &mut reader)?;
+            header_line = csv_header_line(&reader);
+            let here = |f: Failure| at_header(f, &source, header_line);
             let names = opts
                 .input
                 .as_ref()
@@ -272,19 +292,21 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             let wide = if landmarks {
                 None
             } else {
-                landmark_wide::layout(&source, &header, &skip)?
+                landmark_wide::layout(&source, &header, &skip).map_err(here)?
             };
             if landmarks || wide.is_some() {
-                names.check_declared(&source, &header)?;
+                names.check_declared(&source, &header).map_err(here)?;
             }
             let stream: SpecimenStream = if landmarks {
                 let stream =
-                    landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)?;
+                    landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)
+                        .map_err(here)?;
                 extra = stream.extra().clone();
                 Box::new(stream)
             } else if let Some(pairs) = wide {
                 let stream =
-                    landmark_wide::WideSpecimens::new(&source, reader, &header, pairs, &names)?;
+                    landmark_wide::WideSpecimens::new(&source, reader, &header, pairs, &names)
+                        .map_err(here)?;
                 extra = stream.extra().clone();
                 Box::new(stream)
             } else {
@@ -310,7 +332,8 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                     &opts.parameter_keys,
                     &opts.parameter_aliases,
                     opts.input.as_deref(),
-                )?;
+                )
+                .map_err(here)?;
                 extra = stream.extra().clone();
                 Box::new(stream)
             };
@@ -322,13 +345,10 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         input.check(opts.units.as_deref(), table)?;
     }
     let specimens = match opts.input.as_ref().filter(|i| i.transforms() && !table) {
-        Some(input) => Box::new(input::Declared::new(
-            specimens,
-            &source,
-            input,
-            extra.names(),
-            &header_names,
-        )?) as SpecimenStream,
+        Some(input) => Box::new(
+            input::Declared::new(specimens, &source, input, extra.names(), &header_names)
+                .map_err(|f| at_header(f, &source, header_line))?,
+        ) as SpecimenStream,
         None => specimens,
     };
     let mut header = SetHeader::new(source, At::new(mechanism, Loc::Unknown));
@@ -346,4 +366,21 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
     header.group_columns = extra.names().to_vec();
     header.species_column = extra.has_species();
     Ok(Input { header, specimens })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_line_counts_comment_lines() {
+        let mut reader = csv_reader(Box::new(&b"# one\n# two\nspecimen,x\na,1\n"[..]));
+        let src = SourceFile::streamed("t.csv");
+        let header = csv_header(&src, &mut reader).unwrap();
+        assert_eq!(header, ["specimen", "x"]);
+        assert_eq!(csv_header_line(&reader), 3);
+        let mut reader = csv_reader(Box::new(&b"specimen,x\r\na,1\r\n"[..]));
+        csv_header(&src, &mut reader).unwrap();
+        assert_eq!(csv_header_line(&reader), 1);
+    }
 }

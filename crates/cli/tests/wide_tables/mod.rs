@@ -397,8 +397,11 @@ fn role_word_columns_stop_the_run_with_the_input_columns_to_write() {
     let (code, out, err) = run(jawlink().args(["run", &path, "-m", "opercular"]));
     assert_eq!(code, Some(2), "{err}");
     assert!(out.is_empty());
+    // At the header's line, after the file's five comment lines.
     assert!(
-        err.contains("columns `Fixed`, `Input`, `Coupler`, `Output` name links by role"),
+        err.contains(
+            "calipers.csv:6: columns `Fixed`, `Input`, `Coupler`, `Output` name links by role"
+        ),
         "{err}"
     );
     for line in [
