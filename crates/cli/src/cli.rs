@@ -20,20 +20,39 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Simulate every specimen and print a summary table.
+    #[command(
+        after_help = "Inputs: docs/specimen-sets.md. Outputs (summary.csv, summary-long.csv, steps.csv, results.json, figures): docs/cli.md#jawlink-run-file and docs/specimen-sets.md#tables-csv; with --digitization-error: docs/uncertainty.md#outputs"
+    )]
     Run(RunArgs),
     /// Validate inputs and print each link's and muscle's initial length and angle.
+    #[command(
+        after_help = "Inputs: docs/specimen-sets.md. Outputs: docs/cli.md#jawlink-check-file"
+    )]
     Check(CheckArgs),
     /// Compare KT across species and mechanisms.
+    #[command(
+        after_help = "Outputs (survey.csv, decoupling.csv, survey.svg): docs/cli.md#jawlink-survey-file; with --digitization-error: docs/uncertainty.md#3-surveys-with-measurement-error"
+    )]
     Survey(SurveyArgs),
     /// List the registered mechanisms: landmarks, parameters, summary keys.
     Mechanisms,
     /// Convert a tpsDig or landmark CSV file into a specimen-set TOML.
+    #[command(after_help = "The sets it writes: docs/specimen-sets.md#specimen-sets-toml")]
     Import(ImportArgs),
     /// Test oral-pharyngeal functional decoupling across species (OLS, PIC, PGLS).
+    #[command(
+        after_help = "Outputs (species.csv, regressions.csv, excluded.csv, decouple.json, figures): docs/decoupling.md#outputs"
+    )]
     Decouple(DecoupleArgs),
     /// Repeatability and digitization error from specimens digitized more than once.
+    #[command(
+        after_help = "Outputs (repeatability.csv, digitization-error.csv): docs/uncertainty.md#output"
+    )]
     Repeatability(crate::commands::repeatability::RepeatabilityArgs),
     /// Measure strikes digitized frame by frame (tpsDig, DeepLabCut, SLEAP, tidy CSV).
+    #[command(
+        after_help = "Outputs (frames.csv, summary.csv, strikes.csv, kinematics.json, figures): docs/kinematics.md#outputs"
+    )]
     Kinematics(KinematicsArgs),
 }
 

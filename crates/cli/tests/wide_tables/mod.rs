@@ -506,3 +506,38 @@ fn a_coordinate_looking_grouping_column_of_a_long_table_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn each_command_s_help_points_at_the_doc_of_its_own_outputs() {
+    for (command, doc, heading) in [
+        (
+            "run",
+            "docs/cli.md#jawlink-run-file",
+            "## `jawlink run FILE...`",
+        ),
+        (
+            "check",
+            "docs/cli.md#jawlink-check-file",
+            "## `jawlink check FILE...`",
+        ),
+        (
+            "survey",
+            "docs/cli.md#jawlink-survey-file",
+            "## `jawlink survey FILE...`",
+        ),
+        (
+            "import",
+            "docs/specimen-sets.md#specimen-sets-toml",
+            "## Specimen sets (TOML)",
+        ),
+        ("decouple", "docs/decoupling.md#outputs", "## Outputs"),
+        ("repeatability", "docs/uncertainty.md#output", "### Output"),
+        ("kinematics", "docs/kinematics.md#outputs", "## Outputs"),
+    ] {
+        let (_, help, _) = run(jawlink().args([command, "--help"]));
+        assert!(help.contains(doc), "{command}: {help}");
+        let file = doc.split('#').next().unwrap();
+        let text = std::fs::read_to_string(root().join(file)).unwrap();
+        assert!(text.lines().any(|l| l == heading), "{file}: {heading}");
+    }
+}
