@@ -987,6 +987,10 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     let loaded = ctx.load(&args.input);
     let mut errors: Vec<Failure> = ctx.load_failures.clone();
     let mut data: BTreeMap<String, SpeciesData> = BTreeMap::new();
+    // Species names that differ only in case are one species (the first spelling's), with a
+    // warning: lower-cased name -> the key of `data`, and the (kept, other) spellings met.
+    let mut folded: BTreeMap<String, String> = BTreeMap::new();
+    let mut case_variants: std::collections::BTreeSet<(String, String)> = Default::default();
     let mut used = [false, false];
     errors.extend(simulate_each(
         ctx,
@@ -1009,12 +1013,18 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
                     continue;
                 };
                 let name = species_of(set, outcome);
-                let entry = data
-                    .entry(match_name(&name))
-                    .or_insert_with(|| SpeciesData {
-                        name,
-                        ..SpeciesData::default()
-                    });
+                let matched = match_name(&name);
+                let key = folded
+                    .entry(matched.to_lowercase())
+                    .or_insert_with(|| matched.clone())
+                    .clone();
+                if key != matched {
+                    case_variants.insert((key.clone(), matched));
+                }
+                let entry = data.entry(key).or_insert_with(|| SpeciesData {
+                    name,
+                    ..SpeciesData::default()
+                });
                 let list = if slot == 0 {
                     &mut entry.a
                 } else {
@@ -1024,6 +1034,11 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
             }
         },
     ));
+    for (kept, other) in &case_variants {
+        eprintln!(
+            "warning: species `{kept}` and `{other}` differ only in case: analysed as one species, `{kept}`; write one name"
+        );
+    }
     // An unreadable input was reported (exit 2); the others are still analysed, as in `survey`.
     for (slot, q) in [&a, &b].into_iter().enumerate() {
         if !used[slot] {

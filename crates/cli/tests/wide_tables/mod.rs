@@ -541,3 +541,61 @@ fn each_command_s_help_points_at_the_doc_of_its_own_outputs() {
         assert!(text.lines().any(|l| l == heading), "{file}: {heading}");
     }
 }
+
+#[test]
+fn decouple_reads_species_differing_only_in_case_as_one_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut paths = Vec::new();
+    for entry in std::fs::read_dir(root().join("fixtures/decoupling")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let name = path.file_name().unwrap().to_str().unwrap().to_owned();
+            let mut text = std::fs::read_to_string(&path).unwrap();
+            if name == "pharyngeal-cichla-ocellaris.toml" {
+                text = text.replace(
+                    "species = \"Cichla ocellaris\"",
+                    "species = \"cichla Ocellaris\"",
+                );
+            }
+            paths.push(write(&dir, &name, &text));
+        }
+    }
+    paths.sort();
+    let species = |stdout: &str| -> Vec<(String, u64, u64)> {
+        let v: serde_json::Value = serde_json::from_str(stdout).unwrap();
+        v["species"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                (
+                    s["species"].as_str().unwrap().to_owned(),
+                    s["a"]["n"].as_u64().unwrap_or(0),
+                    s["b"]["n"].as_u64().unwrap_or(0),
+                )
+            })
+            .collect()
+    };
+    let (code, stdout, stderr) = run(jawlink().arg("decouple").args(&paths).args(["-f", "json"]));
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains(
+            "warning: species `Cichla ocellaris` and `cichla Ocellaris` differ only in case: analysed as one species"
+        ),
+        "{stderr}"
+    );
+    let (_, original, _) = run(jawlink()
+        .arg("decouple")
+        .args(fixtures_of("fixtures/decoupling"))
+        .args(["-f", "json"]));
+    assert_eq!(species(&stdout), species(&original));
+    assert!(
+        species(&stdout)
+            .iter()
+            .any(|(s, a, b)| s == "Cichla ocellaris" && *a > 0 && *b > 0)
+    );
+}
+
+fn fixtures_of(dir: &str) -> Vec<String> {
+    super::fixtures(dir, ".toml")
+}
