@@ -12,6 +12,7 @@ use proptest::prelude::*;
 mod grouping;
 mod lab_data;
 mod tps_records;
+mod wide_tables;
 
 /// The workspace root (fixture paths in outputs are relative to it).
 fn root() -> PathBuf {
