@@ -11,6 +11,7 @@ use proptest::prelude::*;
 
 mod grouping;
 mod lab_data;
+mod tired_files;
 mod tps_records;
 mod wide_tables;
 

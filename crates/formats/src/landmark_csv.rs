@@ -112,7 +112,7 @@ impl CsvSpecimens {
     /// The next row, `None` at the end. The id and replicate are only allocated when they
     /// differ from `current`.
     fn row(&mut self, current: (&str, &str)) -> Option<Result<Row, Failure>> {
-        match self.reader.read_byte_record(&mut self.record) {
+        match crate::read_filled(&mut self.reader, &mut self.record) {
             Ok(false) => None,
             Err(e) => {
                 let line = e
@@ -123,7 +123,7 @@ impl CsvSpecimens {
                 Some(Err(f))
             }
             Ok(true) => {
-                let line = self.record.position().map_or(0, |p| p.line() as usize);
+                let line = crate::record_line(&self.reader);
                 let loc = Loc::Line(line);
                 // Fields are trimmed here: cheaper than the reader's record-rebuilding trim.
                 let field = |i: usize| {
@@ -169,7 +169,7 @@ impl CsvSpecimens {
     /// row (one specimen, one species).
     fn disagreeing_cells(&self, raw: &RawSpecimen) -> Option<Failure> {
         let (species, groups) = self.cells()?;
-        let line = self.record.position().map_or(0, |p| p.line() as usize);
+        let line = crate::record_line(&self.reader);
         if species != raw.species {
             return Some(Failure::new(
                 &self.source,

@@ -375,7 +375,7 @@ impl Iterator for WideSpecimens {
 
     fn next(&mut self) -> Option<Self::Item> {
         while !self.done {
-            match self.reader.read_byte_record(&mut self.record) {
+            match crate::read_filled(&mut self.reader, &mut self.record) {
                 Ok(false) => self.done = true,
                 Err(e) => {
                     let line = e
@@ -389,10 +389,7 @@ impl Iterator for WideSpecimens {
                     )));
                 }
                 Ok(true) => {
-                    if self.record.iter().all(|c| c.trim_ascii().is_empty()) {
-                        continue;
-                    }
-                    let line = self.record.position().map_or(0, |p| p.line() as usize);
+                    let line = crate::record_line(&self.reader);
                     let r = self.specimen(line);
                     if let Err(f) = &r {
                         self.done = f.severity == Severity::Fatal;

@@ -25,6 +25,7 @@ pub mod group_columns;
 pub mod input;
 pub mod landmark_csv;
 pub mod landmark_wide;
+pub mod line_endings;
 pub mod parameter_table;
 pub mod set;
 pub mod toml_set;
@@ -57,7 +58,8 @@ pub struct ReadOptions {
 }
 
 /// A CSV reader as every CSV input is read: `#` comments, ragged rows allowed (reported per
-/// row), headers trimmed.
+/// row), headers trimmed, any line ending (read as `\n`, so that line numbers are the file's:
+/// [`line_endings`]).
 pub fn csv_reader(
     input: Box<dyn std::io::Read + Send>,
 ) -> csv::Reader<Box<dyn std::io::Read + Send>> {
@@ -65,7 +67,23 @@ pub fn csv_reader(
         .trim(csv::Trim::Headers)
         .flexible(true)
         .comment(Some(b'#'))
-        .from_reader(input)
+        .from_reader(Box::new(line_endings::Lf::new(input)))
+}
+
+/// Reads the next record that is not blank into `record`; `Ok(false)` at the end. A row of
+/// empty cells (a spreadsheet's `,,,`) is skipped like a blank line.
+pub(crate) fn read_filled(
+    reader: &mut csv::Reader<Box<dyn std::io::Read + Send>>,
+    record: &mut csv::ByteRecord,
+) -> csv::Result<bool> {
+    loop {
+        if !reader.read_byte_record(record)? {
+            return Ok(false);
+        }
+        if !record.iter().all(|c| c.trim_ascii().is_empty()) {
+            return Ok(true);
+        }
+    }
 }
 
 /// The header of a CSV input, each name trimmed.
@@ -83,10 +101,16 @@ pub fn csv_header(
 }
 
 /// The 1-based line of a CSV's header, once [`csv_header`] has read it (after `#` comment
-/// lines, it is not line 1): the reader stands at the start of the line after it (the csv
-/// crate's header record says line 1 whatever comments precede it). A header without a line
-/// end after it (a file of only a header) is reported a line early.
+/// lines, it is not line 1; [`record_line`]).
 pub fn csv_header_line(reader: &csv::Reader<Box<dyn std::io::Read + Send>>) -> usize {
+    record_line(reader)
+}
+
+/// The 1-based line of the record a [`csv_reader`] has just read. The csv crate's own record
+/// position is where its read began, before the blank and `#` lines it skipped; the reader
+/// stands at the start of the line after the record instead, its line end consumed (the
+/// [`line_endings`] wrapper makes every ending one `\n` and ends the last line).
+pub fn record_line(reader: &csv::Reader<Box<dyn std::io::Read + Send>>) -> usize {
     (reader.position().line() as usize).saturating_sub(1).max(1)
 }
 
@@ -263,6 +287,18 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             let mut reader = csv_reader(Box::new(std::io::BufReader::with_capacity(1 << 16, file)));
             let header = csv_header(&source, &mut reader)?;
             header_line = csv_header_line(&reader);
+            if let [only] = &header[..] {
+                if only.contains(';') {
+                    return Err(Failure::fatal(
+                        &source,
+                        Loc::Line(header_line),
+                        format!("the columns are separated by `;`, not `,`: `{only}`"),
+                    )
+                    .with_help(
+                        "a spreadsheet in a comma-decimal locale wrote it; save it as CSV with `,` between columns and `.` in numbers (LibreOffice: Save As, Text CSV, field delimiter `,`)",
+                    ));
+                }
+            }
             let here = |f: Failure| at_header(f, &source, header_line);
             let names = opts
                 .input

@@ -284,7 +284,7 @@ impl Iterator for ParameterSpecimens {
         if self.done {
             return None;
         }
-        match self.reader.read_byte_record(&mut self.record) {
+        match crate::read_filled(&mut self.reader, &mut self.record) {
             Ok(false) => {
                 self.done = true;
                 None
@@ -299,7 +299,7 @@ impl Iterator for ParameterSpecimens {
                 Some(Err(f))
             }
             Ok(true) => {
-                let line = self.record.position().map_or(0, |p| p.line() as usize);
+                let line = crate::record_line(&self.reader);
                 let r = self.specimen(line);
                 if let Err(f) = &r {
                     self.done = f.severity == Severity::Fatal;
