@@ -31,6 +31,8 @@ pub struct PreparedSet {
     map: Option<ResolvedMap>,
     /// Whether the set was already warned about a role-named length ([`warn_role_names`]).
     role_warning: Arc<std::sync::atomic::AtomicBool>,
+    /// Whether the set was already warned about a landmark at tpsDig's (-1, -1) marker.
+    marker_warning: Arc<std::sync::atomic::AtomicBool>,
     /// The names the mechanism's parameters are given by, for one lookup per parameter.
     names: ParameterNames,
     /// A table's parameter columns as its first good row resolved them ([`TableColumns`]).
@@ -312,6 +314,7 @@ pub fn prepare(
         overrides: checked,
         map,
         role_warning,
+        marker_warning: Arc::default(),
         names,
         columns: TableColumns::default(),
         selected: None,
@@ -531,6 +534,11 @@ pub fn specimen(set: &PreparedSet, raw: &RawSpecimen) -> Result<Specimen, Failur
             out.landmarks.insert(name, Point::new(x, y));
         }
     }
+    // A tpsDig file notes its own markers (`formats::tps`); other files are streamed, so the
+    // first one is named here.
+    if !set.header.positional {
+        warn_missing_marker(set, &raw.id, &out.landmarks);
+    }
     out.parameters = set.set_parameters.clone();
     if !set.columns.merge(&raw.parameters, &mut out.parameters) {
         let theirs = |key: &str| another_mechanisms(set.map.as_ref(), &set.names, key);
@@ -554,6 +562,23 @@ pub fn specimen(set: &PreparedSet, raw: &RawSpecimen) -> Result<Specimen, Failur
         out.parameters.insert(key.clone(), value.clone());
     }
     Ok(out)
+}
+
+/// Warns once per set when a landmark sits at exactly (-1, -1), tpsDig's missing-landmark
+/// marker, which a converted file carries as a coordinate (a lake's KTs of 0.19 to 23.5 came
+/// from such landmarks).
+fn warn_missing_marker(set: &PreparedSet, id: &str, landmarks: &BTreeMap<String, Point>) {
+    use std::sync::atomic::Ordering;
+    let Some((name, _)) = landmarks.iter().find(|(_, p)| p.x == -1.0 && p.y == -1.0) else {
+        return;
+    };
+    if set.marker_warning.swap(true, Ordering::Relaxed) {
+        return;
+    }
+    say!(
+        "warning: {}: specimen `{id}`: landmark `{name}` is at exactly (-1, -1), tpsDig's missing-landmark marker, and is read as a coordinate (further ones in this file are not listed); if it marks a missing landmark, leave its cells empty",
+        set.label()
+    );
 }
 
 /// The mechanism's landmarks of a mapped specimen: each map line's file landmark looked up

@@ -78,3 +78,27 @@ fn a_semicolon_table_says_so() {
     assert!(err.contains("separated by `;`"), "{err}");
     assert_eq!(error_line(&err), 1);
 }
+
+/// A landmark at exactly (-1, -1), tpsDig's missing marker carried into a CSV, is read as a
+/// coordinate with a warning naming the specimen and the landmark.
+#[test]
+fn the_missing_marker_in_a_csv_is_named() {
+    let base = std::fs::read_to_string(
+        super::root().join("fixtures/reference/grubich-westneat-2006-landmarks.csv"),
+    )
+    .unwrap()
+    .replacen("fish,", "specimen,", 1);
+    let text: Vec<String> = base
+        .lines()
+        .map(|l| match l.starts_with("3,5,") {
+            true => "3,5,-1,-1".to_owned(),
+            false => l.to_owned(),
+        })
+        .collect();
+    let (_, err) = run(&(text.join("\n") + "\n"));
+    assert!(
+        err.contains("specimen `3`: landmark `eb4_fulcrum` is at exactly (-1, -1)"),
+        "{err}"
+    );
+    assert_eq!(err.matches("(-1, -1)").count(), 1, "{err}");
+}
