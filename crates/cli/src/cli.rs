@@ -233,6 +233,11 @@ pub struct DecoupleArgs {
     /// into this directory.
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Name these species in the figures, beside the ones named anyway (the extremes and
+    /// largest residuals): comma-separated or repeated, matched as tree tips are (trimmed,
+    /// `_` as a space).
+    #[arg(long, value_name = "SPECIES,...", value_delimiter = ',')]
+    pub label: Vec<String>,
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,

@@ -1181,10 +1181,7 @@ output_pivot = [4.000, 0.000]
         for l in &labels {
             let text = text_of(l);
             let italic = l.attribute("font-style") == Some("italic");
-            assert!(
-                text.parse::<usize>().is_ok() || italic,
-                "{name}: taxon {text} upright"
-            );
+            assert!(italic, "{name}: taxon {text} upright");
         }
     }
 
@@ -1334,6 +1331,158 @@ output_pivot = [4.000, 0.000]
                 "{name}"
             );
             species_labels_keep_clear(name, &doc);
+        }
+    }
+
+    /// `decouple --out` on `n` species made of the bundled fixture's six (each set copied
+    /// under new names, so species share positions exactly) with a spread covariate.
+    fn many_species_figures(n: usize, extra: &[&str]) -> (Vec<(String, String)>, String) {
+        let dir = tempfile::tempdir().unwrap();
+        let mut inputs = Vec::new();
+        let mut covariates = String::from("species,diet_breadth\n");
+        for i in 0..n {
+            let species = format!("Genus{:02} species{i:03}", i / 5);
+            let stem = [
+                "cheilinus-chlorourus",
+                "cichla-ocellaris",
+                "haemulon-sciurus",
+                "lutjanus-griseus",
+                "micropogonias-undulatus",
+                "sciaenops-ocellatus",
+            ][i % 6];
+            for mech in ["oral", "pharyngeal"] {
+                let path = root().join(format!("fixtures/decoupling/{mech}-{stem}.toml"));
+                let text = std::fs::read_to_string(path).unwrap();
+                let text: String = text
+                    .lines()
+                    .map(|l| {
+                        if l.starts_with("species = ") {
+                            format!("species = \"{species}\"")
+                        } else {
+                            l.to_owned()
+                        }
+                    })
+                    .collect::<Vec<_>>()
+                    .join("\n");
+                let path = dir.path().join(format!("{mech}-{i}.toml"));
+                std::fs::write(&path, text).unwrap();
+                inputs.push(path);
+            }
+            covariates.push_str(&format!("{species},{}\n", (i as f64 * 0.618_034).fract()));
+        }
+        let cov = dir.path().join("covariates.csv");
+        std::fs::write(&cov, covariates).unwrap();
+        let out_dir = dir.path().join("out");
+        let out = jawlink()
+            .arg("decouple")
+            .args(&inputs)
+            .arg("--covariates")
+            .arg(&cov)
+            .args(["--bootstrap", "200"])
+            .args(extra)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut svgs: Vec<(String, String)> = std::fs::read_dir(&out_dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "svg"))
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read_to_string(&p).unwrap())
+            })
+            .collect();
+        svgs.sort();
+        (svgs, String::from_utf8_lossy(&out.stderr).into_owned())
+    }
+
+    /// Issue 23 item 3 through the command: at 150 species (25 at each of six positions) a
+    /// dozen species are named and every `--label` one, no two texts overlap, none leaves
+    /// the canvas, the notes and legend are shorter than the plot; an unknown `--label` name
+    /// is a warning naming the closest species.
+    #[test]
+    fn decouple_names_the_species_asked_for_among_many() {
+        let asked = [
+            "Genus03 species017",
+            "Genus20_species100",
+            "Genus29 species149",
+        ];
+        let label = format!("{},Nomen nudum", asked.join(","));
+        for width in [None, Some("85mm")] {
+            let mut extra = vec!["--label", label.as_str()];
+            if let Some(w) = width {
+                extra.extend(["--figure-width", w, "--font-size", "7"]);
+            }
+            let (svgs, stderr) = many_species_figures(150, &extra);
+            assert!(
+                stderr.contains("warning: --label `Nomen nudum`: no species of that name"),
+                "{stderr}"
+            );
+            assert_eq!(svgs.len(), 2);
+            for (name, svg) in &svgs {
+                let doc = Document::parse(svg).unwrap();
+                let named: Vec<(String, &str)> = doc
+                    .descendants()
+                    .filter(|n| n.attribute("class") == Some("species-label"))
+                    .map(|n| (text_of(&n), n.attribute("data-why").unwrap_or("")))
+                    .collect();
+                assert!(named.len() <= 12 + asked.len(), "{name}: {named:?}");
+                for a in asked {
+                    let a = a.replace('_', " ");
+                    assert!(
+                        named.iter().any(|(t, why)| *t == a && *why == "asked"),
+                        "{name} {width:?}: {a} not named in {named:?}"
+                    );
+                }
+                let boxes = text_boxes(&doc);
+                for (i, (ta, a)) in boxes.iter().enumerate() {
+                    for (tb, b) in &boxes[i + 1..] {
+                        assert!(!overlap(*a, *b), "{name} {width:?}: {ta:?} on {tb:?}");
+                    }
+                }
+                let v: Vec<f64> = doc
+                    .root_element()
+                    .attribute("viewBox")
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|s| s.parse().unwrap())
+                    .collect();
+                for (t, b) in &boxes {
+                    assert!(
+                        b.0 >= -0.5 && b.1 >= -0.5 && b.2 <= v[2] + 0.5 && b.3 <= v[3] + 0.5,
+                        "{name} {width:?}: {t:?} off the canvas"
+                    );
+                }
+                let frame_h = doc
+                    .descendants()
+                    .find(|n| {
+                        n.has_tag_name("rect")
+                            && n.attribute("stroke") == Some("#222")
+                            && n.attribute("fill") == Some("none")
+                    })
+                    .map(|n| num(&n, "height"))
+                    .unwrap();
+                let under: Vec<&Rect> = boxes
+                    .iter()
+                    .filter(|(t, _)| t.starts_with("Named:") || t.starts_with("No "))
+                    .map(|(_, b)| b)
+                    .collect();
+                let notes_h: f64 = under.iter().map(|b| b.3 - b.1).sum();
+                assert!(
+                    !under.is_empty() && notes_h <= frame_h,
+                    "{name}: notes {notes_h}"
+                );
+                assert!(
+                    svg_texts(svg).iter().any(|t| t.contains("of 150 species")),
+                    "{name}"
+                );
+            }
         }
     }
 

@@ -287,6 +287,10 @@ fn draw_swatch(doc: &mut SvgDoc, swatch: Swatch, (x, mid): (f64, f64), sw: f64, 
     }
 }
 
+/// Distance between the baselines of title lines, in body font sizes: the title is set at
+/// 1.2× and its text box (descenders included) is 1.25 of its font high.
+pub(crate) const TITLE_PITCH: f64 = 1.55;
+
 /// The SVG pattern used by [`Swatch::Hatch`] and the marked regions (`fill="url(#hatch)"`).
 /// Draws wrapped title lines from `title_y` and subtitle lines from `subtitle_y`, centred on
 /// `x`, at the sizes every chart uses (titles 1.2×, subtitles 0.95× the body font `f`).
@@ -300,7 +304,7 @@ pub(crate) fn draw_headings(
     let lines = title
         .iter()
         .enumerate()
-        .map(|(i, l)| (l, title_y + i as f64 * f * 1.45, f * 1.2, "title"))
+        .map(|(i, l)| (l, title_y + i as f64 * f * TITLE_PITCH, f * 1.2, "title"))
         .chain(
             subtitle
                 .iter()

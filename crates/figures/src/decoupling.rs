@@ -2,18 +2,21 @@
 //! and the line of equality, and the per-species difference against a covariate with its
 //! bootstrap interval and the fitted OLS and PGLS lines.
 //!
-//! Both are hand-drawn on [`Axes`] in the figures' style. Species names stand beside their
-//! points, each at the nearest spot that covers no marker, bar, line or other name
-//! ([`place`]); when one name finds no such spot, every point is numbered instead and a key
-//! under the figure names the species. Taxa are set in italics.
+//! Both are hand-drawn on [`Axes`] in the figures' style, for a handful of species or a
+//! thousand: every species is a point, and the species a reader looks for are named
+//! (`species_labels`: the extremes, the largest residuals and those asked for; all of a
+//! dozen or fewer), each at the nearest spot that covers no marker, bar, line or other name;
+//! a note says how many are named and why. Taxa are set in italics.
 
 use super::chart::{
-    Axes, Swatch, draw_headings, draw_marker, extent, legend_rows, padded, y_tick_width,
+    Axes, Swatch, TITLE_PITCH, draw_headings, draw_marker, extent, legend_rows, padded,
+    y_tick_width,
 };
-use super::labels::{Line, Obstacles, Placement, Rect, cost, crosses, place, text_box};
-use super::style::{
-    DASHES, FigureStyle, Marker, SERIES_COLOURS, is_taxon, lower_first, pick, text_width, wrap_runs,
+use super::labels::{Line, Rect};
+use super::species_labels::{
+    Drawn, LABEL_EM, Label, Why, choose, draw_labels, naming_note, place_labels,
 };
+use super::style::{DASHES, FigureStyle, Marker, SERIES_COLOURS, lower_first, pick, wrap_runs};
 use super::svg::{SvgDoc, drawable, message_svg, num, plain};
 
 /// One species' means (and SDs) of the two quantities.
@@ -87,6 +90,8 @@ struct Page<'a> {
     y: (f64, f64),
     /// A square frame when the height follows from the width (shared ranges).
     square: bool,
+    /// Room for at least this many note lines (kept while the species labels settle).
+    min_note_lines: usize,
 }
 
 /// Where everything of a [`Page`] goes.
@@ -113,7 +118,7 @@ fn layout(page: &Page, style: &FigureStyle) -> Layout {
     let title_lines = wrap_runs(&[(page.title.as_str(), false)], inner, f * 1.2);
     let subtitle_lines = wrap_runs(&[(page.subtitle.as_str(), false)], inner, f * 0.95);
     let title_y = margin + f * 1.2;
-    let subtitle_y = title_y + title_lines.len() as f64 * f * 1.45;
+    let subtitle_y = title_y + title_lines.len() as f64 * f * TITLE_PITCH;
     let legend_top = subtitle_y + (subtitle_lines.len().max(1) as f64 - 1.0) * f * 1.2 + f * 0.6;
     let (_, legend_h) = legend_rows(None, &page.entries, (margin, legend_top), inner, f);
     let frame_top = legend_top + legend_h + f * 0.5;
@@ -126,7 +131,7 @@ fn layout(page: &Page, style: &FigureStyle) -> Layout {
             wrap_runs(&r, inner, note_font)
         })
         .collect();
-    let notes_h = note_lines.len() as f64 * note_font * 1.3;
+    let notes_h = note_lines.len().max(page.min_note_lines) as f64 * note_font * 1.3;
     let below_axis = 4.0 + f * 0.9 * 1.05 + f * 1.9;
     // The left margin holds the y ticks, whose number depends on the frame's height.
     let left_for = |h: f64| margin + f * 1.3 + y_tick_width(page.y, h, f * 0.9) + 11.0;
@@ -193,283 +198,90 @@ fn draw_page(lay: &Layout, page: &Page, style: &FigureStyle) -> SvgDoc {
     doc
 }
 
-/// A species label: its text (the name, or its number when names do not fit), the species
-/// and where it goes.
-struct Label {
-    text: String,
-    species: String,
-    at: Placement,
-    /// A thin line from the point to a name set further off.
-    leader: Option<Line>,
+/// How a figure chooses the species it names: the residual of every point (its distance
+/// from the figure's reference line), the words for them, and the species asked for.
+struct Naming<'n> {
+    residuals: Vec<f64>,
+    what: &'n str,
+    asked: &'n [String],
 }
 
-/// Leaders keep at least this angle (20°) from horizontal and vertical.
-const LEADER_MIN_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
-
-/// Whether two segments cross (touching ends do not count).
-fn segments_cross((p, q): Line, (a, b): Line) -> bool {
-    let side = |o: (f64, f64), u: (f64, f64), v: (f64, f64)| {
-        (u.0 - o.0) * (v.1 - o.1) - (u.1 - o.1) * (v.0 - o.0)
-    };
-    let (d1, d2) = (side(a, b, p), side(a, b, q));
-    let (d3, d4) = (side(p, q, a), side(p, q, b));
-    d1 * d2 < 0.0 && d3 * d4 < 0.0
-}
-
-/// Distances (px, scaled with the font) of the spots further off, reached by a leader.
-const LEADER_RINGS: &[f64] = &[30.0, 42.0, 56.0, 72.0, 90.0, 112.0, 140.0];
-
-/// A clear spot further from point `i` at `at` than [`place`] looks, in 16 directions, with
-/// a leader from the marker's edge (radius `r`) to the box. The leader crosses no marker or
-/// label, keeps off the horizontal and vertical (the point's own bars) and runs along no
-/// drawn line; of the spots left the nearest with the fewest crossed lines wins.
-fn place_far(
-    i: usize,
-    at: (f64, f64),
-    (w, h): (f64, f64),
-    r: f64,
-    bounds: Rect,
-    obstacles: &Obstacles,
-) -> Option<(Placement, Rect, Line)> {
-    let scale = h / 11.0;
-    let mut best: Option<(f64, Placement, Rect, Line)> = None;
-    for (ring_no, ring) in LEADER_RINGS.iter().enumerate() {
-        for k in 0..16 {
-            let a = k as f64 * std::f64::consts::PI / 8.0 + std::f64::consts::PI / 4.0;
-            let (dx, dy) = (a.cos(), -a.sin());
-            let cx = at.0 + dx * (ring * scale + w / 2.0);
-            let cy = at.1 + dy * (ring * scale + h / 2.0);
-            let (x, y) = (cx, cy + 0.375 * h);
-            let b = text_box(x, y, "middle", w, h);
-            if cost(b, bounds, obstacles) > 0.0 {
-                continue;
-            }
-            // The leader points at the box's centre and ends on its edge.
-            let centre = ((b.0 + b.2) / 2.0, (b.1 + b.3) / 2.0);
-            let (gx, gy) = (centre.0 - at.0, centre.1 - at.1);
-            let s = ((b.2 - b.0) / 2.0 / gx.abs()).min((b.3 - b.1) / 2.0 / gy.abs());
-            let end = (centre.0 - gx * s, centre.1 - gy * s);
-            let (ex, ey) = (end.0 - at.0, end.1 - at.1);
-            let len = ex.hypot(ey);
-            if len <= r + 2.0 {
-                continue;
-            }
-            let off_axis = ey.atan2(ex).abs() % std::f64::consts::FRAC_PI_2;
-            if !(LEADER_MIN_ANGLE..=std::f64::consts::FRAC_PI_2 - LEADER_MIN_ANGLE)
-                .contains(&off_axis)
-            {
-                continue;
-            }
-            let leader = (
-                (at.0 + ex / len * (r + 1.0), at.1 + ey / len * (r + 1.0)),
-                end,
-            );
-            // Its own marker (box i) is where it starts.
-            let on_box = obstacles.boxes.iter().enumerate().any(|(j, o)| {
-                j != i && crosses(leader, (o.0 + 0.5, o.1 + 0.5, o.2 - 0.5, o.3 - 0.5))
-            });
-            if on_box || obstacles.lines.iter().any(|l| runs_along(leader, *l)) {
-                continue;
-            }
-            let crossed = obstacles
-                .lines
-                .iter()
-                .filter(|l| segments_cross(leader, **l))
-                .count();
-            let score = ring_no as f64 + 3.0 * crossed as f64;
-            if best.as_ref().is_none_or(|(s, ..)| score < *s) {
-                let placement = Placement {
-                    x,
-                    y,
-                    anchor: "middle",
-                };
-                best = Some((score, placement, b, leader));
-            }
-        }
-    }
-    best.map(|(_, p, b, l)| (p, b, l))
-}
-
-/// Whether leader `a` runs along line `b`: within 15° of parallel and within 3 px of it.
-fn runs_along(a: Line, b: Line) -> bool {
-    let dir = |((x0, y0), (x1, y1)): Line| (y1 - y0).atan2(x1 - x0);
-    let mut angle = (dir(a) - dir(b)).abs() % std::f64::consts::PI;
-    angle = angle.min(std::f64::consts::PI - angle);
-    angle < 15f64.to_radians() && segment_distance(a, b) < 3.0
-}
-
-/// The shortest distance between two segments.
-fn segment_distance(a: Line, b: Line) -> f64 {
-    if segments_cross(a, b) {
-        return 0.0;
-    }
-    let to_segment = |p: (f64, f64), ((x0, y0), (x1, y1)): Line| {
-        let (dx, dy) = (x1 - x0, y1 - y0);
-        let len2 = dx * dx + dy * dy;
-        let t = if len2 > 0.0 {
-            (((p.0 - x0) * dx + (p.1 - y0) * dy) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (p.0 - x0 - t * dx).hypot(p.1 - y0 - t * dy)
-    };
-    [
-        to_segment(a.0, b),
-        to_segment(a.1, b),
-        to_segment(b.0, a),
-        to_segment(b.1, a),
-    ]
-    .into_iter()
-    .fold(f64::INFINITY, f64::min)
-}
-
-/// Label font relative to the body text.
-const LABEL_EM: f64 = 0.9;
-
-/// Places a label beside every point (`(species, pixel)`), clear of the markers (radius `r`),
-/// the `lines` and each other; numbers instead of names when `numbered`. Returns the labels
-/// and whether each found a clear spot.
-fn place_labels(
-    axes: &Axes,
-    points: &[(String, (f64, f64))],
-    r: f64,
-    lines: Vec<Line>,
-    font: f64,
-    numbered: bool,
-) -> (Vec<Label>, bool) {
-    let pad = r + 1.5;
-    let boxes = points
-        .iter()
-        .map(|(_, (x, y))| (x - pad, y - pad, x + pad, y + pad))
-        .collect();
-    let mut obstacles = Obstacles { boxes, lines };
-    let mut clear = true;
-    let labels = points
-        .iter()
-        .enumerate()
-        .map(|(i, (species, at))| {
-            let text = if numbered {
-                (i + 1).to_string()
-            } else {
-                plain(species)
-            };
-            let size = (text_width(&text, font), font);
-            let (mut placement, mut b, ok) = place(*at, size, axes.frame, &obstacles);
-            let mut leader = None;
-            if !ok {
-                match place_far(i, *at, size, r, axes.frame, &obstacles) {
-                    Some((p, far, line)) => {
-                        (placement, b, leader) = (p, far, Some(line));
-                        obstacles.lines.push(line);
-                    }
-                    None => clear = false,
-                }
-            }
-            obstacles.boxes.push(b);
-            Label {
-                text,
-                species: plain(species),
-                at: placement,
-                leader,
-            }
-        })
-        .collect();
-    (labels, clear)
-}
-
-/// The key of numbered labels, "Species: 1 Aus bus · 2 Cus dus" (species in italics), as
-/// lines of at most `width` px at `font` that never split a number from its name.
-fn number_key(points: &[(String, (f64, f64))], width: f64, font: f64) -> Vec<Runs> {
-    let mut lines: Vec<Runs> = Vec::new();
-    let mut line: Runs = vec![("Species:".to_owned(), false)];
-    let mut used = text_width("Species:", font);
-    for (i, (species, _)) in points.iter().enumerate() {
-        let name = plain(species);
-        let w = text_width(&format!(" · {} {name}", i + 1), font);
-        if used + w > width && line.len() > 1 {
-            lines.push(std::mem::take(&mut line));
-            used = 0.0;
-        }
-        // The separator ends a line's items, never starts a line.
-        let number = match (i, line.is_empty()) {
-            (0, _) | (_, true) => (i + 1).to_string(),
-            _ => format!("· {}", i + 1),
-        };
-        let lead = if line.is_empty() { "" } else { " " };
-        line.push((format!("{lead}{number} "), false));
-        line.push((name.clone(), is_taxon(&name)));
-        used += w;
-    }
-    lines.push(line);
-    lines
-}
-
-fn draw_labels(doc: &mut SvgDoc, labels: &[Label], font: f64) {
-    doc.open_group(&[
-        ("class", "leaders"),
-        ("stroke", "#888"),
-        ("stroke-width", "0.8"),
-    ]);
-    for l in labels {
-        if let Some((from, to)) = l.leader {
-            doc.line(from, to, &[("class", "leader"), ("data-name", &l.species)]);
-        }
-    }
-    doc.close_group();
-    // A white halo keeps names readable over grid and bars.
-    doc.open_group(&[
-        ("class", "species-labels"),
-        ("font-size", &num(font)),
-        ("fill", "#111"),
-        ("stroke", "white"),
-        ("stroke-width", "3"),
-        ("stroke-linejoin", "round"),
-        ("paint-order", "stroke"),
-    ]);
-    for l in labels {
-        let mut attrs = vec![
-            ("data-name", l.species.as_str()),
-            ("text-anchor", l.at.anchor),
-            ("class", "species-label"),
-        ];
-        if l.text == l.species && is_taxon(&l.species) {
-            attrs.push(("font-style", "italic"));
-        }
-        doc.text((l.at.x, l.at.y), &l.text, &attrs);
-    }
-    doc.close_group();
-}
-
-/// Places the labels on the page; when a name finds no clear spot, numbers the points,
-/// adds the key to the notes and lays the page out again.
+/// Names the chosen species on the page ([`choose`], [`place_labels`]) and adds the note
+/// saying which are named; lays the page out again until the note's room holds it, so that
+/// the labels stand on the frame that is drawn (the note names at most a few species, so
+/// this settles in a pass or two).
 fn labelled<'a>(
     mut page: Page<'a>,
     style: &FigureStyle,
     points: &[(f64, f64)],
     names: &[&str],
-    lines: impl Fn(&Axes) -> Vec<Line>,
+    naming: &Naming,
+    lines: impl Fn(&Axes) -> Drawn,
 ) -> (Page<'a>, Layout, Vec<Label>) {
-    let lay = layout(&page, style);
-    let font = lay.font * LABEL_EM;
-    let r = marker_radius(lay.font);
-    let at = |axes: &Axes| -> Vec<(String, (f64, f64))> {
-        names
+    let chosen = choose(points, names, &naming.residuals, naming.asked);
+    let asked = chosen.iter().any(|(_, w)| *w == Why::Asked);
+    let base = page.notes.len();
+    // Room for the note as it reads when every chosen name finds a spot (most often so).
+    let whys: Vec<Why> = chosen.iter().map(|(_, w)| *w).collect();
+    if let Some(note) = naming_note(&whys, &[], names.len(), asked, naming.what) {
+        page.notes.push(vec![(note, false)]);
+        page.min_note_lines = layout(&page, style).note_lines.len();
+        page.notes.truncate(base);
+    }
+    loop {
+        let lay = layout(&page, style);
+        let pts: Vec<(&str, (f64, f64))> = names
             .iter()
             .zip(points)
-            .map(|(n, p)| ((*n).to_owned(), axes.px(*p)))
-            .collect()
-    };
-    let pts = at(&lay.axes);
-    let (labels, clear) = place_labels(&lay.axes, &pts, r, lines(&lay.axes), font, false);
-    if clear {
-        return (page, lay, labels);
+            .map(|(n, p)| (*n, lay.axes.px(*p)))
+            .collect();
+        let (font, r) = (lay.font * LABEL_EM, marker_radius(lay.font));
+        let drawn = lines(&lay.axes);
+        let named = place_labels(lay.axes.frame, &pts, &chosen, r, &drawn, font);
+        page.notes.truncate(base);
+        page.notes.extend(
+            naming_note(
+                &named.whys(),
+                &named.no_room,
+                names.len(),
+                asked,
+                naming.what,
+            )
+            .map(|n| vec![(n, false)]),
+        );
+        let room = lay.note_lines.len().max(page.min_note_lines);
+        let needed = layout(&page, style).note_lines.len();
+        if needed <= room {
+            // The frame is the one the labels were placed on.
+            page.min_note_lines = room;
+            let lay = layout(&page, style);
+            return (page, lay, named.labels);
+        }
+        // The room only grows and the note is bounded (it names a few species at most).
+        page.min_note_lines = needed;
     }
-    let width = style.width_px(NATURAL_WIDTH) - 2.0 * lay.margin;
-    page.notes.extend(number_key(&pts, width, lay.font * 0.85));
-    let lay = layout(&page, style);
-    let pts = at(&lay.axes);
-    let (labels, _) = place_labels(&lay.axes, &pts, r, lines(&lay.axes), font, true);
-    (page, lay, labels)
+}
+
+/// The residuals y − (intercept + slope · x) from the given line, else from the OLS line of
+/// y on x (the mean of y when x does not vary).
+fn line_residuals(points: &[(f64, f64)], line: Option<(f64, f64)>) -> Vec<f64> {
+    let (intercept, slope) = line.unwrap_or_else(|| {
+        let n = points.len().max(1) as f64;
+        let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+        let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+        let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let slope = if sxx > 0.0 && (sxy / sxx).is_finite() {
+            sxy / sxx
+        } else {
+            0.0
+        };
+        (my - slope * mx, slope)
+    });
+    points
+        .iter()
+        .map(|(x, y)| y - (intercept + slope * x))
+        .collect()
 }
 
 fn marker_radius(font: f64) -> f64 {
@@ -534,10 +346,17 @@ fn bar(axes: &Axes, from: (f64, f64), to: (f64, f64), cap: f64) -> Vec<Line> {
 /// dashed line of equality; species without finite means are left out. When the two
 /// quantities are on one scale both axes share a range on a square frame, so that the line
 /// of equality is the diagonal.
+///
+/// Every species is a point; at most a dozen are named without being asked for (all of
+/// them when there are no more): the smallest and largest on each axis and those furthest
+/// from the line of equality (from a straight line fitted to the means when the axes do not
+/// share a scale), and every species in `label` (as [`SpeciesMeans::species`] spells it)
+/// that finds a clear spot. A note says how many are named and why.
 pub fn species_means_svg(
     points: &[SpeciesMeans],
     a_label: &str,
     b_label: &str,
+    label: &[String],
     style: &FigureStyle,
 ) -> String {
     let pts: Vec<&SpeciesMeans> = points
@@ -610,9 +429,23 @@ pub fn species_means_svg(
         x,
         y,
         square: shared,
+        min_note_lines: 0,
     };
     let centres: Vec<(f64, f64)> = pts.iter().map(|p| (p.a_mean, p.b_mean)).collect();
     let names: Vec<&str> = pts.iter().map(|p| p.species.as_str()).collect();
+    let naming = if shared {
+        Naming {
+            residuals: centres.iter().map(|(a, b)| b - a).collect(),
+            what: "distances from the line of equality",
+            asked: label,
+        }
+    } else {
+        Naming {
+            residuals: line_residuals(&centres, None),
+            what: "residuals from a straight line fitted to the means",
+            asked: label,
+        }
+    };
     let bars_of = |axes: &Axes, cap: f64| -> Vec<(usize, char, Vec<Line>)> {
         let mut out = Vec::new();
         for (i, p) in pts.iter().enumerate() {
@@ -631,17 +464,14 @@ pub fn species_means_svg(
     };
     let equality_px = |axes: &Axes| (axes.px((eq_lo, eq_lo)), axes.px((eq_hi, eq_hi)));
     let cap = marker_radius(style.font_px());
-    let obstacles = |axes: &Axes| -> Vec<Line> {
-        let mut lines: Vec<Line> = bars_of(axes, cap)
+    let obstacles = |axes: &Axes| Drawn {
+        bars: bars_of(axes, cap)
             .into_iter()
             .flat_map(|(_, _, l)| l)
-            .collect();
-        if equality {
-            lines.push(equality_px(axes));
-        }
-        lines
+            .collect(),
+        lines: equality.then(|| equality_px(axes)).into_iter().collect(),
     };
-    let (page, lay, labels) = labelled(page, style, &centres, &names, obstacles);
+    let (page, lay, labels) = labelled(page, style, &centres, &names, &naming, obstacles);
     let mut doc = draw_page(&lay, &page, style);
     let axes = &lay.axes;
     if equality {
@@ -657,12 +487,15 @@ pub fn species_means_svg(
             ],
         );
     }
-    let bars = bars_of(axes, cap);
+    let mut bars: Vec<Vec<(char, Vec<Line>)>> = vec![Vec::new(); pts.len()];
+    for (i, axis, lines) in bars_of(axes, cap) {
+        bars[i].push((axis, lines));
+    }
     let r = marker_radius(lay.font);
     for (i, p) in pts.iter().enumerate() {
         let name = plain(&p.species);
         doc.open_group(&[("class", "species"), ("data-species", &name)]);
-        for (_, axis, lines) in bars.iter().filter(|(k, _, _)| *k == i) {
+        for (axis, lines) in &bars[i] {
             let kind = if *axis == 'x' { "sd x" } else { "sd y" };
             for (from, to) in lines {
                 doc.line(
@@ -687,13 +520,18 @@ pub fn species_means_svg(
         );
         doc.close_group();
     }
-    draw_labels(&mut doc, &labels, lay.font * LABEL_EM);
+    draw_labels(&mut doc, &labels, lay.font * LABEL_EM, r + 0.9);
     doc.finish()
 }
 
 /// The difference (a − b) of each species against a covariate, with bootstrap intervals
 /// (at `ci_level`, such as 0.95) as vertical bars, the fitted lines (each its own colour
 /// and dash) and the line of no difference; species without finite values are left out.
+///
+/// Species are named as in [`species_means_svg`]: all of a dozen or fewer, else the
+/// smallest and largest on each axis, the largest residuals from the first fitted line (from
+/// the mean difference when there is none) and the species in `label`.
+#[allow(clippy::too_many_arguments)]
 pub fn difference_svg(
     points: &[DifferencePoint],
     x_label: &str,
@@ -701,6 +539,7 @@ pub fn difference_svg(
     lines: &[FittedLine],
     ci_level: f64,
     left_out: &[LeftOut],
+    label: &[String],
     style: &FigureStyle,
 ) -> String {
     let (x_label, y_label) = (plain(x_label), plain(y_label));
@@ -796,9 +635,20 @@ pub fn difference_svg(
         x,
         y,
         square: false,
+        min_note_lines: 0,
     };
     let centres: Vec<(f64, f64)> = pts.iter().map(|p| (p.x, p.y)).collect();
     let names: Vec<&str> = pts.iter().map(|p| p.species.as_str()).collect();
+    let what = fits
+        .first()
+        .map_or("distances from the mean difference".to_owned(), |l| {
+            format!("residuals from the {} line", plain(&l.label))
+        });
+    let naming = Naming {
+        residuals: line_residuals(&centres, fits.first().map(|l| (l.intercept, l.slope))),
+        what: &what,
+        asked: label,
+    };
     let ci_bars = |axes: &Axes| -> Vec<(usize, Vec<Line>)> {
         let cap = marker_radius(style.font_px());
         pts.iter()
@@ -814,15 +664,15 @@ pub fn difference_svg(
         (at(x0), at(x1))
     };
     let zero_px = |axes: &Axes| (axes.px((x.0, 0.0)), axes.px((x.1, 0.0)));
-    let obstacles = |axes: &Axes| -> Vec<Line> {
-        let mut out: Vec<Line> = ci_bars(axes).into_iter().flat_map(|(_, l)| l).collect();
-        out.extend(fits.iter().map(|l| fit_px(axes, l)));
-        if zero {
-            out.push(zero_px(axes));
-        }
-        out
+    let obstacles = |axes: &Axes| Drawn {
+        bars: ci_bars(axes).into_iter().flat_map(|(_, l)| l).collect(),
+        lines: fits
+            .iter()
+            .map(|l| fit_px(axes, l))
+            .chain(zero.then(|| zero_px(axes)))
+            .collect(),
     };
-    let (page, lay, labels) = labelled(page, style, &centres, &names, obstacles);
+    let (page, lay, labels) = labelled(page, style, &centres, &names, &naming, obstacles);
     let mut doc = draw_page(&lay, &page, style);
     let axes = &lay.axes;
     if zero {
@@ -856,12 +706,15 @@ pub fn difference_svg(
         doc.line(p, q, &attrs);
     }
     doc.close_group();
-    let bars = ci_bars(axes);
+    let mut bars: Vec<Option<Vec<Line>>> = vec![None; pts.len()];
+    for (i, lines) in ci_bars(axes) {
+        bars[i] = Some(lines);
+    }
     let r = marker_radius(lay.font);
     for (i, p) in pts.iter().enumerate() {
         let name = plain(&p.species);
         doc.open_group(&[("class", "species"), ("data-species", &name)]);
-        if let (Some((_, lines)), Some((lo, hi))) = (bars.iter().find(|(k, _)| *k == i), ci(p)) {
+        if let (Some(lines), Some((lo, hi))) = (&bars[i], ci(p)) {
             let (lo, hi) = (num_sig(lo), num_sig(hi));
             for (from, to) in lines {
                 doc.line(
@@ -888,7 +741,7 @@ pub fn difference_svg(
         );
         doc.close_group();
     }
-    draw_labels(&mut doc, &labels, lay.font * LABEL_EM);
+    draw_labels(&mut doc, &labels, lay.font * LABEL_EM, r + 0.9);
     doc.finish()
 }
 
@@ -907,6 +760,7 @@ fn num_sig(v: f64) -> String {
 mod tests {
     use super::*;
     use crate::labels::overlap;
+    use crate::species_labels::MAX_NAMED;
     use crate::test_support::{attr, elements, label_boxes, parse, texts};
 
     fn means() -> Vec<SpeciesMeans> {
@@ -983,6 +837,7 @@ mod tests {
             &means(),
             "Oral maxillary KT",
             "Pharyngeal KT",
+            &[],
             &FigureStyle::default(),
         );
         let doc = parse(&svg);
@@ -1020,7 +875,7 @@ mod tests {
 
     #[test]
     fn quantities_on_one_scale_share_a_square_frame() {
-        let svg = species_means_svg(&means(), "a", "b", &FigureStyle::default());
+        let svg = species_means_svg(&means(), "a", "b", &[], &FigureStyle::default());
         let doc = parse(&svg);
         let frame = elements(&doc, "rect", |n| {
             n.attribute("stroke") == Some("#222") && n.attribute("fill") == Some("none")
@@ -1038,7 +893,7 @@ mod tests {
             b_mean: 0.5,
             b_sd: Some(0.1),
         }];
-        let doc2 = species_means_svg(&far, "a", "b", &FigureStyle::default());
+        let doc2 = species_means_svg(&far, "a", "b", &[], &FigureStyle::default());
         let doc2 = parse(&doc2);
         assert!(elements(&doc2, "line", |n| n.attribute("class") == Some("equality")).is_empty());
         assert!(
@@ -1048,40 +903,146 @@ mod tests {
         );
     }
 
+    /// `n` species spread like a real comparison (a deterministic generator, some clumped).
+    fn many(n: usize) -> (Vec<SpeciesMeans>, Vec<DifferencePoint>) {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut u = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut means = Vec::new();
+        let mut diffs = Vec::new();
+        for i in 0..n {
+            let species = format!("Genus{:03} species{i:04}", i / 7);
+            let a = 0.6 + 0.3 * u();
+            let b = 0.45 + 0.2 * u() + 0.1 * (a - 0.6);
+            means.push(SpeciesMeans {
+                species: species.clone(),
+                a_mean: a,
+                a_sd: Some(0.02 + 0.02 * u()),
+                b_mean: b,
+                b_sd: (i % 9 != 0).then(|| 0.02 + 0.02 * u()),
+            });
+            let y = a - b;
+            diffs.push(DifferencePoint {
+                species,
+                x: u(),
+                y,
+                ci: (i % 11 != 0).then(|| (y - 0.05 * u(), y + 0.05 * u())),
+            });
+        }
+        (means, diffs)
+    }
+
+    /// Issue 23 item 3 at 150 and 1,000 species, at the default size and at 85 mm: no two
+    /// texts overlap and none leaves the canvas, a bounded number of species is named and
+    /// every one asked for is, labels keep off markers, and the legend and notes together
+    /// are shorter than the plot.
     #[test]
-    fn crowded_names_fall_back_to_numbers_with_a_key() {
-        let mut crowd: Vec<SpeciesMeans> = (0..30)
-            .map(|i| SpeciesMeans {
-                species: format!("Genus species{}", "x".repeat(i % 5)),
-                a_mean: 0.5 + (i % 3) as f64 * 1e-4,
-                a_sd: None,
-                b_mean: 0.5 + (i / 3) as f64 * 1e-4,
-                b_sd: None,
-            })
-            .collect();
-        crowd.push(SpeciesMeans {
-            species: "Far away".into(),
-            a_mean: 1.0,
-            a_sd: None,
-            b_mean: 1.0,
-            b_sd: None,
-        });
-        let svg = species_means_svg(&crowd, "a", "b", &FigureStyle::default());
-        let doc = parse(&svg);
-        let labels: Vec<&str> = elements(&doc, "text", |n| n.attribute("data-name").is_some())
+    fn many_species_name_a_few_clearly_and_say_so() {
+        use crate::test_support::{outside_canvas, text_boxes};
+        let narrow = FigureStyle {
+            width: Some(crate::parse_length("85mm").unwrap()),
+            height: None,
+            font_pt: 7.0,
+        };
+        for n in [150, 1000] {
+            let (means, diffs) = many(n);
+            let asked: Vec<String> = [3, n / 2, n - 1]
+                .iter()
+                .map(|i| means[*i].species.clone())
+                .collect();
+            for style in [FigureStyle::default(), narrow.clone()] {
+                let svgs = [
+                    species_means_svg(&means, "Oral KT", "Pharyngeal KT", &asked, &style),
+                    difference_svg(
+                        &diffs,
+                        "Diet breadth",
+                        "Oral KT − pharyngeal KT",
+                        &lines(),
+                        0.95,
+                        &[],
+                        &asked,
+                        &style,
+                    ),
+                ];
+                for svg in &svgs {
+                    let doc = parse(svg);
+                    let what = format!("{n} species, {:?}", style.width);
+                    let named: Vec<&str> = elements(&doc, "text", |n| {
+                        n.attribute("class") == Some("species-label")
+                    })
+                    .iter()
+                    .filter_map(|n| n.attribute("data-name"))
+                    .collect();
+                    assert!(
+                        named.len() <= MAX_NAMED + asked.len(),
+                        "{what}: {}",
+                        named.len()
+                    );
+                    assert!(named.len() >= 4, "{what}: {named:?}");
+                    for a in &asked {
+                        assert!(named.contains(&a.as_str()), "{what}: {a} not named");
+                    }
+                    let points = elements(&doc, "circle", |n| {
+                        n.attribute("class") == Some("species-mean")
+                    });
+                    assert_eq!(points.len(), n, "{what}: every species drawn");
+                    let t = texts(&doc).join(" ");
+                    assert!(t.contains(&format!("{n} species")), "{what}");
+                    assert!(
+                        t.contains(&format!("Named: {} of {n} species", named.len())),
+                        "{what}: {t}"
+                    );
+                    let boxes = text_boxes(&doc);
+                    for (i, (ta, a)) in boxes.iter().enumerate() {
+                        for (tb, b) in &boxes[i + 1..] {
+                            assert_eq!(
+                                overlap(*a, *b),
+                                0.0,
+                                "{what}: {ta:?} {a:?} on {tb:?} {b:?}"
+                            );
+                        }
+                    }
+                    assert!(
+                        outside_canvas(&doc).is_empty(),
+                        "{what}: {:?}",
+                        outside_canvas(&doc)
+                    );
+                    labels_keep_clear(&doc);
+                    // Legend and notes (the key) together are shorter than the plot.
+                    let frame = elements(&doc, "rect", |n| {
+                        n.attribute("stroke") == Some("#222") && n.attribute("fill") == Some("none")
+                    })[0];
+                    let height_of = |class: &str| -> f64 {
+                        let ys: Vec<(f64, f64)> = boxes_in(&doc, class);
+                        ys.iter().map(|b| b.1).fold(0.0, f64::max)
+                            - ys.iter().map(|b| b.0).fold(f64::INFINITY, f64::min)
+                    };
+                    let key = height_of("legend").max(0.0) + height_of("notes").max(0.0);
+                    assert!(key <= attr(&frame, "height"), "{what}: key {key} px");
+                }
+            }
+        }
+    }
+
+    /// The vertical extents (top, bottom) of the texts inside the groups of `class`.
+    fn boxes_in(doc: &roxmltree::Document, class: &str) -> Vec<(f64, f64)> {
+        elements(doc, "g", |n| n.attribute("class") == Some(class))
             .iter()
-            .filter_map(|n| n.text())
-            .collect();
-        assert_eq!(labels.len(), 31);
-        assert!(
-            labels.iter().all(|l| l.parse::<usize>().is_ok()),
-            "{labels:?}"
-        );
-        let notes = texts(&doc).join(" ");
-        assert!(
-            notes.contains("Species: 1 Genus species · 2 Genus speciesx"),
-            "{notes}"
-        );
+            .flat_map(|g| g.descendants().filter(|d| d.has_tag_name("text")))
+            .map(|t| {
+                let font: f64 = t
+                    .ancestors()
+                    .find_map(|a| a.attribute("font-size"))
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(16.0);
+                let y = attr(&t, "y");
+                (y - font, y + font * 0.25)
+            })
+            .collect()
     }
 
     #[test]
@@ -1097,6 +1058,7 @@ mod tests {
             &lines(),
             0.95,
             &left_out,
+            &[],
             &FigureStyle::default(),
         );
         let doc = parse(&svg);
@@ -1136,7 +1098,7 @@ mod tests {
             "{t:?}"
         );
         labels_keep_clear(&doc);
-        let empty = difference_svg(&[], "x", "y", &[], 0.95, &[], &FigureStyle::default());
+        let empty = difference_svg(&[], "x", "y", &[], 0.95, &[], &[], &FigureStyle::default());
         assert!(texts(&parse(&empty)).contains(&"no values to plot".to_owned()));
     }
 
@@ -1148,6 +1110,7 @@ mod tests {
             "y",
             &lines(),
             0.95,
+            &[],
             &[],
             &FigureStyle::default(),
         );
@@ -1175,34 +1138,6 @@ mod tests {
     }
 
     #[test]
-    fn segments_cross_only_when_they_do() {
-        assert!(runs_along(
-            ((0.0, 0.0), (10.0, 1.0)),
-            ((0.0, 1.0), (10.0, 1.0))
-        ));
-        assert!(!runs_along(
-            ((0.0, 0.0), (10.0, 10.0)),
-            ((0.0, 5.0), (10.0, 5.0))
-        ));
-        assert!(!runs_along(
-            ((0.0, 0.0), (10.0, 0.0)),
-            ((0.0, 9.0), (10.0, 9.0))
-        ));
-        assert!(segments_cross(
-            ((0.0, 0.0), (2.0, 2.0)),
-            ((0.0, 2.0), (2.0, 0.0))
-        ));
-        assert!(!segments_cross(
-            ((0.0, 0.0), (1.0, 1.0)),
-            ((2.0, 0.0), (2.0, 2.0))
-        ));
-        assert!(!segments_cross(
-            ((0.0, 0.0), (1.0, 0.0)),
-            ((1.0, 0.0), (1.0, 1.0))
-        ));
-    }
-
-    #[test]
     fn size_and_font_follow_the_style() {
         let style = FigureStyle {
             width: Some(crate::parse_length("85mm").unwrap()),
@@ -1210,8 +1145,8 @@ mod tests {
             font_pt: 7.0,
         };
         for svg in [
-            species_means_svg(&means(), "a", "b", &style),
-            difference_svg(&differences(), "x", "y", &lines(), 0.95, &[], &style),
+            species_means_svg(&means(), "a", "b", &[], &style),
+            difference_svg(&differences(), "x", "y", &lines(), 0.95, &[], &[], &style),
         ] {
             let doc = parse(&svg);
             assert_eq!(doc.root_element().attribute("width"), Some("85mm"));
@@ -1237,7 +1172,7 @@ mod tests {
                 b_sd: Some(0.0),
             },
         ];
-        let svg = species_means_svg(&odd, "a", "b", &FigureStyle::default());
+        let svg = species_means_svg(&odd, "a", "b", &[], &FigureStyle::default());
         parse(&svg);
         assert!(!svg.contains("NaN") && !svg.contains("inf"));
         let one = vec![DifferencePoint {
@@ -1258,11 +1193,12 @@ mod tests {
             &steep,
             f64::NAN,
             &[],
+            &[],
             &FigureStyle::default(),
         );
         parse(&svg);
         assert!(!svg.contains("NaN") && !svg.contains("inf"));
-        let empty = species_means_svg(&[], "a", "b", &FigureStyle::default());
+        let empty = species_means_svg(&[], "a", "b", &[], &FigureStyle::default());
         assert!(texts(&parse(&empty)).contains(&"no values to plot".to_owned()));
     }
 }

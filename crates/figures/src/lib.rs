@@ -57,6 +57,7 @@ mod kinematics;
 mod labels;
 mod linkage;
 mod profiles;
+mod species_labels;
 mod stats;
 mod style;
 mod subset;

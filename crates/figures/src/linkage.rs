@@ -15,6 +15,7 @@
 use linkage_core::geometry::Point;
 use linkage_core::report::{Drawing, DrawnPoint, Frame, Report, Segment, SegmentKind};
 
+use super::chart::TITLE_PITCH;
 use super::labels::{Line, Obstacles, Placement, Rect, place};
 use super::style::{
     DASHES, FIXED_COLOURS, FigureStyle, SERIES_COLOURS, pick, text_width, wrap_runs,
@@ -105,7 +106,7 @@ impl Layout {
         let label_px = needs.label_px;
         let margin = f * 0.9;
         let left = margin + f * 1.3 + f * 0.9 * 3.0 + 11.0;
-        let top = margin + f * 1.2 + needs.title_lines as f64 * f * 1.45;
+        let top = margin + f * 1.2 + needs.title_lines as f64 * f * TITLE_PITCH;
         let bottom = 4.0 + f * 0.9 * 1.05 + f * 1.9 + margin;
         let (legend_w, legend_h) = legend_size(needs.legend, f, None);
         let beside_w = left + 2.0 * pad + label_px + f * 1.5 + legend_w + margin;
@@ -372,7 +373,7 @@ fn draw(
                 ("class", "title"),
             ],
         );
-        y += f * 1.45;
+        y += f * TITLE_PITCH;
     }
     draw_axes(&mut doc, &layout, units);
     draw_frame(&mut doc, &layout, &legend, &drawing.last, true);
@@ -456,11 +457,11 @@ fn place_labels(
             (x - 5.0, y - 5.0, x + 5.0, y + 5.0)
         })
         .collect();
-    let mut obstacles = Obstacles { boxes, lines };
+    let mut obstacles = Obstacles::new(boxes, lines);
     let mut all_clear = true;
     let mut put = |p: &DrawnPoint, text: String, last: bool| {
         let (at, b, clear) = place(layout.px(p.at), label_size(&text, font), bounds, &obstacles);
-        obstacles.boxes.push(b);
+        obstacles.push_box(b);
         all_clear &= clear;
         Label {
             text,

@@ -20,7 +20,8 @@ use linkage_core::mechanism::{Mechanism, Quantity};
 use linkage_core::report::Report;
 
 use super::chart::{
-    Axes, Swatch, draw_headings, extent, hatch_pattern, legend_rows, padded, slug, y_tick_width,
+    Axes, Swatch, TITLE_PITCH, draw_headings, extent, hatch_pattern, legend_rows, padded, slug,
+    y_tick_width,
 };
 use super::labels::Rect;
 use super::stats::{MeanSd, mean_sd};
@@ -438,7 +439,7 @@ fn render(panel: &Panel, style: &FigureStyle) -> String {
     let sub_ref: Vec<(&str, bool)> = sub_runs.iter().map(|(t, i)| (t.as_str(), *i)).collect();
     let subtitle_lines = wrap_runs(&sub_ref, width - 2.0 * margin, f * 0.95);
     let title_y = margin + f * 1.2;
-    let subtitle_y = title_y + title_lines.len() as f64 * f * 1.45;
+    let subtitle_y = title_y + title_lines.len() as f64 * f * TITLE_PITCH;
     let legend_top = subtitle_y + (subtitle_lines.len().max(1) as f64 - 1.0) * f * 1.2 + f * 0.6;
     let (_, legend_h) = legend_rows(
         None,

@@ -8,7 +8,9 @@
 //! line, labelled with their set names and the text the set gives. Whiskers follow the
 //! profiles' rule: ± 1 SD unless that would cross zero while no value does, then the range.
 
-use super::chart::{Axes, Swatch, draw_marker, extent, legend_rows, padded, y_tick_width};
+use super::chart::{
+    Axes, Swatch, TITLE_PITCH, draw_marker, extent, legend_rows, padded, y_tick_width,
+};
 use super::labels::Rect;
 use super::stats::mean_sd;
 use super::style::{
@@ -272,7 +274,7 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
         f * 1.2,
     );
     let title_y = margin + f * 1.2;
-    let legend_top = title_y + (title_lines.len() as f64 - 1.0) * f * 1.45 + f * 0.8;
+    let legend_top = title_y + (title_lines.len() as f64 - 1.0) * f * TITLE_PITCH + f * 0.8;
     let (_, legend_h) = legend_rows(
         None,
         &entries,
@@ -312,7 +314,7 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
     for (i, line) in title_lines.iter().enumerate() {
         let runs: Vec<(&str, bool)> = line.iter().map(|(t, it)| (t.as_str(), *it)).collect();
         doc.text_runs(
-            (width / 2.0, title_y + i as f64 * f * 1.45),
+            (width / 2.0, title_y + i as f64 * f * TITLE_PITCH),
             &runs,
             &[
                 ("text-anchor", "middle"),

@@ -825,8 +825,14 @@ fn slug(name: &str) -> String {
 }
 
 /// The figures: `species-means.svg` and `difference-vs-<covariate>.svg` for each covariate;
-/// `labels` are the axis labels of a and b ([`quantity_label`]).
-pub fn figures(d: &Decoupling, (a, b): (&str, &str), style: &FigureStyle) -> Vec<(String, String)> {
+/// `labels` are the axis labels of a and b ([`quantity_label`]), `named` the species to name
+/// in every figure (as the analysis spells them).
+pub fn figures(
+    d: &Decoupling,
+    (a, b): (&str, &str),
+    named: &[String],
+    style: &FigureStyle,
+) -> Vec<(String, String)> {
     let means: Vec<SpeciesMeans> = d
         .species
         .iter()
@@ -843,7 +849,7 @@ pub fn figures(d: &Decoupling, (a, b): (&str, &str), style: &FigureStyle) -> Vec
         .collect();
     let mut out = vec![(
         "species-means.svg".to_owned(),
-        species_means_svg(&means, a, b, style),
+        species_means_svg(&means, a, b, named, style),
     )];
     let difference = format!("{a} − {}", lower_first(b));
     for (ci, c) in d.covariates.iter().enumerate() {
@@ -857,11 +863,12 @@ pub fn figures(d: &Decoupling, (a, b): (&str, &str), style: &FigureStyle) -> Vec
                 reason: e.reason.clone(),
             })
             .collect();
-        let left_out = |species: &str| excluded.iter().any(|e| e.species == species);
+        let left_out: std::collections::HashSet<&str> =
+            excluded.iter().map(|e| e.species.as_str()).collect();
         let points: Vec<DifferencePoint> = d
             .species
             .iter()
-            .filter(|r| !left_out(&r.species))
+            .filter(|r| !left_out.contains(r.species.as_str()))
             .filter_map(|r| {
                 Some(DifferencePoint {
                     species: r.species.clone(),
@@ -899,6 +906,7 @@ pub fn figures(d: &Decoupling, (a, b): (&str, &str), style: &FigureStyle) -> Vec
                 &lines,
                 d.bootstrap.level,
                 &excluded,
+                named,
                 style,
             ),
         ));
@@ -911,6 +919,7 @@ fn write_out(
     d: &Decoupling,
     json: &[u8],
     labels: (&str, &str),
+    named: &[String],
     style: &FigureStyle,
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
@@ -918,7 +927,7 @@ fn write_out(
     crate::atomic::write(dir.join("regressions.csv"), &regressions_csv(d))?;
     crate::atomic::write(dir.join("excluded.csv"), &excluded_csv(d))?;
     crate::atomic::write(dir.join("decouple.json"), json)?;
-    for (name, svg) in figures(d, labels, style) {
+    for (name, svg) in figures(d, labels, named, style) {
         crate::atomic::write(dir.join(name), svg.as_bytes())?;
     }
     Ok(())
@@ -935,6 +944,25 @@ fn unmatched<'a>(species: impl Iterator<Item = &'a str>, known: &[String]) -> Ve
             },
         )
         .collect()
+}
+
+/// The `--label` species as the analysis spells them (matched as tree tips: trimmed, `_` as
+/// a space); a name that matches no species is left out with a warning naming the closest.
+fn label_species(asked: &[String], data: &BTreeMap<String, SpeciesData>) -> Vec<String> {
+    let mut out = Vec::new();
+    for name in asked.iter().filter(|n| !n.trim().is_empty()) {
+        match data.get(&match_name(name)) {
+            Some(d) => out.push(d.name.clone()),
+            None => {
+                let known: Vec<&str> = data.values().map(|d| d.name.as_str()).collect();
+                let hint = closest(name, known.iter().copied())
+                    .map(|k| format!(" (closest: `{k}`)"))
+                    .unwrap_or_default();
+                eprintln!("warning: --label `{name}`: no species of that name{hint}");
+            }
+        }
+    }
+    out
 }
 
 /// Runs `jawlink decouple`.
@@ -1089,6 +1117,7 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         quantity_label(ctx.registry, &a),
         quantity_label(ctx.registry, &b),
     );
+    let named = label_species(&args.label, &data);
     let result = analyse(
         a,
         b,
@@ -1118,7 +1147,7 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     }
     if let Some(dir) = &args.out {
         let labels = (labels.0.as_str(), labels.1.as_str());
-        if let Err(e) = write_out(dir, &result, &json, labels, &args.figure.style()) {
+        if let Err(e) = write_out(dir, &result, &json, labels, &named, &args.figure.style()) {
             ctx.output_error("writing the output directory", &e);
         }
     }
