@@ -1086,17 +1086,113 @@ output_pivot = [4.000, 0.000]
             .filter(|(_, s)| *s == Some("italic"))
             .map(|(t, _)| t.as_str())
             .collect();
-        assert_eq!(species, ["Cheilinus chlorourus", "Sciaenops ocellatus"]);
+        let mut sorted = species.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, ["Cheilinus chlorourus", "Sciaenops ocellatus"]);
         // The test linkage is named by its set, after the species, upright.
-        let last = &groups[groups.len() - 2..];
-        assert_eq!(last[0], ("four-bar-crank-rocker".to_owned(), None));
-        assert_eq!(last[1].0, "none (test linkage)");
+        let last = groups.last().unwrap();
+        assert!(
+            last.0.starts_with("four-bar-crank-rocker — none"),
+            "{last:?}"
+        );
+        assert_eq!(last.1, None);
+        // The group column carries its own name.
+        assert!(svg_texts(&svg).iter().any(|t| t == "species"));
         let n: Vec<String> = doc
             .descendants()
             .filter(|n| n.attribute("class") == Some("n-label"))
             .map(|n| text_of(&n))
             .collect();
         assert!(n.len() >= 10 && n.contains(&"6".to_owned()), "{n:?}");
+    }
+
+    /// Issue 23 item 2 through the command: `survey --out` with 16 and 36 species (the
+    /// bundled oral and opercular red drum sets copied under new names) at 85 and 175 mm:
+    /// the figure is as wide as asked, no text overlaps another or leaves the canvas, and
+    /// with `--digitization-error` the measurement SD is drawn (and without it, not).
+    #[test]
+    fn survey_figures_read_with_many_groups_and_show_measurement_error() {
+        let dir = tempfile::tempdir().unwrap();
+        for groups in [16, 36] {
+            let mut inputs = Vec::new();
+            for g in 0..groups {
+                for set in ["oral-sciaenops-ocellatus", "opercular-sciaenops-ocellatus"] {
+                    let text = std::fs::read_to_string(
+                        root().join(format!("fixtures/specimens/{set}.toml")),
+                    )
+                    .unwrap();
+                    let text: String = text
+                        .lines()
+                        .map(|l| {
+                            if l.starts_with("species = ") {
+                                format!("species = \"Genus{g:02} species{g:02}\"")
+                            } else {
+                                l.to_owned()
+                            }
+                        })
+                        .collect::<Vec<_>>()
+                        .join("\n");
+                    let path = dir.path().join(format!("{set}-{groups}-{g}.toml"));
+                    std::fs::write(&path, text).unwrap();
+                    inputs.push(path);
+                }
+            }
+            for width in ["85mm", "175mm"] {
+                for error in [false, true] {
+                    let out = dir.path().join(format!("out-{groups}-{width}-{error}"));
+                    let mut cmd = jawlink();
+                    cmd.arg("survey")
+                        .args(&inputs)
+                        .args(["--figure-width", width]);
+                    if width == "85mm" {
+                        cmd.args(["--font-size", "7"]);
+                    }
+                    if error {
+                        cmd.args(["--digitization-error", "0.02", "--replicates", "30"]);
+                    }
+                    let ok = cmd
+                        .arg("--out")
+                        .arg(&out)
+                        .output()
+                        .unwrap()
+                        .status
+                        .success();
+                    assert!(ok);
+                    let svg = std::fs::read_to_string(out.join("survey.svg")).unwrap();
+                    let doc = Document::parse(&svg).unwrap();
+                    let what = format!("{groups} groups, {width}, error {error}");
+                    assert_eq!(doc.root_element().attribute("width"), Some(width), "{what}");
+                    let v: Vec<f64> = doc
+                        .root_element()
+                        .attribute("viewBox")
+                        .unwrap()
+                        .split_whitespace()
+                        .map(|s| s.parse().unwrap())
+                        .collect();
+                    let boxes = text_boxes(&doc);
+                    for (i, (ta, a)) in boxes.iter().enumerate() {
+                        assert!(
+                            a.0 >= -0.5 && a.1 >= -0.5 && a.2 <= v[2] + 0.5 && a.3 <= v[3] + 0.5,
+                            "{what}: {ta:?} off the canvas"
+                        );
+                        for (tb, b) in &boxes[i + 1..] {
+                            assert!(!overlap(*a, *b), "{what}: {ta:?} on {tb:?}");
+                        }
+                    }
+                    let labels = doc
+                        .descendants()
+                        .filter(|n| n.attribute("class") == Some("group-label"))
+                        .count();
+                    assert_eq!(labels, groups, "{what}");
+                    let bands = doc
+                        .descendants()
+                        .filter(|n| n.attribute("class") == Some("measurement-sd"))
+                        .count();
+                    // One band per species and mechanism when measured, none otherwise.
+                    assert_eq!(bands, if error { 2 * groups } else { 0 }, "{what}");
+                }
+            }
+        }
     }
 
     /// The figures of `decouple --out` on the bundled decoupling fixture (and its JSON).

@@ -43,7 +43,7 @@ pub(crate) fn y_tick_width(y: (f64, f64), height_px: f64, font_px: f64) -> f64 {
 
 /// A tick step for `range` near `target` ticks, refined until at least three ticks fall
 /// inside (a short axis with a single number cannot be read).
-fn step_with_ticks(range: (f64, f64), target: usize) -> f64 {
+pub(crate) fn step_with_ticks(range: (f64, f64), target: usize) -> f64 {
     let mut step = nice_step(range.1 - range.0, target);
     for more in 1..4 {
         if ticks(range.0, range.1, step).len() >= 3 {

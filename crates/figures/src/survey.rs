@@ -1,7 +1,9 @@
-//! The survey figure: a summary value (KT) by group and mechanism, every specimen as an open
-//! marker with the mean (bar) ± SD (whisker) beside it; within a group the mechanisms stand
-//! side by side (oral beside pharyngeal where a species has both), each mechanism in its own
-//! colour and marker shape, n printed under every cell.
+//! The survey figure: a summary value (KT) by group and mechanism, one row per group (ordered
+//! by its mean) and a sub-row per mechanism: every specimen as an open marker, the mean as a
+//! bar, ± SD between specimens as a whisker, ± the measurement SD as a grey band where it was
+//! computed, each mechanism in its own colour and marker shape, n at the right of every
+//! sub-row. The rows' height follows the font, not the width, so 2 to 60 groups read at 85 mm
+//! as at 175 mm; the group column is headed by its own name (`species`, or a grouping column).
 //!
 //! Groups are labelled by what they are: species (a genus and an epithet, in italics) first;
 //! groups that are not a species (a test linkage, a set that names no species) after a dashed
@@ -9,7 +11,7 @@
 //! profiles' rule: ± 1 SD unless that would cross zero while no value does, then the range.
 
 use super::chart::{
-    Axes, Swatch, TITLE_PITCH, draw_marker, extent, legend_rows, padded, y_tick_width,
+    Axes, Swatch, TITLE_PITCH, draw_marker, extent, fit_label, legend_rows, padded, step_with_ticks,
 };
 use super::labels::Rect;
 use super::stats::mean_sd;
@@ -18,6 +20,7 @@ use super::style::{
     wrap_runs,
 };
 use super::svg::{SvgDoc, drawable, message_svg, num, plain};
+use super::ticks::{on_step, tick_label, ticks};
 
 /// One group of the survey: the values of `key` for the specimens of one species under one
 /// mechanism (one value per specimen).
@@ -36,6 +39,10 @@ pub struct SurveyPoint {
     pub values: Vec<f64>,
     /// Labels of the sets the values come from (names a group that is not a species).
     pub sets: Vec<String>,
+    /// The measurement SD of the group's values (digitization error propagated to `key`,
+    /// `jawlink survey --digitization-error`), drawn as a band beside the between-specimen
+    /// SD; `None` when it was not computed.
+    pub measurement_sd: Option<f64>,
 }
 
 const TITLE: &str = "Kinematic transmission (KT) by species and mechanism";
@@ -58,8 +65,6 @@ fn title(rows: &[&SurveyPoint]) -> String {
         _ => TITLE.to_owned(),
     }
 }
-/// Share of a group's slot that its mechanisms fill.
-const CLUSTER: f64 = 0.7;
 
 /// A series: one mechanism and key, one colour, marker and legend entry.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,14 +81,21 @@ struct Group {
     sets: Vec<String>,
 }
 
-/// Draws the survey in the default style; see [`survey_svg_styled`].
+/// Draws the survey of species in the default style; see [`survey_svg_styled`].
 pub fn survey_svg(rows: &[SurveyPoint]) -> String {
-    survey_svg_styled(rows, &FigureStyle::default())
+    survey_svg_styled(rows, "species", &FigureStyle::default())
 }
 
-/// Draws the survey; rows with the same species, mechanism and key are pooled. Rows without
-/// finite values are left out, and a survey with none at all gives a figure saying so.
-pub fn survey_svg_styled(rows: &[SurveyPoint], style: &FigureStyle) -> String {
+/// Draws the survey, one row per group (a [`SurveyPoint::species`]: a species, or the
+/// value of whatever column groups the specimens, named `group_title`, such as `species` or
+/// `lake`) and a sub-row per mechanism: every specimen as an open marker, the mean as a bar,
+/// ± 1 SD between specimens as a whisker and, where it was computed, ± the measurement SD as
+/// a grey band beside it; n at the right of every sub-row. Species come first, then groups
+/// that are not species; within each the largest mean on top. The rows take their height
+/// from the font, so 2 to 60 groups read at any width; the figure is as wide as the style
+/// asks. Rows with the same group, mechanism and key are pooled; rows without finite values
+/// are left out, and a survey with none at all gives a figure saying so.
+pub fn survey_svg_styled(rows: &[SurveyPoint], group_title: &str, style: &FigureStyle) -> String {
     let rows: Vec<&SurveyPoint> = rows
         .iter()
         .filter(|r| r.values.iter().any(|v| drawable(*v)))
@@ -91,7 +103,7 @@ pub fn survey_svg_styled(rows: &[SurveyPoint], style: &FigureStyle) -> String {
     if rows.is_empty() {
         return message_svg(TITLE, "no values to plot");
     }
-    render(&rows, style)
+    render(&rows, group_title, style)
 }
 
 fn first_seen<T: PartialEq>(items: impl IntoIterator<Item = T>) -> Vec<T> {
@@ -149,22 +161,72 @@ fn groups(rows: &[&SurveyPoint]) -> Vec<Group> {
     out
 }
 
-/// One cell: a series within a group, at its x position.
+/// One cell: a series within a group, on its sub-row.
 struct Cell {
     series: usize,
-    x: f64,
+    /// Row of the group (0 at the top) and sub-row within it.
+    row: usize,
+    slot: usize,
     values: Vec<f64>,
+    /// The measurement SD of the group and series, when it was computed.
+    measurement_sd: Option<f64>,
 }
 
-fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
+/// Height of one sub-row (one mechanism of a group), in font sizes.
+const SLOT_EM: f64 = 1.25;
+/// Gap between groups, in font sizes.
+const GROUP_GAP_EM: f64 = 0.5;
+/// The group labels take at most this share of the width (longer names are cut at a word).
+const LABEL_SHARE: f64 = 0.4;
+
+/// The label of a group in its row: a species by name; another group by its name (the text
+/// the set gives, or the grouping column's value) and, after a dash, its sets (two at most,
+/// then how many more).
+fn group_label(g: &Group) -> String {
+    if g.taxon || g.sets.is_empty() {
+        return g.name.clone();
+    }
+    let mut sets = g
+        .sets
+        .iter()
+        .take(2)
+        .cloned()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if g.sets.len() > 2 {
+        sets.push_str(&format!(" and {} more sets", g.sets.len() - 2));
+    }
+    format!("{} — {sets}", g.name)
+}
+
+/// The mean of a group's values of the first series it has (to order the rows).
+fn order_key(rows: &[&SurveyPoint], g: &Group, series: &[Series]) -> f64 {
+    series
+        .iter()
+        .map(|s| values_of(rows, &g.name, s))
+        .find(|v| !v.is_empty())
+        .and_then(mean_sd)
+        .map_or(f64::NEG_INFINITY, |m| m.mean)
+}
+
+fn render(rows: &[&SurveyPoint], group_title: &str, style: &FigureStyle) -> String {
     let f = style.font_px();
-    let groups = groups(rows);
+    let mut groups = groups(rows);
     let series = first_seen(rows.iter().map(|r| Series {
         mechanism: r.mechanism.clone(),
         key: r.key.clone(),
     }));
-    let keys = first_seen(series.iter().map(|s| s.key.as_str()));
-    let y_label = match keys.as_slice() {
+    // Species first, then the other groups; within each, the largest mean on top.
+    let keys: Vec<f64> = groups.iter().map(|g| order_key(rows, g, &series)).collect();
+    let mut order: Vec<usize> = (0..groups.len()).collect();
+    order.sort_by(|&a, &b| {
+        (!groups[a].taxon)
+            .cmp(&!groups[b].taxon)
+            .then(keys[b].total_cmp(&keys[a]))
+    });
+    groups = order.iter().map(|&i| groups[i].clone()).collect();
+    let value_keys = first_seen(series.iter().map(|s| s.key.as_str()));
+    let x_label = match value_keys.as_slice() {
         [only] => rows
             .iter()
             .find_map(|r| r.axis_label.as_deref())
@@ -172,26 +234,33 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
         _ => "value".to_owned(),
     };
 
-    // Each (group, series) cell with values, placed within its group's slot.
+    // Each (group, series) cell with values, on its sub-row.
     let mut cells: Vec<Cell> = Vec::new();
-    let mut most = 1;
+    let mut slots = vec![0usize; groups.len()];
     for (gi, g) in groups.iter().enumerate() {
-        let present: Vec<usize> = (0..series.len())
-            .filter(|&k| !values_of(rows, &g.name, &series[k]).is_empty())
-            .collect();
-        most = most.max(present.len());
-        // A lone mechanism is as wide as one of a pair, centred on its group.
-        let width = CLUSTER / present.len().max(2) as f64;
-        let left = gi as f64 - width * present.len() as f64 / 2.0;
-        for (slot, &k) in present.iter().enumerate() {
+        for (k, s) in series.iter().enumerate() {
+            let values = values_of(rows, &g.name, s);
+            if values.is_empty() {
+                continue;
+            }
+            let measurement_sd = rows
+                .iter()
+                .filter(|r| {
+                    plain(&r.species) == g.name && r.mechanism == s.mechanism && r.key == s.key
+                })
+                .find_map(|r| r.measurement_sd)
+                .filter(|m| drawable(*m) && *m >= 0.0);
             cells.push(Cell {
                 series: k,
-                x: left + width * (slot as f64 + 0.5),
-                values: values_of(rows, &g.name, &series[k]),
+                row: gi,
+                slot: slots[gi],
+                values,
+                measurement_sd,
             });
+            slots[gi] += 1;
         }
     }
-    let cell_w = CLUSTER / most.max(2) as f64;
+    let measured = cells.iter().any(|c| c.measurement_sd.is_some());
 
     // Whiskers: ± SD unless that crosses a bound no value crosses.
     let all_values = cells.iter().flat_map(|c| c.values.iter().copied());
@@ -216,33 +285,27 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
     };
     let spread = cells.iter().flat_map(|c| {
         let w = whisker(&c.values);
+        let m = mean_sd(c.values.iter().copied());
+        let band = c
+            .measurement_sd
+            .zip(m)
+            .map(|(sd, m)| [m.mean - sd, m.mean + sd])
+            .into_iter()
+            .flatten();
         c.values
             .iter()
             .copied()
             .chain(w.into_iter().flat_map(|(_, a, b)| [a, b]))
+            .chain(band)
     });
-    let (y0, y1) = padded_extent(spread);
+    let (x0, x1) = padded_extent(spread);
 
-    // Layout.
-    let n = groups.len();
-    let label_font = f;
-    let longest = groups
-        .iter()
-        .flat_map(|g| std::iter::once(g.name.as_str()).chain(g.sets.iter().map(String::as_str)))
-        .map(|s| text_width(s, label_font).min(label_font * 14.0))
-        .fold(0.0, f64::max);
-    let per_group = (longest + f * 1.5)
-        .max(f * 2.2 * most as f64 + f * 2.0)
-        .max(110.0);
-    let natural_w = (per_group * n as f64 + f * 9.0).clamp(560.0, 8000.0);
-    let width = style.width_px(natural_w);
+    // Layout: title, legend, the rows with the group names on the left and n on the right,
+    // the value axis under them, notes.
+    let width = style.width_px(640.0);
     let margin = f * 0.9;
-    let height = style.height_px(if style.width.is_some() {
-        (width * 0.7).max(f * 26.0)
-    } else {
-        470.0
-    });
-    let entries: Vec<(Swatch, String)> = series
+    let inner = width - 2.0 * margin;
+    let mut entries: Vec<(Swatch, String)> = series
         .iter()
         .enumerate()
         .map(|(k, s)| {
@@ -254,60 +317,103 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
                 series_label(s, &series),
             )
         })
-        .chain(std::iter::once((
-            Swatch::Line {
-                colour: "#222",
-                width: 2.5,
-                dash: None,
-            },
-            if crosses {
-                "mean, whisker: range (see note)".to_owned()
-            } else {
-                "mean ± 1 SD".to_owned()
-            },
-        )))
         .collect();
+    entries.push((
+        Swatch::Line {
+            colour: "#222",
+            width: 1.5,
+            dash: None,
+        },
+        if crosses {
+            "mean (bar), whisker: range (see note)".to_owned()
+        } else {
+            "mean (bar) ± 1 SD between specimens".to_owned()
+        },
+    ));
+    if measured {
+        entries.push((
+            Swatch::Band {
+                colour: MEASUREMENT_INK,
+                opacity: 0.55,
+            },
+            "mean ± measurement SD (digitization error)".to_owned(),
+        ));
+    }
     let title_text = title(rows);
-    let title_lines = wrap_runs(
-        &[(title_text.as_str(), false)],
-        width - 2.0 * margin,
-        f * 1.2,
-    );
+    let title_lines = wrap_runs(&[(title_text.as_str(), false)], inner, f * 1.2);
     let title_y = margin + f * 1.2;
-    let legend_top = title_y + (title_lines.len() as f64 - 1.0) * f * TITLE_PITCH + f * 0.8;
-    let (_, legend_h) = legend_rows(
-        None,
-        &entries,
-        (margin, legend_top),
-        width - 2.0 * margin,
-        f,
+    let subtitle_y = title_y + title_lines.len() as f64 * f * TITLE_PITCH - f * 0.25;
+    let n_groups = groups.len();
+    let n_specimens: usize = cells.iter().map(|c| c.values.len()).sum();
+    let subtitle = format!(
+        "{n_groups} {}, {n_specimens} specimen values",
+        if n_groups == 1 { "group" } else { "groups" }
     );
-    let frame_top = legend_top + legend_h + f * 0.6;
-    let note = crosses.then(|| {
-        "Whiskers: range of the specimens (smallest to largest), because mean ± 1 SD would \
-         cross zero, which no value does."
-            .to_owned()
-    });
-    let note_font = f * 0.85;
-    let note_lines = note
-        .as_deref()
-        .map(|n| wrap(n, width - 2.0 * margin, note_font))
-        .unwrap_or_default();
-    let slot_px_guess = (width - 2.0 * margin - f * 5.0) / n.max(1) as f64;
-    let name_lines = groups
+    let legend_top = subtitle_y + f * 0.6;
+    let (_, legend_h) = legend_rows(None, &entries, (margin, legend_top), inner, f);
+    let header_y = legend_top + legend_h + f * 1.1;
+    let frame_top = header_y + f * 0.5;
+    let label_font = f * 0.95;
+    let n_font = f * 0.85;
+    let label_room = inner * LABEL_SHARE;
+    let labels: Vec<String> = groups
         .iter()
-        .map(|g| group_lines(g, slot_px_guess, label_font).len())
-        .max()
-        .unwrap_or(1);
-    let below = f * 0.9 * 1.6 + name_lines as f64 * label_font * 1.25 + f * 1.9;
+        .map(|g| fit_name(&plain(&group_label(g)), label_room, label_font))
+        .collect();
+    let label_w = labels
+        .iter()
+        .map(|l| text_width(l, label_font))
+        .chain(std::iter::once(text_width(group_title, f)))
+        .fold(0.0, f64::max)
+        .min(label_room);
+    let widest_n = cells
+        .iter()
+        .map(|c| text_width(&c.values.len().to_string(), n_font))
+        .chain(std::iter::once(text_width("n", n_font)))
+        .fold(0.0, f64::max);
+    let left = margin + label_w + f * 0.6;
+    let right = width - margin - widest_n - f * 0.5;
+    let slot_h = f * SLOT_EM;
+    let group_h: Vec<f64> = slots
+        .iter()
+        .map(|&k| k.max(1) as f64 * slot_h + f * GROUP_GAP_EM)
+        .collect();
+    let rows_h: f64 = group_h.iter().sum();
+    let note_font = f * 0.85;
+    let mut notes: Vec<String> = Vec::new();
+    if crosses {
+        notes.push(
+            "Whiskers: range of the specimens (smallest to largest), because mean ± 1 SD \
+             would cross zero, which no value does."
+                .to_owned(),
+        );
+    }
+    if measured {
+        notes.push(
+            "Grey band: mean ± the measurement SD (digitization error propagated by Monte \
+             Carlo), beside the whisker of the SD between specimens."
+                .to_owned(),
+        );
+    }
+    if groups.iter().any(|g| !g.taxon) && groups.iter().any(|g| g.taxon) {
+        notes.push(
+            "After the dashed line: groups that are not species, with their sets.".to_owned(),
+        );
+    }
+    let note_lines: Vec<String> = notes
+        .iter()
+        .flat_map(|n| wrap(n, inner, note_font))
+        .collect();
+    let below = 4.0 + f * 0.9 * 1.05 + f * 1.9;
     let notes_h = note_lines.len() as f64 * note_font * 1.3;
-    let frame_bottom = (height - margin - notes_h - below).max(frame_top + f * 4.0);
-    let height = height.max(frame_bottom + below + notes_h + margin);
-    let y_ticks_w = y_tick_width((y0, y1), frame_bottom - frame_top, f * 0.9);
-    let left = margin + f * 1.3 + y_ticks_w + 11.0;
-    let frame: Rect = (left, frame_top, width - margin, frame_bottom);
-    let axes = Axes::new(frame, (-0.5, n as f64 - 0.5), (y0, y1));
-    let slot_px = (frame.2 - frame.0) / n.max(1) as f64;
+    let natural_h = frame_top + rows_h + below + notes_h + margin;
+    let height = style.height_px(natural_h).max(natural_h);
+    // A taller figure than needed spreads the rows.
+    let stretch = (height - natural_h) / rows_h.max(1.0) + 1.0;
+    let frame_bottom = frame_top + rows_h * stretch;
+    let frame: Rect = (left, frame_top, right, frame_bottom);
+    let step = step_with_ticks((x0, x1), (((right - left) / 75.0) as usize).clamp(3, 10));
+    let axes = Axes::new(frame, (x0, x1), (0.0, 1.0));
 
     let (size_w, size_h) = style.size_attrs(width, height);
     let mut doc = SvgDoc::sized(width, height, (&size_w, &size_h));
@@ -323,37 +429,87 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
             ],
         );
     }
-    legend_rows(
-        Some(&mut doc),
-        &entries,
-        (margin, legend_top),
-        width - 2.0 * margin,
-        f,
-    );
-    let x_title = if groups.iter().all(|g| g.taxon) {
-        "species"
-    } else if groups.iter().all(|g| !g.taxon) {
-        "groups that are not species (by set)"
-    } else {
-        "species | after the dashed line: not species (by set)"
-    };
-    let x_title = super::chart::fit_label(x_title, frame.2 - frame.0, f);
-    axes.draw(&mut doc, "", &y_label, f, false);
-    // The axis title goes under the group names, not where the ticks would be.
     doc.text(
-        ((frame.0 + frame.2) / 2.0, frame.3 + below - f * 0.5),
-        &x_title,
+        (width / 2.0, subtitle_y),
+        &subtitle,
+        &[
+            ("text-anchor", "middle"),
+            ("font-size", &num(f * 0.95)),
+            ("fill", "#333"),
+            ("class", "subtitle"),
+        ],
+    );
+    legend_rows(Some(&mut doc), &entries, (margin, legend_top), inner, f);
+    // The group column's name over the labels, n over its column.
+    doc.text(
+        (margin, header_y),
+        &fit_label(&plain(group_title), label_w, f),
+        &[("font-size", &num(f)), ("class", "group-title")],
+    );
+    doc.text(
+        (width - margin, header_y),
+        "n",
+        &[
+            ("text-anchor", "end"),
+            ("font-size", &num(n_font)),
+            ("font-style", "italic"),
+        ],
+    );
+    // Value axis: grid, ticks and their labels, the frame, the axis label.
+    let tick_font = f * 0.9;
+    doc.open_group(&[
+        ("class", "axes"),
+        ("font-size", &num(tick_font)),
+        ("fill", "#222"),
+    ]);
+    let tick_at = ticks(x0, x1, step);
+    let labelled = label_step(&tick_at, step, &axes, tick_font);
+    for x in &tick_at {
+        let (px, _) = axes.px((*x, 0.0));
+        doc.line((px, frame.1), (px, frame.3), &[("stroke", "#ebebeb")]);
+        doc.line((px, frame.3), (px, frame.3 + 4.0), &[("stroke", "#222")]);
+        if on_step(*x, labelled) {
+            doc.text(
+                (px, frame.3 + 4.0 + tick_font * 1.05),
+                &tick_label(*x, step),
+                &[("text-anchor", "middle"), ("class", "tick x")],
+            );
+        }
+    }
+    doc.rect(
+        (frame.0, frame.1),
+        (frame.2 - frame.0, frame.3 - frame.1),
+        &[("fill", "none"), ("stroke", "#222")],
+    );
+    doc.text(
+        (
+            (frame.0 + frame.2) / 2.0,
+            frame.3 + 4.0 + tick_font * 1.05 + f * 1.5,
+        ),
+        &fit_label(&x_label, frame.2 - frame.0, f),
         &[
             ("text-anchor", "middle"),
             ("font-size", &num(f)),
             ("class", "axis-label x"),
         ],
     );
+    doc.close_group();
+
+    // Rows: the group's name, then each cell's specimens, mean, whisker and measurement band.
+    let mut tops = Vec::with_capacity(groups.len());
+    let mut y = frame_top;
+    for h in &group_h {
+        tops.push(y);
+        y += h * stretch;
+    }
+    let slot_y = |row: usize, slot: usize| {
+        tops[row] + (f * GROUP_GAP_EM / 2.0 + (slot as f64 + 0.5) * slot_h) * stretch
+    };
     if let Some(first_other) = groups.iter().position(|g| !g.taxon).filter(|&i| i > 0) {
-        let (px, _) = axes.px((first_other as f64 - 0.5, y0));
+        let py = tops[first_other];
         doc.line(
-            (px, frame.1),
-            (px, frame.3 + below - f * 1.9),
+            (margin, py),
+            (frame.2, py),
             &[
                 ("stroke", "#777"),
                 ("stroke-dasharray", "4 3"),
@@ -361,29 +517,80 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
             ],
         );
     }
-
-    // Specimens and mean ± whisker per cell.
+    doc.open_group(&[
+        ("class", "groups"),
+        ("font-size", &num(label_font)),
+        ("fill", "#111"),
+    ]);
+    for (i, g) in groups.iter().enumerate() {
+        let k = slots[i].max(1);
+        let centre = (slot_y(i, 0) + slot_y(i, k - 1)) / 2.0;
+        let mut attrs: Vec<(&str, &str)> = vec![("class", "group-label")];
+        if g.taxon {
+            attrs.push(("font-style", "italic"));
+        }
+        doc.text((margin, centre + label_font * 0.35), &labels[i], &attrs);
+        if i % 2 == 1 {
+            // Every other group shaded lightly, so a row is easy to follow across.
+            let h = group_h[i] * stretch;
+            doc.rect(
+                (frame.0 + 0.5, tops[i]),
+                (frame.2 - frame.0 - 1.0, h),
+                &[
+                    ("fill", "#000"),
+                    ("fill-opacity", "0.035"),
+                    ("class", "row-shade"),
+                ],
+            );
+        }
+    }
+    doc.close_group();
     let r = f * 0.3;
     for c in &cells {
         let colour = pick(SERIES_COLOURS, c.series, "#0072B2");
         let marker = pick(MARKERS, c.series, Marker::Circle);
         let label = series_label(&series[c.series], &series);
-        doc.open_group(&[("class", "cell"), ("data-series", &label)]);
-        for (j, &y) in c.values.iter().enumerate() {
-            // Deterministic jitter (golden-ratio sequence) keeps ties visible.
-            let dx = ((j as f64 * 0.618_034).fract() - 0.5) * 0.2 * cell_w;
-            let at = axes.px((c.x - 0.15 * cell_w + dx, y));
-            draw_marker(&mut doc, marker, at, r, colour, &[("class", "specimen")]);
+        let cy = slot_y(c.row, c.slot);
+        let half = slot_h * stretch * 0.42;
+        doc.open_group(&[
+            ("class", "cell"),
+            ("data-series", &label),
+            ("data-group", &groups[c.row].name),
+        ]);
+        let stats = mean_sd(c.values.iter().copied());
+        if let (Some(sd), Some(m)) = (c.measurement_sd, stats) {
+            let (a, b) = (axes.px((m.mean - sd, 0.0)).0, axes.px((m.mean + sd, 0.0)).0);
+            doc.rect(
+                (a, cy + half * 0.2),
+                ((b - a).max(1.0), half * 0.7),
+                &[
+                    ("fill", MEASUREMENT_INK),
+                    ("fill-opacity", "0.55"),
+                    ("class", "measurement-sd"),
+                    ("data-sd", &num_sig(sd)),
+                ],
+            );
         }
-        if let Some((mean, a, b)) = whisker(&c.values)
-            .or_else(|| mean_sd(c.values.iter().copied()).map(|s| (s.mean, f64::NAN, f64::NAN)))
+        for (j, &v) in c.values.iter().enumerate() {
+            // Deterministic jitter (golden-ratio sequence) keeps ties visible.
+            let dy = ((j as f64 * 0.618_034).fract() - 0.5) * half * 0.9;
+            let (px, _) = axes.px((v, 0.0));
+            draw_marker(
+                &mut doc,
+                marker,
+                (px, cy - half * 0.35 + dy * 0.5),
+                r,
+                colour,
+                &[("class", "specimen")],
+            );
+        }
+        if let Some((mean, a, b)) =
+            whisker(&c.values).or_else(|| stats.map(|s| (s.mean, f64::NAN, f64::NAN)))
         {
-            let cx = c.x + 0.2 * cell_w;
-            let half = 0.16 * cell_w;
-            let (l, m) = (axes.px((cx - half, mean)), axes.px((cx + half, mean)));
+            let (mx, _) = axes.px((mean, 0.0));
             doc.line(
-                l,
-                m,
+                (mx, cy - half),
+                (mx, cy + half),
                 &[
                     ("stroke", colour),
                     ("stroke-width", "2.5"),
@@ -391,17 +598,17 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
                 ],
             );
             if a.is_finite() && b.is_finite() {
-                let cap = half * 0.5;
                 let kind = if crosses { "range" } else { "sd" };
-                let ends = [
-                    ((cx, a), (cx, b)),
-                    ((cx - cap, a), (cx + cap, a)),
-                    ((cx - cap, b), (cx + cap, b)),
-                ];
-                for (p, q) in ends {
+                let (pa, pb) = (axes.px((a, 0.0)).0, axes.px((b, 0.0)).0);
+                let cap = half * 0.5;
+                for (p, q) in [
+                    ((pa, cy), (pb, cy)),
+                    ((pa, cy - cap), (pa, cy + cap)),
+                    ((pb, cy - cap), (pb, cy + cap)),
+                ] {
                     doc.line(
-                        axes.px(p),
-                        axes.px(q),
+                        p,
+                        q,
                         &[
                             ("stroke", colour),
                             ("stroke-width", "1.2"),
@@ -412,61 +619,24 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
                 }
             }
         }
-        doc.close_group();
-    }
-
-    // n under every cell, then the group names.
-    let n_y = frame.3 + f * 0.9 * 1.3;
-    doc.open_group(&[
-        ("class", "n-row"),
-        ("font-size", &num(f * 0.85)),
-        ("fill", "#333"),
-    ]);
-    doc.text(
-        (frame.0 - 7.0, n_y),
-        "n",
-        &[("text-anchor", "end"), ("font-style", "italic")],
-    );
-    for c in &cells {
-        let (px, _) = axes.px((c.x, y0));
         let count = c.values.len().to_string();
         doc.text(
-            (px, n_y),
+            (width - margin, cy + n_font * 0.35),
             &count,
             &[
-                ("text-anchor", "middle"),
+                ("text-anchor", "end"),
+                ("font-size", &num(n_font)),
+                ("fill", "#333"),
                 ("class", "n-label"),
                 ("data-n", &count),
             ],
         );
+        doc.close_group();
     }
-    doc.close_group();
-    doc.open_group(&[
-        ("class", "groups"),
-        ("font-size", &num(label_font)),
-        ("fill", "#111"),
-    ]);
-    for (i, g) in groups.iter().enumerate() {
-        let (px, _) = axes.px((i as f64, y0));
-        let mut y = n_y + label_font * 1.4;
-        for (line, italic, grey) in group_lines(g, slot_px, label_font) {
-            let mut attrs: Vec<(&str, &str)> =
-                vec![("text-anchor", "middle"), ("class", "group-label")];
-            if italic {
-                attrs.push(("font-style", "italic"));
-            }
-            if grey {
-                attrs.push(("fill", "#555"));
-            }
-            doc.text((px, y), &line, &attrs);
-            y += label_font * 1.25;
-        }
-    }
-    doc.close_group();
-    let mut y = frame.3 + below + note_font * 1.05;
+    let mut ny = frame.3 + below + note_font * 1.05;
     for line in &note_lines {
         doc.text(
-            (margin, y),
+            (margin, ny),
             line,
             &[
                 ("class", "note"),
@@ -474,72 +644,43 @@ fn render(rows: &[&SurveyPoint], style: &FigureStyle) -> String {
                 ("fill", "#333"),
             ],
         );
-        y += note_font * 1.3;
+        ny += note_font * 1.3;
     }
     doc.finish()
 }
 
-/// The lines naming a group under the axis: a species in italics; another group by its
-/// set names, then the text the set gives for species in grey. Names wrap at spaces and
-/// after hyphens, two lines each at most.
-fn group_lines(g: &Group, slot_px: f64, font: f64) -> Vec<(String, bool, bool)> {
-    let width = slot_px * 0.95;
-    let lines = |s: &str| -> Vec<String> {
-        let mut out = wrap_hyphenated(s, width, font);
-        if out.len() > 2 {
-            let rest = out[1..].join(" ");
-            out.truncate(1);
-            let max_chars = ((width / (font * 0.6)) as usize).max(6);
-            out.push(shorten_words(&rest, max_chars));
-        }
-        out
-    };
-    if g.taxon || g.sets.is_empty() {
-        return lines(&g.name)
-            .into_iter()
-            .map(|l| (l, g.taxon, false))
-            .collect();
+/// `name` cut at a word (with an ellipsis) to fit `max_px` at `font`.
+fn fit_name(name: &str, max_px: f64, font: f64) -> String {
+    let mut chars = name.chars().count();
+    let mut cut = name.to_owned();
+    while chars > 4 && text_width(&cut, font) > max_px {
+        chars -= 1;
+        cut = shorten_words(name, chars);
     }
-    let mut out: Vec<(String, bool, bool)> = g
-        .sets
-        .iter()
-        .take(2)
-        .flat_map(|s| lines(s))
-        .map(|l| (l, false, false))
-        .collect();
-    if g.sets.len() > 2 {
-        out.push((format!("and {} more sets", g.sets.len() - 2), false, true));
-    }
-    out.extend(lines(&g.name).into_iter().map(|l| (l, false, true)));
-    out
+    cut
 }
 
-/// [`wrap`] that may also break after a hyphen (set names such as
-/// `four-bar-crank-rocker`).
-fn wrap_hyphenated(text: &str, width_px: f64, font_px: f64) -> Vec<String> {
-    let mut lines: Vec<String> = Vec::new();
-    let mut line = String::new();
-    for word in text.split_whitespace() {
-        let mut pieces: Vec<String> = word.split_inclusive('-').map(str::to_owned).collect();
-        if let Some(first) = pieces.first_mut() {
-            if !line.is_empty() {
-                first.insert(0, ' ');
-            }
-        }
-        for piece in pieces {
-            let trial = format!("{line}{piece}");
-            if !line.is_empty() && text_width(trial.trim(), font_px) > width_px {
-                lines.push(std::mem::take(&mut line));
-                line = piece.trim_start().to_owned();
-            } else {
-                line = trial;
-            }
-        }
-    }
-    if !line.is_empty() {
-        lines.push(line);
-    }
-    lines
+/// Ink of the measurement-SD band.
+const MEASUREMENT_INK: &str = "#8c8c8c";
+
+/// The step between labelled ticks so that their labels keep apart.
+fn label_step(at: &[f64], step: f64, axes: &Axes, font: f64) -> f64 {
+    let step_px = match at {
+        [a, b, ..] => (axes.px((*b, 0.0)).0 - axes.px((*a, 0.0)).0).abs(),
+        _ => return step,
+    };
+    let widest = at
+        .iter()
+        .map(|v| text_width(&tick_label(*v, step), font))
+        .fold(0.0, f64::max);
+    super::ticks::label_step(step, step_px, widest + font * 0.8, at)
+}
+
+/// A value with six significant digits, for `data-*` attributes.
+fn num_sig(v: f64) -> String {
+    format!("{v:.6e}")
+        .parse::<f64>()
+        .map_or_else(|_| "0".to_owned(), |x| x.to_string())
 }
 
 /// The padded extent of finite values (a unit range for none).
@@ -561,6 +702,7 @@ mod tests {
             axis_label: None,
             values: values.to_vec(),
             sets: vec![format!("{mechanism}-set")],
+            measurement_sd: None,
         }
     }
 
@@ -630,28 +772,94 @@ mod tests {
     }
 
     #[test]
-    fn oral_stands_beside_pharyngeal_within_a_species() {
+    fn oral_and_pharyngeal_of_a_species_share_its_row() {
         let svg = survey_svg(&rows());
         let doc = parse(&svg);
-        let xs = |label: &str| -> Vec<f64> {
+        let ys = |label: &str| -> Vec<(String, f64)> {
             series_of(&doc, label)
                 .iter()
-                .flat_map(|g| g.descendants())
-                .filter(|n| n.attribute("class") == Some("specimen"))
-                .map(|n| {
-                    n.attribute("cx")
-                        .map_or_else(|| attr(&n, "x"), |v| v.parse().unwrap())
+                .map(|g| {
+                    let bar = g
+                        .descendants()
+                        .find(|n| n.attribute("class") == Some("mean-bar"))
+                        .unwrap();
+                    let y = (attr(&bar, "y1") + attr(&bar, "y2")) / 2.0;
+                    (g.attribute("data-group").unwrap().to_owned(), y)
                 })
                 .collect()
         };
-        let (oral, pharyngeal) = (xs("oral"), xs("pharyngeal"));
-        assert_eq!((oral.len(), pharyngeal.len()), (3, 3));
-        let max_oral = oral.iter().cloned().fold(f64::MIN, f64::max);
-        assert!(
-            pharyngeal[..2]
-                .iter()
-                .all(|&x| x > max_oral && x < pharyngeal[2])
-        );
+        let (oral, pharyngeal) = (ys("oral"), ys("pharyngeal"));
+        assert_eq!(oral.len(), 1);
+        assert_eq!(pharyngeal.len(), 2);
+        // Aus bus: pharyngeal just under oral; Cus dus (lower mean) in the row below.
+        assert_eq!(oral[0].0, "Aus bus");
+        assert_eq!(pharyngeal[0].0, "Aus bus");
+        let gap = pharyngeal[0].1 - oral[0].1;
+        assert!(gap > 0.0 && gap < 30.0, "{gap}");
+        assert!(pharyngeal[1].1 > pharyngeal[0].1 + gap);
+    }
+
+    /// Issue 23 item 2: 2 to 60 groups at 85 and 175 mm: the figure is as wide as asked, no
+    /// two texts overlap, none leaves the canvas, every group is named once, the group
+    /// column has its own name, and a measurement SD is drawn where it was computed.
+    #[test]
+    fn many_groups_read_at_85_and_175_mm() {
+        use crate::labels::overlap;
+        use crate::test_support::{outside_canvas, text_boxes};
+        for groups in [2, 16, 36, 60] {
+            let rows: Vec<SurveyPoint> = (0..groups)
+                .flat_map(|g| {
+                    let name = format!("Lake {g} {}", ["north", "Loch Ness basin", "x"][g % 3]);
+                    let v = |k: f64| [0.5 + 0.01 * g as f64 + k, 0.52 + k, 0.55 + k, 0.6 + k];
+                    let mut oral = row(&name, "oral", "kt", &v(0.0));
+                    oral.measurement_sd = Some(0.01);
+                    [oral, row(&name, "pharyngeal", "kt", &v(0.2))]
+                })
+                .collect();
+            for width in ["85mm", "175mm"] {
+                let style = FigureStyle {
+                    width: Some(crate::parse_length(width).unwrap()),
+                    height: None,
+                    font_pt: 7.0,
+                };
+                let svg = survey_svg_styled(&rows, "lake", &style);
+                let doc = parse(&svg);
+                let what = format!("{groups} groups at {width}");
+                assert_eq!(doc.root_element().attribute("width"), Some(width), "{what}");
+                let boxes = text_boxes(&doc);
+                for (i, (ta, a)) in boxes.iter().enumerate() {
+                    for (tb, b) in &boxes[i + 1..] {
+                        assert_eq!(overlap(*a, *b), 0.0, "{what}: {ta:?} {a:?} on {tb:?} {b:?}");
+                    }
+                }
+                assert!(
+                    outside_canvas(&doc).is_empty(),
+                    "{what}: {:?}",
+                    outside_canvas(&doc)
+                );
+                let labels = elements(&doc, "text", |n| {
+                    n.attribute("class") == Some("group-label")
+                });
+                assert_eq!(labels.len(), groups, "{what}");
+                let t = texts(&doc);
+                assert!(
+                    t.contains(&"lake".to_owned()),
+                    "{what}: group column unnamed"
+                );
+                assert!(
+                    t.iter().any(|s| s.starts_with(&format!("{groups} groups"))),
+                    "{what}"
+                );
+                let bands = elements(&doc, "rect", |n| {
+                    n.attribute("class") == Some("measurement-sd")
+                });
+                assert_eq!(bands.len(), groups, "{what}: one band per oral cell");
+                assert!(!svg.contains("NaN"));
+            }
+        }
+        // Without measurement SDs, no band and no legend entry for one.
+        let svg = survey_svg(&rows());
+        assert!(!svg.contains("measurement-sd") && !svg.contains("measurement SD"));
     }
 
     #[test]
@@ -668,11 +876,15 @@ mod tests {
         .iter()
         .map(|n| (n.text().unwrap_or("").to_owned(), n.attribute("font-style")))
         .collect();
-        // Species first, in italics; the test linkage last, by its set, upright.
+        // Species first, in italics, the larger mean on top; the test linkage last, by its
+        // set, upright.
         assert_eq!(labels[0], ("Aus bus".to_owned(), Some("italic")));
         assert_eq!(labels[1], ("Cus dus".to_owned(), Some("italic")));
-        assert_eq!(labels[2], ("four-bar-crank-rocker".to_owned(), None));
-        assert_eq!(labels[3].0, "none (test linkage)");
+        assert_eq!(labels[2].1, None);
+        assert!(
+            labels[2].0.starts_with("none (test linkage) — four-bar"),
+            "{labels:?}"
+        );
         assert_eq!(
             elements(&doc, "line", |n| n.attribute("class")
                 == Some("group-divider"))
@@ -713,13 +925,6 @@ mod tests {
         for label in ["oral kt", "oral kt_finite", "value"] {
             assert!(t.contains(&label.to_owned()), "{label} missing in {t:?}");
         }
-    }
-
-    #[test]
-    fn set_names_wrap_after_hyphens() {
-        let lines = wrap_hyphenated("four-bar-crank-rocker", 70.0, 12.0);
-        assert!(lines.len() > 1, "{lines:?}");
-        assert_eq!(lines.concat(), "four-bar-crank-rocker");
     }
 
     #[test]

@@ -357,6 +357,7 @@ fn write_out(
     dir: &std::path::Path,
     survey: &Survey,
     axis: Option<String>,
+    measured: Option<&super::measurement_error::MeasurementErrors>,
     style: &FigureStyle,
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
@@ -373,9 +374,11 @@ fn write_out(
             axis_label: axis.clone(),
             values: g.values.clone(),
             sets: survey.sets_of(&g.species).to_vec(),
+            measurement_sd: measured.and_then(|m| m.of(g)).map(|(sd, _)| sd),
         })
         .collect();
-    let svg = survey_svg_styled(&points, style);
+    // The groups are species (a `--by COLUMN` would name its column here).
+    let svg = survey_svg_styled(&points, "species", style);
     crate::atomic::write(dir.join("survey.svg"), svg.as_bytes())
 }
 
@@ -526,7 +529,8 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         ctx.output_error("writing stdout", &e);
     }
     if let Some(dir) = &args.out {
-        if let Err(e) = write_out(dir, &survey, axis, &args.figure.style()) {
+        let errors = on.then_some(&measured);
+        if let Err(e) = write_out(dir, &survey, axis, errors, &args.figure.style()) {
             ctx.output_error("writing the output directory", &e);
         }
         if on {
