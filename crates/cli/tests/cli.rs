@@ -1089,12 +1089,10 @@ output_pivot = [4.000, 0.000]
         let mut sorted = species.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, ["Cheilinus chlorourus", "Sciaenops ocellatus"]);
-        // The test linkage is named by its set, after the species, upright.
+        // The test linkage is named by its text (and sets where there is room), after the
+        // species, upright.
         let last = groups.last().unwrap();
-        assert!(
-            last.0.starts_with("four-bar-crank-rocker — none"),
-            "{last:?}"
-        );
+        assert!(last.0.starts_with("none (test linkage)"), "{last:?}");
         assert_eq!(last.1, None);
         // The group column carries its own name.
         assert!(svg_texts(&svg).iter().any(|t| t == "species"));

@@ -20,7 +20,8 @@
 //! - **marks**: points, whiskers, lines and bands drawn by the figure kinds on `chart`
 //!   (`draw_marker`) with the Okabe-Ito palette, dash patterns and marker shapes of `style`;
 //! - **guides**: axes, grid and tick labels (`chart`), legend rows (`chart::legend_rows`),
-//!   direct labels placed clear of marks and of each other (`labels`);
+//!   direct labels placed clear of marks and of each other (`labels`, and which species a
+//!   decoupling figure names, `species_labels`);
 //! - **layout**: figure size and font ([`FigureStyle`], [`Length`]), text measure
 //!   ([`text_width`]), margins sized from the widest tick label, labels cut or wrapped to fit
 //!   (`chart::fit_label`, `style::wrap`);
@@ -32,7 +33,8 @@
 //!   and 4), hand-written SVG on equal-aspect axes.
 //! - [`profile_svgs`]: mean ± SD motion profiles of a specimen set, one file per step
 //!   quantity, named `profiles-<set>-<key>.svg` (a name already taken gets `-2`, `-3`).
-//! - [`survey_svg`]: KT by species and mechanism.
+//! - [`survey_svg`], [`survey_svg_styled`]: KT by group and mechanism, one row per group
+//!   (2 to 60 of them), with the measurement SD beside the between-specimen SD when given.
 //! - [`trace_svgs`], [`rotation_svg`]: `jawlink kinematics`' series against frame, and the KT
 //!   link's rotation against the input's, one line per strike (at most [`MAX_STRIKES`],
 //!   spread across groups by [`evenly_across_groups`], which also picks the specimens a run
@@ -41,7 +43,9 @@
 //! Every figure file name follows one rule, [`file_slug`]: lower case, ASCII letters, digits
 //! and `_`, every other run of characters one `-`.
 //! - [`species_means_svg`] and [`difference_svg`]: the decoupling figures of `jawlink decouple`
-//!   (species means of two quantities; the species difference against a covariate).
+//!   (species means of two quantities; the species difference against a covariate), for 6 to
+//!   1,000 species: the extremes, largest residuals and species asked for are named, placed
+//!   against a grid of obstacles (`labels::Obstacles`) in n log n.
 //!
 //! Every figure is hand-written SVG: text goes into the SVG as `<text>` elements for the viewer
 //! to render, so nothing here reads a font. Colours are the Okabe-Ito palette with a dash

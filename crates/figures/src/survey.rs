@@ -649,7 +649,8 @@ fn render(rows: &[&SurveyPoint], group_title: &str, style: &FigureStyle) -> Stri
     doc.finish()
 }
 
-/// `name` cut at a word (with an ellipsis) to fit `max_px` at `font`.
+/// `name` cut at a word (with an ellipsis) to fit `max_px` at `font`; a label cut right
+/// after its dash (no set left) ends at the name.
 fn fit_name(name: &str, max_px: f64, font: f64) -> String {
     let mut chars = name.chars().count();
     let mut cut = name.to_owned();
@@ -657,7 +658,11 @@ fn fit_name(name: &str, max_px: f64, font: f64) -> String {
         chars -= 1;
         cut = shorten_words(name, chars);
     }
-    cut
+    // A group's sets cut to nothing leave no dangling dash.
+    match cut.strip_suffix("—…") {
+        Some(head) => head.trim_end().to_owned(),
+        None => cut,
+    }
 }
 
 /// Ink of the measurement-SD band.
@@ -876,14 +881,20 @@ mod tests {
         .iter()
         .map(|n| (n.text().unwrap_or("").to_owned(), n.attribute("font-style")))
         .collect();
-        // Species first, in italics, the larger mean on top; the test linkage last, by its
-        // set, upright.
+        // Species first, in italics, the larger mean on top; the test linkage last, upright,
+        // by its text and (where there is room) its set.
         assert_eq!(labels[0], ("Aus bus".to_owned(), Some("italic")));
         assert_eq!(labels[1], ("Cus dus".to_owned(), Some("italic")));
-        assert_eq!(labels[2].1, None);
+        assert_eq!(labels[2], ("none (test linkage)".to_owned(), None));
+        let wide = FigureStyle {
+            width: Some(crate::parse_length("300mm").unwrap()),
+            ..FigureStyle::default()
+        };
+        let wide = survey_svg_styled(&r, "species", &wide);
         assert!(
-            labels[2].0.starts_with("none (test linkage) — four-bar"),
-            "{labels:?}"
+            texts(&parse(&wide))
+                .contains(&"none (test linkage) — four-bar-crank-rocker".to_owned()),
+            "{wide}"
         );
         assert_eq!(
             elements(&doc, "line", |n| n.attribute("class")
