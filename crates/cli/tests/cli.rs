@@ -3652,6 +3652,45 @@ mod kinematics {
         }
     }
 
+    /// DeepLabCut's and SLEAP's `.h5` give exactly what their CSV export of the same data
+    /// gives: the same JSON (strikes, frames, points, scores, every value), stderr and exit
+    /// code, but for the file name.
+    #[test]
+    fn h5_exports_give_exactly_what_their_csv_gives() {
+        for stem in [
+            "fish1-s1-dlc",
+            "tank1DLC_resnet50_jawsDec17shuffle1_100000_el",
+            "fish1-s2.analysis",
+            "tank2.analysis",
+        ] {
+            let csv = format!("fixtures/kinematics/{stem}.csv");
+            let h5 = format!("fixtures/kinematics/{stem}.h5");
+            let (code_csv, from_csv, err_csv) = json_of(&[&csv], &[]);
+            let (code_h5, from_h5, err_h5) = json_of(&[&h5], &[]);
+            assert_eq!(code_csv, Some(0), "{err_csv}");
+            assert_eq!(code_h5, code_csv, "{stem}: {err_h5}");
+            assert!(!from_csv["strikes"].as_array().unwrap().is_empty());
+            let renamed = from_h5.to_string().replace(&h5, &csv);
+            assert_eq!(renamed, from_csv.to_string(), "{stem}");
+            assert_eq!(err_h5.replace(&h5, &csv), err_csv, "{stem}");
+        }
+        // The two tracks of the SLEAP file stay apart, the gap in `fish_b`'s occupancy is
+        // two frames fewer.
+        let (_, tank, _) = json_of(&["fixtures/kinematics/tank2.analysis.h5"], &[]);
+        assert_eq!(ids(&tank), ["tank2:fish_a", "tank2:fish_b"]);
+        let frames = |id: &str| strike(&tank, id)["frames"].as_array().unwrap().len();
+        assert_eq!((frames("tank2:fish_a"), frames("tank2:fish_b")), (9, 7));
+        // An h5 that is neither says how to export a CSV, naming the file.
+        let dir = tempfile::tempdir().unwrap();
+        let bad = dir.path().join("video.h5");
+        std::fs::write(&bad, b"not an HDF5 file").unwrap();
+        let (code, _, stderr) = json_of(&[bad.to_str().unwrap()], &[]);
+        assert_eq!(code, Some(2), "{stderr}");
+        assert!(stderr.contains("video.h5"), "{stderr}");
+        assert!(stderr.contains("save_as_csv=True"), "{stderr}");
+        assert!(stderr.contains("sleap-convert --format"), "{stderr}");
+    }
+
     #[test]
     fn multi_animal_files_keep_individuals_apart_with_short_names() {
         let (code, json, stderr) = json_of(&[TANK], &[]);

@@ -5,12 +5,15 @@
 //! - [`dlc`]: DeepLabCut CSV (header rows `scorer`, \[`individuals`,\] `bodyparts`, `coords`);
 //! - [`sleap`]: SLEAP analysis CSV (`track`, `frame_idx`, `<node>.x`, `<node>.y`,
 //!   `<node>.score`);
-//! - [`tidy`]: the tidy landmark CSV with a `frame` column.
+//! - [`tidy`]: the tidy landmark CSV with a `frame` column;
+//! - [`h5`]: DeepLabCut's `.h5` (the pandas table `analyze_videos` writes) and SLEAP's
+//!   analysis `.h5`, read as their CSV exports.
 //!
 //! Points whose tracker score is below [`FrameOptions::min_score`] are missing in that frame:
 //! never guessed or interpolated. How a file is cut into strikes is in [`split`].
 
 pub mod dlc;
+pub mod h5;
 pub mod naming;
 pub mod scheme;
 pub mod sleap;
@@ -137,15 +140,19 @@ pub enum FrameFormat {
     Sleap,
     /// Tidy landmark CSV with a `frame` column.
     Tidy,
+    /// DeepLabCut or SLEAP HDF5 (`.h5`, `.hdf5`): which one is told by its contents.
+    Hdf5,
 }
 
 impl FrameFormat {
     /// The format of a file from its extension and, for `.csv`, its first line: `scorer,...`
-    /// is DeepLabCut, a header with `frame_idx` SLEAP, anything else the tidy CSV.
+    /// is DeepLabCut, a header with `frame_idx` SLEAP, anything else the tidy CSV; `.h5` and
+    /// `.hdf5` are HDF5.
     pub fn detect(path: &str, first_line: &str) -> Option<Self> {
         let ext = Path::new(path).extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
             "tps" => Some(Self::Tps),
+            "h5" | "hdf5" => Some(Self::Hdf5),
             "csv" => {
                 let first = first_line.trim_start_matches('\u{feff}');
                 let cells: Vec<String> = first
@@ -201,7 +208,7 @@ pub fn read(path: &str, opts: &FrameOptions) -> Result<FrameFile, Failure> {
         Failure::fatal(
             &SourceFile::streamed(path),
             Loc::Unknown,
-            "unknown frame file type: expected a .tps or .csv file",
+            "unknown frame file type: expected a .tps, .csv or .h5 file",
         )
     })?;
     let source = match format {
@@ -242,6 +249,7 @@ pub fn read(path: &str, opts: &FrameOptions) -> Result<FrameFile, Failure> {
         }
         FrameFormat::DeepLabCut => dlc::read(&source, text.as_bytes(), opts),
         FrameFormat::Sleap => sleap::read(&source, text.as_bytes(), opts),
+        FrameFormat::Hdf5 => h5::read(&source, opts),
     }?;
     let strikes = match &table {
         Some(t) => cut
@@ -335,6 +343,10 @@ mod tests {
             Some(FrameFormat::Tidy)
         );
         assert_eq!(FrameFormat::detect("a.txt", ""), None);
+        assert_eq!(
+            FrameFormat::detect("v.analysis.H5", ""),
+            Some(FrameFormat::Hdf5)
+        );
         assert_eq!(stem("dir/fish 1.strike.csv"), "fish 1.strike");
     }
 }
