@@ -16,7 +16,9 @@
 //! (`scorer`, \[`individuals`,\] `bodyparts`, `coords`) in attributes that PyTables pickles
 //! with protocol 0 (`tables/attributeset.py`): the group's `non_index_axes` (the columns in
 //! order) and `info` (the level names), the table's `values_block_<n>_kind` (the block's
-//! columns) (`pandas/io/pytables.py`, `AppendableFrameTable`). Only those simple pickles
+//! columns) (`pandas/io/pytables.py`, `AppendableFrameTable`). The key is `df_with_missing`,
+//! else `tracks` (the multi-animal tracks `stitch_tracklets` writes the same way), else the
+//! first group pandas wrote. Only those simple pickles
 //! (lists, tuples, dicts of text and numbers) are read: nothing is executed. Not read: the
 //! `fixed` format (`to_hdf` without `format="table"`, as DeepLabCut writes labelled data,
 //! `CollectedData_<labeller>.h5`) and a multi-level row index: export those as CSV.
@@ -48,10 +50,10 @@ pub fn read(source: &Arc<SourceFile>, opts: &FrameOptions) -> Result<Cut, Failur
     let fatal = |m: String| Failure::fatal(source, Loc::Unknown, m).with_help(EXPORT_HELP);
     let file = Hdf5File::open(&source.name)
         .map_err(|e| fatal(format!("not a readable HDF5 file: {e}")))?;
-    if let Ok(group) = file.group("df_with_missing") {
-        let (csv, header_rows) = dlc_csv(&file, &group).map_err(fatal)?;
+    if let Some(key) = pandas_key(&file) {
+        let (csv, header_rows) = dlc_csv(&file, &key).map_err(fatal)?;
         let cut = super::dlc::read(source, csv.as_bytes(), opts)?;
-        Ok(relocate(cut, "df_with_missing/table", Some(header_rows)))
+        Ok(relocate(cut, &format!("{key}/table"), Some(header_rows)))
     } else if file.dataset("tracks").is_ok() && file.dataset("node_names").is_ok() {
         let csv = sleap_csv(&file).map_err(fatal)?;
         let cut = super::sleap::read(source, csv.as_bytes(), opts)?;
@@ -61,6 +63,23 @@ pub fn read(source: &Arc<SourceFile>, opts: &FrameOptions) -> Result<Cut, Failur
             "neither DeepLabCut's table (group `df_with_missing`) nor SLEAP's analysis datasets (`tracks`, `node_names`)".into(),
         ))
     }
+}
+
+/// The key of the pandas frame in the file: `df_with_missing` (`analyze_videos`), `tracks`
+/// (multi-animal tracks after `stitch_tracklets`), else the first group pandas wrote
+/// (with a `pandas_type` attribute).
+fn pandas_key(file: &Hdf5File) -> Option<String> {
+    let is_pandas = |g: &hdf5_reader::group::Group| g.attribute("pandas_type").is_ok();
+    for key in ["df_with_missing", "tracks"] {
+        if file.group(key).is_ok_and(|g| is_pandas(&g)) {
+            return Some(key.to_owned());
+        }
+    }
+    let groups = file.root_group().ok()?.groups().ok()?;
+    groups
+        .iter()
+        .find(|g| is_pandas(g))
+        .map(|g| g.name().trim_start_matches('/').to_owned())
 }
 
 /// Failures and strikes of the CSV made from `dataset` point at the dataset, not at lines of
@@ -147,17 +166,18 @@ fn cell(v: f64) -> String {
 // ---------------------------------------------------------------- DeepLabCut
 
 /// The CSV DeepLabCut's `to_csv` writes from the table, and its number of header rows.
-fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String, usize), String> {
+fn dlc_csv(file: &Hdf5File, key: &str) -> Result<(String, usize), String> {
+    let group = file.group(key).map_err(|e| format!("group `{key}`: {e}"))?;
     let gattr = |name: &str| -> Result<String, String> {
         group
             .attribute(name)
             .and_then(|a| a.read_string())
-            .map_err(|e| format!("group `df_with_missing`, attribute `{name}`: {e}"))
+            .map_err(|e| format!("group `{key}`, attribute `{name}`: {e}"))
     };
     let pandas_type = gattr("pandas_type")?;
     if pandas_type != "frame_table" {
         return Err(format!(
-            "group `df_with_missing` is pandas' `{pandas_type}`, not a table (`to_hdf(..., format=\"table\")`, as `analyze_videos` writes)"
+            "group `{key}` is pandas' `{pandas_type}`, not a table (`to_hdf(..., format=\"table\")`, as `analyze_videos` writes); DeepLabCut's labelled data (`CollectedData_<labeller>.h5`, pandas' `fixed` format) has its CSV beside it"
         ));
     }
     let columns = pickle::parse(gattr("non_index_axes")?.as_bytes())
@@ -172,9 +192,9 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
                 })
                 .and_then(|a| a.list()?.get(1)?.list().map(|c| c.to_vec()))
         })
-        .ok_or(
-            "group `df_with_missing`, attribute `non_index_axes`: not pandas' list of columns",
-        )?;
+        .ok_or_else(|| {
+            format!("group `{key}`, attribute `non_index_axes`: not pandas' list of columns")
+        })?;
     let columns: Vec<Vec<String>> = columns
         .iter()
         .map(|c| match c {
@@ -182,12 +202,14 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
             other => Some(vec![other.text()?]),
         })
         .collect::<Option<_>>()
-        .ok_or(
-            "group `df_with_missing`, attribute `non_index_axes`: a column name that is not text",
-        )?;
+        .ok_or_else(|| {
+            format!("group `{key}`, attribute `non_index_axes`: a column name that is not text")
+        })?;
     let levels = columns.first().map_or(0, Vec::len);
     if levels == 0 || columns.iter().any(|c| c.len() != levels) {
-        return Err("group `df_with_missing`: columns with different numbers of levels".into());
+        return Err(format!(
+            "group `{key}`: columns with different numbers of levels"
+        ));
     }
     let names: Vec<String> = gattr("info")
         .ok()
@@ -209,21 +231,24 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
             default.iter().map(|s| (*s).to_owned()).collect()
         });
 
+    let table_name = format!("{key}/table");
     let table = file
-        .dataset("df_with_missing/table")
-        .map_err(|e| format!("dataset `df_with_missing/table`: {e}"))?;
+        .dataset(&table_name)
+        .map_err(|e| format!("dataset `{table_name}`: {e}"))?;
     let Datatype::Compound { size, fields } = table.dtype() else {
-        return Err("dataset `df_with_missing/table`: not a PyTables table (compound rows)".into());
+        return Err(format!(
+            "dataset `{table_name}`: not a PyTables table (compound rows)"
+        ));
     };
     let row_size = *size as usize;
     let bytes = table
         .read_raw_bytes()
-        .map_err(|e| format!("dataset `df_with_missing/table`: {e}"))?;
+        .map_err(|e| format!("dataset `{table_name}`: {e}"))?;
     let rows = bytes.len().checked_div(row_size).unwrap_or(0);
     let field = |name: &str| fields.iter().find(|f| f.name == name);
-    let index = field("index").ok_or(
-        "dataset `df_with_missing/table`: no field `index` (a multi-level row index is not read)",
-    )?;
+    let index = field("index").ok_or_else(|| {
+        format!("dataset `{table_name}`: no field `index` (a multi-level row index is not read)")
+    })?;
     // Each column's place: (field, position in it), from the blocks' `_kind` attributes.
     let mut place: Vec<Option<(usize, usize)>> = vec![None; columns.len()];
     let mut blocks: Vec<(usize, usize, &Datatype)> = Vec::new(); // (offset, width, base type)
@@ -235,13 +260,13 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
         let kind = table
             .attribute(&kind_name)
             .and_then(|a| a.read_string())
-            .map_err(|e| {
-                format!("dataset `df_with_missing/table`, attribute `{kind_name}`: {e}")
-            })?;
+            .map_err(|e| format!("dataset `{table_name}`, attribute `{kind_name}`: {e}"))?;
         let kind = pickle::parse(kind.as_bytes())
             .ok()
             .and_then(|v| v.list().map(|l| l.to_vec()))
-            .ok_or_else(|| format!("dataset `df_with_missing/table`, attribute `{kind_name}`: not a list of columns"))?;
+            .ok_or_else(|| {
+                format!("dataset `{table_name}`, attribute `{kind_name}`: not a list of columns")
+            })?;
         let (base, width) = match &f.datatype {
             Datatype::Array { base, dims } => {
                 (base.as_ref(), dims.iter().product::<u64>() as usize)
@@ -250,7 +275,7 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
         };
         if kind.len() != width {
             return Err(format!(
-                "dataset `df_with_missing/table`: field `{}` has {width} values but `{kind_name}` names {}",
+                "dataset `{table_name}`: field `{}` has {width} values but `{kind_name}` names {}",
                 f.name,
                 kind.len()
             ));
@@ -269,7 +294,7 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
     }
     if let Some(c) = place.iter().position(Option::is_none) {
         return Err(format!(
-            "dataset `df_with_missing/table`: column `{}` is in no values block",
+            "dataset `{table_name}`: column `{}` is in no values block",
             columns[c].join("/")
         ));
     }
@@ -299,9 +324,9 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
                 .and_then(|b| decode(dt, b))
                 .and_then(|v| v.first().copied())
                 .map(cell)
-                .ok_or(
-                    "dataset `df_with_missing/table`: field `index` is neither a number nor text",
-                )?,
+                .ok_or_else(|| {
+                    format!("dataset `{table_name}`: field `index` is neither a number nor text")
+                })?,
         };
         let mut record = vec![index_cell];
         for p in &place {
@@ -313,7 +338,9 @@ fn dlc_csv(file: &Hdf5File, group: &hdf5_reader::group::Group) -> Result<(String
                 .get(at..at + size)
                 .and_then(|b| decode(base, b))
                 .and_then(|v| v.first().copied())
-                .ok_or("dataset `df_with_missing/table`: a values block that is not numbers")?;
+                .ok_or_else(|| {
+                    format!("dataset `{table_name}`: a values block that is not numbers")
+                })?;
             record.push(cell(v));
         }
         wrote(record)?;
@@ -735,5 +762,32 @@ mod tests {
         assert_eq!(cell(f64::NAN), "");
         assert_eq!(cell(580.23), "580.23");
         assert_eq!("580.23".parse::<f64>().unwrap(), 580.23);
+    }
+
+    #[test]
+    fn errors_point_at_the_dataset_row_not_a_csv_line() {
+        let source = SourceFile::streamed("v.h5");
+        let cut = Cut {
+            strikes: vec![
+                Err(Failure::new(
+                    &source,
+                    Loc::Line(5),
+                    "`inf` is not a finite number",
+                )),
+                Err(Failure::new(&source, Loc::Line(2), "bad header")),
+            ],
+            notes: Vec::new(),
+        };
+        let cut = relocate(cut, "df_with_missing/table", Some(3));
+        let e = cut.strikes[0].as_ref().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "v.h5: dataset `df_with_missing/table`, row 1: `inf` is not a finite number"
+        );
+        let e = cut.strikes[1].as_ref().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "v.h5: dataset `df_with_missing/table`: bad header"
+        );
     }
 }
