@@ -45,10 +45,10 @@ pub struct SurveyPoint {
     pub measurement_sd: Option<f64>,
 }
 
-const TITLE: &str = "Kinematic transmission (KT) by species and mechanism";
-
-/// The figure's title: [`TITLE`] for KT keys, else the plotted quantity's name.
-fn title(rows: &[&SurveyPoint]) -> String {
+/// The figure's title: kinematic transmission for KT keys, else the plotted quantity's name,
+/// by the group column (`group_title`, such as `species` or `Lake`) and mechanism.
+fn title(rows: &[&SurveyPoint], group_title: &str) -> String {
+    let by = plain(group_title);
     match rows.first() {
         Some(r) if !r.key.contains("kt") => {
             let name = r
@@ -60,9 +60,9 @@ fn title(rows: &[&SurveyPoint]) -> String {
                 Some((head, _)) if name.ends_with(')') && !head.is_empty() => head.to_owned(),
                 _ => name,
             };
-            format!("{} by species and mechanism", plain(&name))
+            format!("{} by {by} and mechanism", plain(&name))
         }
-        _ => TITLE.to_owned(),
+        _ => format!("Kinematic transmission (KT) by {by} and mechanism"),
     }
 }
 
@@ -101,7 +101,7 @@ pub fn survey_svg_styled(rows: &[SurveyPoint], group_title: &str, style: &Figure
         .filter(|r| r.values.iter().any(|v| drawable(*v)))
         .collect();
     if rows.is_empty() {
-        return message_svg(TITLE, "no values to plot");
+        return message_svg(&title(&[], group_title), "no values to plot");
     }
     render(&rows, group_title, style)
 }
@@ -339,7 +339,7 @@ fn render(rows: &[&SurveyPoint], group_title: &str, style: &FigureStyle) -> Stri
             "mean ± measurement SD (digitization error)".to_owned(),
         ));
     }
-    let title_text = title(rows);
+    let title_text = title(rows, group_title);
     let title_lines = wrap_runs(&[(title_text.as_str(), false)], inner, f * 1.2);
     let title_y = margin + f * 1.2;
     let subtitle_y = title_y + title_lines.len() as f64 * f * TITLE_PITCH - f * 0.25;
@@ -744,7 +744,7 @@ mod tests {
             "pharyngeal",
             "kt",
             "species",
-            TITLE,
+            "Kinematic transmission (KT) by species and mechanism",
         ] {
             assert!(t.contains(&label.to_owned()), "{label} missing in {t:?}");
         }

@@ -129,6 +129,11 @@ impl Survey {
         }
     }
 
+    /// Whether the groups are species (no `--by`, or `--by species` alone).
+    pub fn is_by_species(&self) -> bool {
+        self.columns() == ["species"]
+    }
+
     /// The group columns' names as one label (a table header, a figure's axis).
     pub fn column_label(&self) -> String {
         self.columns().join(GROUP_SEPARATOR)
@@ -473,12 +478,16 @@ fn write_out(
             key: g.key.clone(),
             axis_label: axis.clone(),
             values: g.values.clone(),
-            sets: survey.sets_of(&g.species).to_vec(),
+            // A `--by` group is its column's value; species groups name their sets.
+            sets: if survey.is_by_species() {
+                survey.sets_of(&g.species).to_vec()
+            } else {
+                Vec::new()
+            },
             measurement_sd: measured.and_then(|m| m.of(g)).map(|(sd, _)| sd),
         })
         .collect();
-    // The groups are species (a `--by COLUMN` would name its column here).
-    let svg = survey_svg_styled(&points, "species", style);
+    let svg = survey_svg_styled(&points, &survey.column_label(), style);
     crate::atomic::write(dir.join("survey.svg"), svg.as_bytes())
 }
 

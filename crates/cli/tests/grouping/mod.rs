@@ -184,3 +184,15 @@ fn uncertainty_csv_carries_species_and_groups() {
     assert_eq!(first[2], "Sciaenops ocellatus");
     assert_eq!(&first[first.len() - 2..], ["Crystal", "M"]);
 }
+
+/// The survey figure heads its group column with the `--by` column's name.
+#[test]
+fn the_survey_figure_names_the_group_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let (code, _, err) = output(&["survey", "--by", "Lake", "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    let svg = std::fs::read_to_string(out_dir.join("survey.svg")).unwrap();
+    assert!(svg.contains(">Lake<"), "no Lake heading");
+    assert!(svg.contains(">Crystal<") && svg.contains(">Paxton<"));
+}
