@@ -26,7 +26,7 @@ pub enum Command {
     /// Compare KT across species and mechanisms.
     Survey(SurveyArgs),
     /// List the registered mechanisms: landmarks, parameters, summary keys.
-    Mechanisms,
+    Mechanisms(MechanismsArgs),
     /// Convert a tpsDig or landmark CSV file into a specimen-set TOML.
     Import(ImportArgs),
     /// Test oral-pharyngeal functional decoupling across species (OLS, PIC, PGLS).
@@ -59,6 +59,11 @@ pub struct InputArgs {
     /// its landmarks taken from the file's as the map says (docs/specimen-sets.md).
     #[arg(long, value_name = "FILE")]
     pub map: Option<String>,
+    /// Linkage declarations (a TOML file of `[[linkage]]` tables, each with its `id`): each
+    /// runs as a mechanism of that id, for `-m`, maps and every command (repeatable;
+    /// docs/oral-hyoid.md).
+    #[arg(long = "linkage", value_name = "FILE")]
+    pub linkages: Vec<String>,
     /// Read negative tpsDig coordinates as missing landmarks (tpsDig's `-1 -1`; geomorph's
     /// `negNA = TRUE`). By default they are ordinary coordinates.
     #[arg(long)]
@@ -72,6 +77,30 @@ pub struct InputArgs {
     /// whose records are scaled only in part has its unscaled records refused).
     #[arg(long)]
     pub ignore_scale: bool,
+}
+
+/// `jawlink mechanisms`.
+#[derive(Debug, Args)]
+pub struct MechanismsArgs {
+    /// Also list the linkages declared in this file (`[[linkage]]` tables; repeatable).
+    #[arg(long = "linkage", value_name = "FILE")]
+    pub linkages: Vec<String>,
+}
+
+impl Command {
+    /// The `--linkage` files of the command (none for `kinematics`).
+    pub fn linkage_files(&self) -> &[String] {
+        match self {
+            Self::Run(a) => &a.input.linkages,
+            Self::Check(a) => &a.input.linkages,
+            Self::Survey(a) => &a.input.linkages,
+            Self::Mechanisms(a) => &a.linkages,
+            Self::Import(a) => &a.input.linkages,
+            Self::Decouple(a) => &a.input.linkages,
+            Self::Repeatability(a) => &a.input.linkages,
+            Self::Kinematics(_) => &[],
+        }
+    }
 }
 
 /// `--id`: one of `id`, `image`, `record`.

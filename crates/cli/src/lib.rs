@@ -47,11 +47,15 @@ pub fn main_with(registry: &'static [&'static dyn Mechanism], args: Vec<String>)
         }
     };
     let mut ctx = Context::new(registry);
+    if let Err(f) = ctx.register_linkages(cli.command.linkage_files()) {
+        ctx.fail(&f);
+        return ctx.status.into();
+    }
     let status = match &cli.command {
         Command::Run(a) => commands::run::run(&mut ctx, a),
         Command::Check(a) => commands::check::run(&mut ctx, a),
         Command::Survey(a) => commands::survey::run(&mut ctx, a),
-        Command::Mechanisms => commands::mechanisms::run(&mut ctx),
+        Command::Mechanisms(_) => commands::mechanisms::run(&mut ctx),
         Command::Import(a) => commands::import::run(&mut ctx, a),
         Command::Decouple(a) => commands::decouple::run(&mut ctx, a),
         Command::Repeatability(a) => commands::repeatability::run(&mut ctx, a),

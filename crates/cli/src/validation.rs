@@ -189,7 +189,18 @@ pub fn prepare(
 ) -> Result<PreparedSet, Failure> {
     let src = Arc::clone(&header.source);
     let id = &header.mechanism;
-    let registered = registry::find(registry, &id.value).ok_or_else(|| {
+    // A set may name its own declared linkage as its mechanism (`mechanism = "<its id>"`,
+    // as `jawlink import` writes it): the declaring mechanism builds it.
+    let declares_itself = header
+        .linkage
+        .as_ref()
+        .is_some_and(|d| matches!(d.value.get("id"), Some(ParamValue::Text(t)) if *t == id.value));
+    let lookup = if declares_itself {
+        registry::DECLARING_ID
+    } else {
+        id.value.as_str()
+    };
+    let registered = registry::find(registry, lookup).ok_or_else(|| {
         let ids: Vec<&str> = registry.iter().map(|m| m.id()).collect();
         let hint = match formats::error::closest(&id.value, ids.iter().copied()) {
             Some(k) => format!(
@@ -198,6 +209,9 @@ pub fn prepare(
             ),
             None => format!("known mechanisms: {}", registry::known_ids(registry)),
         };
+        let hint = format!(
+            "{hint}; a linkage declared in a file runs with `--linkage FILE` (docs/oral-hyoid.md)"
+        );
         Failure::fatal(
             &src,
             id.loc.clone(),
@@ -214,7 +228,11 @@ pub fn prepare(
                     &src,
                     decl.loc.clone(),
                     format!("mechanism `{}` does not take a `[linkage]` table", id.value),
-                ));
+                )
+                .with_help(format!(
+                    "a set declares its own linkage with `mechanism = \"{}\"` (or its id)",
+                    registry::DECLARING_ID
+                )));
             }
             Err(e) => {
                 return Err(Failure::new(

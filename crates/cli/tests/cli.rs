@@ -10,6 +10,7 @@ use jawlink_fixtures::snapshot::sig6;
 use proptest::prelude::*;
 
 mod lab_data;
+mod linkages;
 mod tps_records;
 
 /// The workspace root (fixture paths in outputs are relative to it).

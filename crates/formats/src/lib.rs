@@ -23,6 +23,7 @@ pub mod error;
 pub mod frames;
 pub mod group_columns;
 pub mod landmark_csv;
+pub mod linkage_file;
 pub mod parameter_table;
 pub mod set;
 pub mod toml_set;

@@ -78,7 +78,7 @@ pub fn parse(source: &Arc<SourceFile>) -> Result<ParsedSet, Failure> {
     Ok((header, specimens))
 }
 
-fn syntax(source: &Arc<SourceFile>, e: &toml::de::Error) -> Failure {
+pub(crate) fn syntax(source: &Arc<SourceFile>, e: &toml::de::Error) -> Failure {
     let loc = e.span().map_or(Loc::Unknown, Loc::Span);
     Failure::fatal(source, loc, format!("invalid TOML: {}", e.message().trim()))
 }
@@ -306,14 +306,14 @@ fn map_table(
 }
 
 /// Where a parsed piece sits in the file: its source and the byte offset of the piece.
-struct Cx<'a> {
-    source: &'a Arc<SourceFile>,
-    offset: usize,
+pub(crate) struct Cx<'a> {
+    pub(crate) source: &'a Arc<SourceFile>,
+    pub(crate) offset: usize,
 }
 
 impl Cx<'_> {
     /// The file location of a spanned value of the piece.
-    fn span<T>(&self, s: &Spanned<T>) -> Loc {
+    pub(crate) fn span<T>(&self, s: &Spanned<T>) -> Loc {
         let r = s.span();
         Loc::Span(r.start + self.offset..r.end + self.offset)
     }
@@ -501,7 +501,7 @@ fn number(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>, key: &str) -> Result<f64, Failu
 }
 
 /// A TOML value as a mechanism parameter.
-fn param_value(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<ParamValue, Failure> {
+pub(crate) fn param_value(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<ParamValue, Failure> {
     Ok(match v.get_ref() {
         DeValue::String(s) => ParamValue::Text(s.to_string()),
         DeValue::Boolean(b) => ParamValue::Flag(*b),

@@ -134,6 +134,18 @@ pub struct ParameterAlias {
     pub key: Key,
 }
 
+/// A summary key that repeats another summary key's value under a shorter name shared across
+/// mechanisms: a four-bar's headline `kt` is its first reported link's KT (`opercular_kt`).
+/// Tables of quantities (survey, repeatability, decoupling) show the pair as one quantity,
+/// under `key`, with `alias` noted; a report still holds both keys.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct QuantityAlias {
+    /// The shared name, e.g. `kt`.
+    pub alias: Key,
+    /// The quantity it repeats, e.g. `opercular_kt`.
+    pub key: Key,
+}
+
 impl ParameterDef {
     /// A numeric parameter with static texts (for `const` tables).
     pub const fn number(
@@ -379,6 +391,13 @@ pub trait Mechanism: Send + Sync {
         &[]
     }
 
+    /// Summary keys that repeat another summary key ([`QuantityAlias`]: the headline `kt`
+    /// of a four-bar preset is its `<link>_kt`); none by default. Both keys are in
+    /// [`Mechanism::summary_quantities`] and every report, always with the same value.
+    fn summary_aliases(&self) -> &[QuantityAlias] {
+        &[]
+    }
+
     /// The landmark with this table number.
     fn landmark_by_number(&self, number: u32) -> Option<&LandmarkDef> {
         self.landmarks().iter().find(|l| l.number == number)
@@ -477,6 +496,21 @@ pub fn conformance_problems(mechanism: &dyn Mechanism, specimen: &Specimen) -> V
         }
         if !value.is_finite() {
             problems.push(format!("summary `{key}` is not finite"));
+        }
+    }
+    for a in mechanism.summary_aliases() {
+        if !summary_keys.contains(a.alias.as_ref()) || !summary_keys.contains(a.key.as_ref()) {
+            problems.push(format!(
+                "alias `{}` of `{}`: both must be summary quantities",
+                a.alias, a.key
+            ));
+        }
+        let value = |k: &str| report.summary_value(k).map(f64::to_bits);
+        if value(&a.alias) != value(&a.key) {
+            problems.push(format!(
+                "alias `{}` and `{}` differ in the report",
+                a.alias, a.key
+            ));
         }
     }
     for (key, _) in &report.labels {

@@ -6,7 +6,7 @@ use std::sync::LazyLock;
 
 use linkage_core::mechanism::{
     LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef, Quantity,
-    Specimen,
+    QuantityAlias, Specimen,
 };
 use linkage_core::report::Report;
 
@@ -76,6 +76,9 @@ macro_rules! preset {
             }
             fn parameter_aliases(&self) -> &[ParameterAlias] {
                 self.engine().parameter_aliases()
+            }
+            fn summary_aliases(&self) -> &[QuantityAlias] {
+                self.engine().summary_aliases()
             }
             fn summary_quantities(&self) -> &[Quantity] {
                 self.engine().summary_quantities()

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use linkage_core::fourbar::Link;
 use linkage_core::mechanism::{
     Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef,
-    Quantity, Specimen, SpecimenError,
+    Quantity, QuantityAlias, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 
@@ -19,7 +19,8 @@ use crate::model::{
 };
 
 /// Every key a `[linkage]` table may hold.
-pub const DECLARATION_KEYS: [&str; 19] = [
+pub const DECLARATION_KEYS: [&str; 20] = [
+    "id",
     "name",
     "description",
     "joints",
@@ -52,6 +53,44 @@ pub struct UserFourBar {
     description: String,
     model: FourBarModel,
     aliases: Vec<ParameterAlias>,
+    /// The headline keys (`kt`, …) and the reported link's keys they repeat.
+    summary_aliases: Vec<QuantityAlias>,
+}
+
+/// Whether `id` can name a declared linkage: ASCII letters, digits, `-` and `_`, starting
+/// with a letter (it becomes an output column value, a `[map.<id>]` table name and part of
+/// file names).
+///
+/// ```
+/// assert!(oral_hyoid::user::is_valid_id("cranial-elevation"));
+/// assert!(!oral_hyoid::user::is_valid_id("cranial elevation"));
+/// assert!(!oral_hyoid::user::is_valid_id("2-bar"));
+/// ```
+pub fn is_valid_id(id: &str) -> bool {
+    id.starts_with(|c: char| c.is_ascii_alphabetic())
+        && id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
+/// The headline aliases of a model that has them: `kt`, `kt_instantaneous_start` and
+/// `kt_instantaneous_end` repeat the first reported link's keys.
+fn headline_aliases(model: &FourBarModel) -> Vec<QuantityAlias> {
+    if !model.headline_alias {
+        return Vec::new();
+    }
+    let h = &model.reported[0];
+    [
+        ("kt", &h.kt),
+        ("kt_instantaneous_start", &h.kt_start),
+        ("kt_instantaneous_end", &h.kt_end),
+    ]
+    .into_iter()
+    .map(|(alias, key)| QuantityAlias {
+        alias: Key::Borrowed(alias),
+        key: key.clone(),
+    })
+    .collect()
 }
 
 impl UserFourBar {
@@ -152,6 +191,18 @@ impl UserFourBar {
                 return Err(bad_parameter(key, format!("unknown [linkage] key; {hint}")));
             }
         }
+        let id = match d.text("id")? {
+            None => GENERIC_ID.to_owned(),
+            Some(id) if is_valid_id(id) => id.to_owned(),
+            Some(id) => {
+                return Err(bad_parameter(
+                    "id",
+                    format!(
+                        "`{id}` cannot name a linkage: use letters, digits, `-` and `_`, starting with a letter (e.g. \"cranial-elevation\")"
+                    ),
+                ));
+            }
+        };
         let joints = d.names("joints", None, 4)?;
         let links = d.names("links", Some(&["input", "coupler", "output", "ground"]), 4)?;
         for (key, names) in [("joints", &joints), ("links", &links)] {
@@ -398,11 +449,13 @@ impl UserFourBar {
             ),
         };
         let aliases = length_aliases(&links);
+        let summary_aliases = headline_aliases(&model);
         Ok(Self {
-            id: GENERIC_ID.to_owned(),
+            id,
             description,
             model,
             aliases,
+            summary_aliases,
         })
     }
 
@@ -417,6 +470,7 @@ impl UserFourBar {
         m.id = id.to_owned();
         m.description = description.to_owned();
         m.model.make_static();
+        m.summary_aliases = headline_aliases(&m.model);
         for a in &mut m.aliases {
             if let Cow::Owned(s) = &mut a.alias {
                 a.alias = Cow::Borrowed(Box::leak(std::mem::take(s).into_boxed_str()));
@@ -564,6 +618,10 @@ impl Mechanism for UserFourBar {
 
     fn parameter_aliases(&self) -> &[ParameterAlias] {
         &self.aliases
+    }
+
+    fn summary_aliases(&self) -> &[QuantityAlias] {
+        &self.summary_aliases
     }
 
     fn rest(&self, specimen: &Specimen) -> Result<Report, MechanismError> {

@@ -895,6 +895,46 @@ fn declaration_errors_name_the_key() {
 }
 
 #[test]
+fn a_declaration_names_its_linkage_and_its_headline_aliases() {
+    let mut d = BTreeMap::new();
+    d.insert("joints".to_string(), texts(&["a", "b", "c", "d"]));
+    // Without `id` a declared linkage keeps the generic id (existing sets).
+    assert_eq!(UserFourBar::declare(&d).unwrap().id(), "four-bar");
+    d.insert(
+        "id".to_string(),
+        ParamValue::Text("cranial-elevation".into()),
+    );
+    assert_eq!(UserFourBar::declare(&d).unwrap().id(), "cranial-elevation");
+    for bad in ["cranial elevation", "", "2bar", "a/b"] {
+        d.insert("id".to_string(), ParamValue::Text(bad.into()));
+        let e = UserFourBar::declare(&d).unwrap_err().to_string();
+        assert!(e.contains("cannot name a linkage"), "{bad}: {e}");
+    }
+    d.insert("id".to_string(), ParamValue::Number(3.0));
+    assert!(UserFourBar::declare(&d).is_err());
+    // The headline `kt` of a preset and of a declaration is an alias of its first link's KT.
+    let alias_of = |m: &dyn Mechanism, alias: &str| {
+        m.summary_aliases()
+            .iter()
+            .find(|a| a.alias == alias)
+            .map(|a| a.key.to_string())
+    };
+    assert_eq!(alias_of(&Opercular, "kt").as_deref(), Some("opercular_kt"));
+    assert_eq!(
+        alias_of(&OralJaw, "kt_instantaneous_end").as_deref(),
+        Some("maxillary_kt_instantaneous_end")
+    );
+    assert_eq!(alias_of(&Hyoid, "kt").as_deref(), Some("hyoid_kt"));
+    d.remove("id");
+    assert_eq!(
+        alias_of(&UserFourBar::declare(&d).unwrap(), "kt").as_deref(),
+        Some("output_kt")
+    );
+    // The generic four-bar's `kt` is its own quantity (signed output KT), not an alias.
+    assert!(GenericFourBar.summary_aliases().is_empty());
+}
+
+#[test]
 fn no_nan_reaches_a_report() {
     for (_, text) in fx::ALL {
         let set = load(text);

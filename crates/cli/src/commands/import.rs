@@ -68,8 +68,13 @@ fn raw_params(ps: &[RawParam]) -> Vec<(String, ParamValue)> {
         .collect()
 }
 
-/// The set header as TOML.
-fn header(set: &PreparedSet, args: &ImportArgs) -> String {
+/// The set header as TOML. A linkage declared for the run (`--linkage`) goes into the set's
+/// own `[linkage]`, so the set runs without the file.
+fn header(
+    set: &PreparedSet,
+    args: &ImportArgs,
+    declared: Option<&std::collections::BTreeMap<String, ParamValue>>,
+) -> String {
     let h = &set.header;
     let mut s = format!("# Imported by `jawlink import` from {}\n", h.source.name);
     let _ = writeln!(s, "mechanism = {}", string(set.mechanism().id()));
@@ -94,12 +99,9 @@ fn header(set: &PreparedSet, args: &ImportArgs) -> String {
         s.push('\n');
     }
     params(&mut s, "parameters", &set_params);
-    if let Some(decl) = &h.linkage {
-        let decl: Vec<(String, ParamValue)> = decl
-            .value
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
+    if let Some(decl) = h.linkage.as_ref().map(|d| &d.value).or(declared) {
+        let decl: Vec<(String, ParamValue)> =
+            decl.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
         s.push('\n');
         params(&mut s, "linkage", &decl);
     }
@@ -168,7 +170,8 @@ fn set_text(
     stream: formats::SpecimenStream,
     args: &ImportArgs,
 ) -> String {
-    let mut text = header(set, args);
+    let declared = ctx.declarations.table(set.mechanism().id());
+    let mut text = header(set, args, declared);
     let mut seen = std::collections::HashSet::new();
     let m = set.mechanism();
     for raw in stream {

@@ -61,8 +61,14 @@ impl From<Status> for ExitCode {
 
 /// Shared state of a command: the registry, the error renderer, the status.
 pub struct Context {
-    /// The mechanisms available.
+    /// The mechanisms available: the registered ones and those declared for the run
+    /// (`--linkage`).
     pub registry: &'static [&'static dyn Mechanism],
+    /// The registered mechanisms alone.
+    pub base: &'static [&'static dyn Mechanism],
+    /// The linkage ids claimed in the run, by `--linkage` and by sets' own `[linkage]`
+    /// tables: one id names one linkage.
+    pub declarations: crate::registry::Declarations,
     /// Renders failures on stderr.
     pub renderer: Renderer,
     /// Exit status so far.
@@ -84,10 +90,21 @@ impl Context {
     pub fn new(registry: &'static [&'static dyn Mechanism]) -> Self {
         Self {
             registry,
+            base: registry,
+            declarations: crate::registry::Declarations::default(),
             renderer: Renderer::for_stderr(),
             status: Status::default(),
             load_failures: Vec::new(),
         }
+    }
+
+    /// Registers the linkages declared in `files` (`--linkage`) for the run. `Err` is a
+    /// file-level failure (exit 2).
+    pub fn register_linkages(&mut self, files: &[String]) -> Result<(), Failure> {
+        let (registry, declarations) = crate::registry::with_linkages(self.base, files)?;
+        self.registry = registry;
+        self.declarations = declarations;
+        Ok(())
     }
 
     /// Prints a failure and records it.
@@ -231,13 +248,53 @@ impl Context {
         params: &[crate::params::Override],
         out: &mut Vec<(PreparedSet, SpecimenStream)>,
     ) {
-        match validation::prepare(self.registry, input.header, params) {
+        match validation::prepare(self.registry, input.header, params)
+            .and_then(|set| self.claim(&set).map(|()| set))
+        {
             Ok(set) => out.push((set, input.specimens)),
             Err(f) => {
                 self.fail(&f);
                 self.load_failures.push(f);
             }
         }
+    }
+}
+
+impl Context {
+    /// Claims the id of a set's declared linkage (or of the registered generic four-bar it
+    /// runs) for the run: a second, different linkage under one id is an error naming both,
+    /// never pooled. A declaration without `id` runs as `four-bar`, with a warning.
+    fn claim(&mut self, set: &PreparedSet) -> Result<(), Failure> {
+        use crate::registry::{DECLARING_ID, MechanismRef, origin};
+        let h = &set.header;
+        let id = set.mechanism().id();
+        let (table, loc) = match (&set.mechanism, &h.linkage) {
+            (MechanismRef::Declared(_), Some(decl)) => (Some(&decl.value), decl.loc.clone()),
+            (MechanismRef::Registered(_), _) if id == DECLARING_ID => {
+                (None, formats::set::Loc::Unknown)
+            }
+            _ => return Ok(()),
+        };
+        let here = origin(&h.source, &loc);
+        if let Some(t) = table {
+            if !t.contains_key("id") {
+                say!(
+                    "warning: {here}: [linkage] has no `id`: it runs as `{DECLARING_ID}`, which every other linkage without an id shares; add `id = \"...\"` (docs/oral-hyoid.md)"
+                );
+            } else if crate::registry::find(self.base, id).is_some() {
+                return Err(Failure::fatal(
+                    &h.source,
+                    loc,
+                    format!(
+                        "[linkage]: `{id}` is a registered mechanism's id: a declared linkage needs its own"
+                    ),
+                ));
+            }
+        }
+        self.declarations.claim(id, &here, table).map_err(|msg| {
+            Failure::fatal(&h.source, loc, msg)
+                .with_help("give each declaration its own `id` in its [linkage] table")
+        })
     }
 }
 
