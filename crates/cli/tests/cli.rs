@@ -425,7 +425,7 @@ fn check_and_survey_write_svgs() {
     // The y axis is labelled with the quantity's table label and unit.
     assert!(svg_texts(&svg).iter().any(|t| t == "KT"), "no KT label");
     let csv = std::fs::read_to_string(sdir.join("survey.csv")).unwrap();
-    assert!(csv.starts_with("species,mechanism,key,n,mean,sd\n"));
+    assert!(csv.starts_with("species,mechanism,key,n,mean,sd,alias\n"));
     let dec = std::fs::read_to_string(sdir.join("decoupling.csv")).unwrap();
     assert!(dec.contains("Sciaenops ocellatus"));
 }
@@ -2750,7 +2750,7 @@ mod uncertainty {
         );
         let keys = std::fs::read_to_string(out_dir.join("repeatability.csv")).unwrap();
         assert!(keys.starts_with(
-            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n"
+            "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,alias\n"
         ));
         let kt: Vec<&str> = keys
             .lines()

@@ -152,7 +152,12 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) ->
     let (sw, mw, kw) = (
         w(|g| g.species.len(), 7),
         w(|g| g.mechanism.len(), 9),
-        w(|g| g.key.len(), 3),
+        groups
+            .iter()
+            .map(|g| survey.key_label(g).len())
+            .max()
+            .unwrap_or(0)
+            .max(3),
     );
     let mut s = String::from(
         "\nmeasurement error: between-specimen SD beside the propagated measurement SD\n",
@@ -168,7 +173,7 @@ pub fn table(survey: &Survey, errors: &MeasurementErrors, out: Option<&Path>) ->
             "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>14}  {:>19}",
             g.species,
             g.mechanism,
-            g.key,
+            survey.key_label(g),
             g.values.len(),
             opt(g.sd()),
             opt(errors.of(g).map(|(m, _)| m)),

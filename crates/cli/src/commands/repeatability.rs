@@ -17,6 +17,7 @@ use std::path::PathBuf;
 use clap::Args;
 use comparative::repeatability::{self, Anova, KeyRepeatability, LandmarkSd};
 use linkage_core::geometry::Point;
+use linkage_core::mechanism::QuantityAlias;
 use linkage_core::report::Report;
 use rayon::prelude::*;
 use regex::Regex;
@@ -86,7 +87,12 @@ pub struct GroupRepeatability {
 }
 
 impl GroupRepeatability {
-    fn of<'a>(specimens: impl Iterator<Item = &'a (SpecimenKey, Vec<Digitization>)>) -> Self {
+    /// The group's repeatability per key; a headline alias (`kt`) is left out, its key
+    /// (`opercular_kt`) standing for both ([`MechanismRepeatability::aliases`]).
+    fn of<'a>(
+        specimens: impl Iterator<Item = &'a (SpecimenKey, Vec<Digitization>)>,
+        aliases: &[QuantityAlias],
+    ) -> Self {
         let specimens: Vec<_> = specimens.collect();
         let reports: Vec<Vec<&Report>> = specimens
             .iter()
@@ -95,9 +101,29 @@ impl GroupRepeatability {
         Self {
             specimens: specimens.len(),
             replicated: specimens.iter().filter(|(_, d)| d.len() >= 2).count(),
-            keys: repeatability::by_key(&reports),
+            keys: {
+                let mut keys = repeatability::by_key(&reports);
+                keys.retain(|k| !aliases.iter().any(|a| a.alias == k.key));
+                keys
+            },
         }
     }
+}
+
+/// `key` as tables show it: `opercular_kt (kt)` when a headline alias repeats it.
+fn key_label(aliases: &[QuantityAlias], key: &str) -> String {
+    match alias_of(aliases, key) {
+        Some(a) => format!("{key} ({a})"),
+        None => key.to_owned(),
+    }
+}
+
+/// The headline alias that repeats `key`, if any.
+fn alias_of<'a>(aliases: &'a [QuantityAlias], key: &str) -> Option<&'a str> {
+    aliases
+        .iter()
+        .find(|a| a.key == key)
+        .map(|a| a.alias.as_ref())
 }
 
 /// The repeatability of one mechanism's specimens.
@@ -112,6 +138,9 @@ pub struct MechanismRepeatability {
     pub species: Vec<(String, GroupRepeatability)>,
     /// Per landmark, pooled over every specimen.
     pub landmarks: Vec<LandmarkSd>,
+    /// The mechanism's headline aliases: each is one quantity with its key, shown under the
+    /// key with the alias noted.
+    pub aliases: Vec<QuantityAlias>,
 }
 
 /// Splits `id` into specimen and replicate with `pattern`, when it matches.
@@ -150,7 +179,11 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
     let loaded = ctx.load(&args.input);
     // mechanism -> specimen -> digitizations, both in first-seen order.
     let mut groups: Vec<(String, Specimens)> = Vec::new();
+    let mut aliases: BTreeMap<String, Vec<QuantityAlias>> = BTreeMap::new();
     for (set, stream) in loaded {
+        aliases
+            .entry(set.mechanism().id().to_owned())
+            .or_insert_with(|| set.mechanism().summary_aliases().to_vec());
         let file = (!args.files_are_sessions).then(|| set.header.source.name.clone());
         let raws: Vec<_> = stream.collect();
         let results: Vec<_> = raws
@@ -207,6 +240,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
     let results: Vec<MechanismRepeatability> = groups
         .iter()
         .map(|(mechanism, specimens)| {
+            let aliases = aliases.get(mechanism).cloned().unwrap_or_default();
             let coordinates: Vec<Vec<BTreeMap<String, Point>>> = specimens
                 .iter()
                 .map(|(_, ds)| ds.iter().map(|d| d.landmarks.clone()).collect())
@@ -221,15 +255,16 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                     .iter()
                     .map(|n| {
                         let of = specimens.iter().filter(|(k, _)| k.species == *n);
-                        ((*n).to_owned(), GroupRepeatability::of(of))
+                        ((*n).to_owned(), GroupRepeatability::of(of, &aliases))
                     })
                     .collect()
             };
             MechanismRepeatability {
                 mechanism: mechanism.clone(),
-                pooled: GroupRepeatability::of(specimens.iter()),
+                pooled: GroupRepeatability::of(specimens.iter(), &aliases),
                 species,
                 landmarks: repeatability::landmark_sd(&coordinates),
+                aliases,
             }
         })
         .collect();
@@ -302,8 +337,7 @@ fn ids_in_several_files(groups: &[(String, Specimens)]) -> Vec<String> {
 
 /// Columns of `repeatability.csv` (`species` last, so that the others keep their places;
 /// empty on the pooled rows).
-pub const KEYS_HEADER: &str =
-    "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species\n";
+pub const KEYS_HEADER: &str = "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,alias\n";
 
 /// Columns of `digitization-error.csv`.
 pub const LANDMARKS_HEADER: &str = "mechanism,landmark,sd,sd_x,sd_y,n_specimens,df\n";
@@ -353,6 +387,8 @@ pub fn keys_csv(results: &[MechanismRepeatability]) -> Vec<u8> {
                 }
                 out.push(b',');
                 csv_field(&mut out, species.unwrap_or(""));
+                out.push(b',');
+                csv_field(&mut out, alias_of(&m.aliases, &k.key).unwrap_or(""));
                 out.push(b'\n');
             }
         }
@@ -399,6 +435,9 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
                     if let (Some(s), Some(o)) = (species, v.as_object_mut()) {
                         o.insert("species".into(), s.into());
                     }
+                    if let (Some(a), Some(o)) = (alias_of(&m.aliases, &k.key), v.as_object_mut()) {
+                        o.insert("alias".into(), a.into());
+                    }
                     v
                 })
             })
@@ -419,20 +458,21 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
 }
 
 /// One group's table of keys.
-fn key_table(s: &mut String, g: &GroupRepeatability) {
-    let kw = g.keys.iter().map(|k| k.key.len()).max().unwrap_or(3).max(3);
+fn key_table(s: &mut String, g: &GroupRepeatability, aliases: &[QuantityAlias]) {
+    let labels: Vec<String> = g.keys.iter().map(|k| key_label(aliases, &k.key)).collect();
+    let kw = labels.iter().map(|k| k.len()).max().unwrap_or(3).max(3);
     let _ = writeln!(
         s,
         "{:<kw$}  {:>6}  {:>6}  {:>8}  {:>8}  {:>8}  {:>10}  {:>10}",
         "key", "n", "k", "R", "R_se", "ME%", "within_sd", "among_sd"
     );
-    for k in &g.keys {
+    for (k, label) in g.keys.iter().zip(&labels) {
         match &k.anova {
             Ok(a) => {
                 let _ = writeln!(
                     s,
                     "{:<kw$}  {:>6}  {:>6}  {:>8}  {:>8}  {:>8}  {:>10}  {:>10}",
-                    k.key,
+                    label,
                     a.specimens,
                     format_value(a.n0),
                     format!("{:.3}", a.r),
@@ -443,7 +483,7 @@ fn key_table(s: &mut String, g: &GroupRepeatability) {
                 );
             }
             Err(e) => {
-                let _ = writeln!(s, "{:<kw$}  {e}", k.key);
+                let _ = writeln!(s, "{:<kw$}  {e}", label);
             }
         }
     }
@@ -473,7 +513,7 @@ pub fn table(results: &[MechanismRepeatability]) -> String {
                 ),
             };
             let _ = writeln!(s, "{title}");
-            key_table(&mut s, g);
+            key_table(&mut s, g, &m.aliases);
         }
         if !m.landmarks.is_empty() {
             let lw = m

@@ -233,6 +233,11 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
             return ctx.status;
         }
     };
+    if propagation.is_some() && args.format == OutputFormat::Csv {
+        say!(
+            "note: --digitization-error: the CSV on stdout holds the estimates; the SD and 95 % interval of every output are in uncertainty.csv (--out DIR), in the table (--format table) and in the JSON `uncertainty` blocks"
+        );
+    }
     let loaded = ctx.load(&args.input);
     let (sets, streams): (Vec<PreparedSet>, Vec<_>) = loaded.into_iter().unzip();
     let stdout = BufWriter::with_capacity(1 << 16, io::stdout().lock());

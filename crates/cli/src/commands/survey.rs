@@ -87,6 +87,8 @@ pub struct Survey {
     keys: Vec<String>,
     /// The labels of the sets each species' values come from.
     sets: BTreeMap<String, Vec<String>>,
+    /// Each mechanism's headline aliases ([`Survey::note_aliases`]): key → alias.
+    aliases: BTreeMap<String, BTreeMap<String, String>>,
 }
 
 impl Survey {
@@ -96,6 +98,75 @@ impl Survey {
             groups: BTreeMap::new(),
             keys,
             sets: BTreeMap::new(),
+            aliases: BTreeMap::new(),
+        }
+    }
+
+    /// Records a mechanism's headline aliases ([`Mechanism::summary_aliases`]): an alias
+    /// (`kt`) and its key (`opercular_kt`) are then one quantity, surveyed once under the
+    /// key with the alias noted, and asked for by either name.
+    ///
+    /// [`Mechanism::summary_aliases`]: linkage_core::mechanism::Mechanism::summary_aliases
+    ///
+    /// ```
+    /// use std::borrow::Cow;
+    /// use jawlink::commands::survey::Survey;
+    /// use linkage_core::mechanism::QuantityAlias;
+    /// let mut s = Survey::of_keys(vec!["kt".into()]);
+    /// s.note_aliases("opercular", &[QuantityAlias { alias: Cow::Borrowed("kt"), key: Cow::Borrowed("opercular_kt") }]);
+    /// s.add("A", "opercular", &[("kt".into(), 3.0), ("opercular_kt".into(), 3.0)]);
+    /// let g = s.groups();
+    /// assert_eq!(g.len(), 1);
+    /// assert_eq!((g[0].key.as_str(), s.alias_of(g[0])), ("opercular_kt", Some("kt")));
+    /// ```
+    pub fn note_aliases(
+        &mut self,
+        mechanism: &str,
+        aliases: &[linkage_core::mechanism::QuantityAlias],
+    ) {
+        if aliases.is_empty() || self.aliases.contains_key(mechanism) {
+            return;
+        }
+        let map = aliases
+            .iter()
+            .map(|a| (a.key.to_string(), a.alias.to_string()))
+            .collect();
+        self.aliases.insert(mechanism.to_owned(), map);
+    }
+
+    /// The alias a group's key is shown with (`kt` for `opercular_kt`), if any.
+    pub fn alias_of(&self, g: &Group) -> Option<&str> {
+        self.alias(&g.mechanism, &g.key)
+    }
+
+    fn alias(&self, mechanism: &str, key: &str) -> Option<&str> {
+        self.aliases.get(mechanism)?.get(key).map(String::as_str)
+    }
+
+    /// Whether `key` of `mechanism` is an alias (surveyed under the key it repeats).
+    fn is_alias(&self, mechanism: &str, key: &str) -> bool {
+        self.aliases
+            .get(mechanism)
+            .is_some_and(|m| m.values().any(|a| a == key))
+    }
+
+    /// Whether `key` of `mechanism` is surveyed: wanted by its name or its alias's, and
+    /// not itself an alias.
+    pub fn takes(&self, mechanism: &str, key: &str) -> bool {
+        !self.is_alias(mechanism, key)
+            && (self.wants(key) || self.alias(mechanism, key).is_some_and(|a| self.wants(a)))
+    }
+
+    /// Whether a group is of `key`, by its name or its alias.
+    pub fn is_of(&self, g: &Group, key: &str) -> bool {
+        g.key == key || self.alias_of(g) == Some(key)
+    }
+
+    /// The group's key as tables show it: `opercular_kt (kt)` for an aliased one.
+    pub fn key_label(&self, g: &Group) -> String {
+        match self.alias_of(g) {
+            Some(a) => format!("{} ({a})", g.key),
+            None => g.key.clone(),
         }
     }
 
@@ -134,7 +205,10 @@ impl Survey {
         mechanism: &str,
         summary: &[(linkage_core::mechanism::Key, f64)],
     ) {
-        let wanted: Vec<_> = summary.iter().filter(|(k, _)| self.wants(k)).collect();
+        let wanted: Vec<_> = summary
+            .iter()
+            .filter(|(k, _)| self.takes(mechanism, k))
+            .collect();
         let list = self
             .groups
             .entry((species.to_owned(), mechanism.to_owned()))
@@ -188,7 +262,7 @@ impl Survey {
             self.groups
                 .get(&(species.to_owned(), mechanism.to_owned()))?
                 .iter()
-                .find(|g| g.key == "kt")
+                .find(|g| self.is_of(g, "kt"))
                 .cloned()
         };
         let mut species: Vec<&str> = self.groups.keys().map(|(s, _)| s.as_str()).collect();
@@ -225,20 +299,21 @@ pub fn table(survey: &Survey) -> String {
         .max()
         .unwrap_or(0)
         .max(9);
-    let kw = groups.iter().map(|g| g.key.len()).max().unwrap_or(0).max(3);
+    let labels: Vec<String> = groups.iter().map(|g| survey.key_label(g)).collect();
+    let kw = labels.iter().map(|k| k.len()).max().unwrap_or(0).max(3);
     let mut s = String::new();
     let _ = writeln!(
         s,
         "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>10}",
         "species", "mechanism", "key", "n", "mean", "sd"
     );
-    for g in &groups {
+    for (g, key) in groups.iter().zip(&labels) {
         let _ = writeln!(
             s,
             "{:<sw$}  {:<mw$}  {:<kw$}  {:>6}  {:>10}  {:>10}",
             g.species,
             g.mechanism,
-            g.key,
+            key,
             g.values.len(),
             opt(g.mean()),
             opt(g.sd())
@@ -278,9 +353,10 @@ fn cell(out: &mut Vec<u8>, v: Option<f64>) {
     }
 }
 
-/// `survey.csv`: one row per species, mechanism and key.
+/// `survey.csv`: one row per species, mechanism and key; `alias` is the headline alias the
+/// key is also reported as (`kt` for `opercular_kt`), empty for none.
 pub fn groups_csv(survey: &Survey) -> Vec<u8> {
-    let mut out = b"species,mechanism,key,n,mean,sd\n".to_vec();
+    let mut out = b"species,mechanism,key,n,mean,sd,alias\n".to_vec();
     for g in survey.groups() {
         csv_field(&mut out, &g.species);
         out.push(b',');
@@ -290,6 +366,8 @@ pub fn groups_csv(survey: &Survey) -> Vec<u8> {
         let _ = write!(out, ",{}", g.values.len());
         cell(&mut out, g.mean());
         cell(&mut out, g.sd());
+        out.push(b',');
+        csv_field(&mut out, survey.alias_of(g).unwrap_or(""));
         out.push(b'\n');
     }
     out
@@ -316,7 +394,7 @@ pub fn decoupling_csv(survey: &Survey) -> Vec<u8> {
 
 /// The survey as JSON (`groups`, `decoupling`, `errors`).
 pub fn to_json(survey: &Survey, errors: &[serde_json::Value]) -> serde_json::Value {
-    let group = |g: &Group| json!({"species": g.species, "mechanism": g.mechanism, "key": g.key, "n": g.values.len(), "mean": g.mean(), "sd": g.sd()});
+    let group = |g: &Group| json!({"species": g.species, "mechanism": g.mechanism, "key": g.key, "alias": survey.alias_of(g), "n": g.values.len(), "mean": g.mean(), "sd": g.sd()});
     let groups: Vec<_> = survey.groups().into_iter().map(group).collect();
     let dec: Vec<_> = survey
         .decoupling()
@@ -365,11 +443,11 @@ fn write_out(
     let points: Vec<SurveyPoint> = survey
         .groups()
         .into_iter()
-        .filter(|g| g.key == survey.plotted_key())
+        .filter(|g| survey.is_of(g, survey.plotted_key()))
         .map(|g| SurveyPoint {
             species: g.species.clone(),
             mechanism: g.mechanism.clone(),
-            key: g.key.clone(),
+            key: survey.plotted_key().to_owned(),
             axis_label: axis.clone(),
             values: g.values.clone(),
             sets: survey.sets_of(&g.species).to_vec(),
@@ -489,10 +567,12 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     errors.extend(simulate_each(ctx, loaded, extras, |set, o, r| {
         let species = species_of(set, o);
         survey.note_set(&species, &formats::file_stem(set.label()));
+        let m = set.mechanism();
+        survey.note_aliases(m.id(), m.summary_aliases());
         if let Some(Ok(u)) = o.uncertainty.as_deref() {
-            measured.add(&species, set.mechanism().id(), u, |k| survey.wants(k));
+            measured.add(&species, m.id(), u, |k| survey.takes(m.id(), k));
         }
-        survey.add(&species, set.mechanism().id(), &r.summary);
+        survey.add(&species, m.id(), &r.summary);
     }));
     for (a, b) in survey.species_differing_in_case() {
         say!(

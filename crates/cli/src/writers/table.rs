@@ -89,6 +89,65 @@ pub fn specimens_fitting(width: usize, key_w: usize) -> usize {
     (width.saturating_sub(fixed) / (CELL + 2)).clamp(1, MAX_SPECIMENS_PER_BLOCK)
 }
 
+/// With `--digitization-error`: every specimen's numeric summary keys with their estimate,
+/// propagated SD and 95 % interval (2.5 % and 97.5 % quantiles of the replicates), one row
+/// per specimen and key; a headline alias (`kt`) is left out (its key stands for it). Empty
+/// when no outcome carries a propagation.
+fn digitization_errors(set: &PreparedSet, outcomes: &[Outcome]) -> String {
+    let aliases = set.mechanism().summary_aliases();
+    let propagated: Vec<(&str, &comparative::uncertainty::SpecimenUncertainty)> = outcomes
+        .iter()
+        .filter_map(|o| match o.uncertainty.as_deref() {
+            Some(Ok(u)) => Some((o.id.as_str(), u)),
+            _ => None,
+        })
+        .collect();
+    let Some((_, first)) = propagated.first() else {
+        return String::new();
+    };
+    let is_alias = |k: &str| aliases.iter().any(|a| a.alias == k);
+    let label = |k: &str| match aliases.iter().find(|a| a.key == k) {
+        Some(a) => format!("{k} ({})", a.alias),
+        None => k.to_owned(),
+    };
+    let kw = propagated
+        .iter()
+        .flat_map(|(_, u)| u.keys.iter().map(|k| label(&k.key).len()))
+        .max()
+        .unwrap_or(3)
+        .max(3);
+    let iw = propagated
+        .iter()
+        .map(|(id, _)| id.len())
+        .max()
+        .unwrap_or(8)
+        .max(8);
+    let mut s = format!(
+        "\ndigitization error ({} replicates): estimate, SD and 95 % interval\n",
+        first.replicates
+    );
+    let _ = writeln!(
+        s,
+        "{:<iw$}  {:<kw$}  {:>CELL$}  {:>CELL$}  {:>CELL$}  {:>CELL$}",
+        "specimen", "key", "estimate", "sd", "q025", "q975"
+    );
+    let opt = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), format_value);
+    for (id, u) in &propagated {
+        for k in u.keys.iter().filter(|k| !is_alias(&k.key)) {
+            let _ = writeln!(
+                s,
+                "{id:<iw$}  {:<kw$}  {:>CELL$}  {:>CELL$}  {:>CELL$}  {:>CELL$}",
+                label(&k.key),
+                format_value(k.estimate),
+                opt(k.sd),
+                opt(k.q025),
+                opt(k.q975),
+            );
+        }
+    }
+    s
+}
+
 /// One row per specimen.
 fn by_specimen(columns: &[(String, String)], outcomes: &[Outcome]) -> String {
     let mut s = String::new();
@@ -232,7 +291,7 @@ impl<W: Write> Sink for TableSink<W> {
         Ok(())
     }
 
-    fn chunk(&mut self, _set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
+    fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
         let wide = self.columns.len() <= WIDE_KEYS;
         let (columns, per_block) = (&self.columns, self.per_block);
         let blocks: Vec<String> = outcomes
@@ -248,7 +307,8 @@ impl<W: Write> Sink for TableSink<W> {
         for b in blocks {
             self.out.write_all(b.as_bytes())?;
         }
-        Ok(())
+        let errors = digitization_errors(set, outcomes);
+        self.out.write_all(errors.as_bytes())
     }
 
     fn finish(&mut self) -> io::Result<()> {

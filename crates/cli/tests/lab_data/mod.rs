@@ -648,7 +648,8 @@ fn species_are_trimmed_and_case_only_differences_warned() {
     assert!(stderr.contains("differ only in case"), "{stderr}");
     let n: Vec<String> = out
         .lines()
-        .filter(|l| l.contains(",kt,"))
+        // The oral headline KT: `maxillary_kt`, with its alias `kt` in the last column.
+        .filter(|l| l.ends_with(",kt"))
         .map(|l| l.split(',').nth(3).unwrap().to_owned())
         .collect();
     assert_eq!(n, ["2", "1"], "{out}");
@@ -685,8 +686,8 @@ fn repeated_caliper_measurements_are_replicates_not_duplicates() {
     let survey = run("survey");
     let line = rows(&survey)
         .into_iter()
-        .find(|r| r[2] == "kt")
-        .expect("a kt row");
+        .find(|r| r[2] == "opercular_kt" && r[6] == "kt")
+        .expect("the opercular_kt row, alias kt");
     assert_eq!(line[3], "2", "two specimens, not four rows: {line:?}");
     let mean = ((kt[0] + kt[1]) / 2.0 + (kt[2] + kt[3]) / 2.0) / 2.0;
     assert_close(&[line[4].parse().unwrap()], &[mean], 1e-12);

@@ -387,3 +387,132 @@ fn every_command_takes_a_declared_linkage() {
         "{again:?}"
     );
 }
+
+/// Item 6: a headline alias is one quantity.
+mod one_row_per_quantity {
+    use super::{clean, jawlink, output};
+
+    #[test]
+    fn survey_shows_an_aliased_kt_once_under_its_name() {
+        let csv = clean(jawlink().args([
+            "survey",
+            "fixtures/specimens/oral-sciaenops-ocellatus.toml",
+            "fixtures/specimens/opercular-sciaenops-ocellatus.toml",
+            "fixtures/specimens/grubich-westneat-2006.toml",
+            "--format",
+            "csv",
+        ]));
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], "species,mechanism,key,n,mean,sd,alias");
+        let oral: Vec<&str> = lines
+            .iter()
+            .copied()
+            .filter(|l| l.contains(",oral,"))
+            .collect();
+        assert!(!oral.iter().any(|l| l.contains(",oral,kt,")), "{csv}");
+        assert!(
+            oral.iter()
+                .any(|l| l.contains(",oral,maxillary_kt,3,") && l.ends_with(",kt")),
+            "{csv}"
+        );
+        // The pharyngeal `kt` is its own quantity (no alias), and decoupling still pairs them.
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.contains(",pharyngeal,kt,6,") && l.ends_with(',')),
+            "{csv}"
+        );
+        // Asked for by the alias, every mechanism answers once.
+        let table = clean(jawlink().args([
+            "survey",
+            "fixtures/specimens/oral-sciaenops-ocellatus.toml",
+            "fixtures/specimens/opercular-sciaenops-ocellatus.toml",
+            "fixtures/specimens/grubich-westneat-2006.toml",
+            "--key",
+            "kt",
+        ]));
+        let rows: Vec<&str> = table
+            .lines()
+            .take_while(|l| !l.is_empty())
+            .skip(1)
+            .collect();
+        assert_eq!(rows.len(), 3, "{table}");
+        assert!(
+            rows.iter().any(|l| l.contains("maxillary_kt (kt)")),
+            "{table}"
+        );
+        assert!(
+            rows.iter().any(|l| l.contains("opercular_kt (kt)")),
+            "{table}"
+        );
+        assert!(table.contains("functional decoupling"), "{table}");
+    }
+
+    #[test]
+    fn repeatability_shows_an_aliased_kt_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = "specimen,replicate,landmark,x,y\n\
+                   a,1,1,0,0\na,1,2,-1.8,0.2\na,1,3,-2.8,1.2\na,1,4,-1,2.4\n\
+                   a,2,1,0.01,0\na,2,2,-1.8,0.21\na,2,3,-2.8,1.2\na,2,4,-1,2.4\n\
+                   b,1,1,0,0\nb,1,2,-1.9,0.3\nb,1,3,-2.9,1.3\nb,1,4,-1.1,2.5\n\
+                   b,2,1,0,0.01\nb,2,2,-1.9,0.3\nb,2,3,-2.91,1.3\nb,2,4,-1.1,2.5\n";
+        let input = dir.path().join("reps.csv");
+        std::fs::write(&input, csv).unwrap();
+        let (code, out, stderr) = output(
+            jawlink()
+                .args(["repeatability", "-m", "oral", "--format", "csv"])
+                .arg(&input),
+        );
+        assert_eq!(code, Some(0), "{stderr}");
+        assert!(
+            out.lines().next().unwrap().ends_with(",species,alias"),
+            "{out}"
+        );
+        assert!(!out.lines().any(|l| l.starts_with("oral,kt,")), "{out}");
+        assert!(
+            out.lines()
+                .any(|l| l.starts_with("oral,maxillary_kt,") && l.ends_with(",kt")),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn digitization_error_is_in_the_table_on_stdout() {
+        let out = clean(jawlink().args([
+            "run",
+            "fixtures/specimens/oral-sciaenops-ocellatus.toml",
+            "--digitization-error",
+            "0.02",
+            "--replicates",
+            "50",
+        ]));
+        let (_, errors) = out
+            .split_once("digitization error (50 replicates)")
+            .expect(&out);
+        let row = errors
+            .lines()
+            .find(|l| l.starts_with("1 ") && l.contains("maxillary_kt (kt) "))
+            .expect(errors);
+        let cells: Vec<f64> = row
+            .split_whitespace()
+            .skip(3)
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let (estimate, sd, lo, hi) = (cells[0], cells[1], cells[2], cells[3]);
+        assert!(sd > 0.0 && lo < estimate && estimate < hi, "{row}");
+        assert!(!errors.lines().any(|l| l.contains(" kt ")), "{errors}");
+        // The CSV on stdout says where the intervals are.
+        let (code, _, stderr) = output(jawlink().args([
+            "run",
+            "fixtures/specimens/oral-sciaenops-ocellatus.toml",
+            "--digitization-error",
+            "0.02",
+            "--replicates",
+            "20",
+            "--format",
+            "csv",
+        ]));
+        assert_eq!(code, Some(0));
+        assert!(stderr.contains("uncertainty.csv"), "{stderr}");
+    }
+}
