@@ -516,3 +516,116 @@ mod one_row_per_quantity {
         assert!(stderr.contains("uncertainty.csv"), "{stderr}");
     }
 }
+
+/// Item 4: the whole registry, walked. Every registered mechanism has a bundled example set
+/// (`fixtures/specimens/*.toml` with its `mechanism`), and its first specimen conforms
+/// (`conformance_problems`: documented keys, finite values, `summarize` = `simulate`),
+/// keeps its unitless and angular outputs when scaled (and moved), and their magnitudes when
+/// mirrored.
+mod registry_conformance {
+    use super::root;
+    use jawlink::registry::MECHANISMS;
+    use linkage_core::geometry::Point;
+    use linkage_core::mechanism::{Mechanism, ParamValue, Specimen, conformance_problems};
+
+    /// The first specimen of the first bundled set of mechanism `id` (sets that declare
+    /// their own linkage or map several mechanisms left out).
+    fn example(m: &'static dyn Mechanism) -> Option<Specimen> {
+        let mut paths: Vec<_> = std::fs::read_dir(root().join("fixtures/specimens"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        paths.sort();
+        for path in paths {
+            let path = path.to_str().unwrap().to_owned();
+            let input = formats::open(&path, &formats::ReadOptions::default()).unwrap();
+            if input.header.mechanism.value != m.id() || input.header.linkage.is_some() {
+                continue;
+            }
+            let set = jawlink::validation::prepare(MECHANISMS, input.header, &[]).unwrap();
+            let raw = input.specimens.into_iter().next()?.unwrap();
+            return Some(jawlink::validation::specimen(&set, &raw).unwrap());
+        }
+        None
+    }
+
+    /// The specimen with every coordinate transformed and every length parameter scaled.
+    fn transformed(m: &dyn Mechanism, s: &Specimen, sx: f64, sy: f64) -> Specimen {
+        let mut t = s.clone();
+        for p in t.landmarks.values_mut() {
+            *p = Point::new(p.x * sx + 3.0, p.y * sy - 1.0);
+        }
+        for def in m.parameters().iter().filter(|d| d.unit == "length") {
+            if let Some(ParamValue::Number(v)) = t.parameters.get_mut(def.key.as_ref()) {
+                *v *= sx.abs();
+            }
+        }
+        t
+    }
+
+    /// The summary values whose unit does not change with size: ratios and angles.
+    fn shape_values(m: &dyn Mechanism, s: &Specimen) -> Vec<(String, f64)> {
+        let r = m.simulate(s).unwrap();
+        let unit_of = |k: &str| {
+            m.summary_quantities()
+                .iter()
+                .find(|q| q.key == k)
+                .map(|q| q.unit.to_string())
+        };
+        r.summary
+            .iter()
+            .filter(|(k, _)| matches!(unit_of(k).as_deref(), Some("1" | "deg" | "percent")))
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect()
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn every_registered_mechanism_has_an_example_that_conforms() {
+        for &m in MECHANISMS {
+            let s = example(m).unwrap_or_else(|| {
+                panic!(
+                    "mechanism `{}` has no bundled example set in fixtures/specimens",
+                    m.id()
+                )
+            });
+            let problems = conformance_problems(m, &s);
+            assert!(problems.is_empty(), "{}: {problems:?}", m.id());
+            let base = shape_values(m, &s);
+            assert!(!base.is_empty(), "{}: no ratio or angle to compare", m.id());
+            let scaled = shape_values(m, &transformed(m, &s, 2.5, 2.5));
+            let mut mirror = transformed(m, &s, -1.0, 1.0);
+            // The generic four-bar has no anatomy: its input turns counterclockwise, so its
+            // mirror image moves the opposite way (docs/oral-hyoid.md, "Opening sense").
+            if m.id() == jawlink::registry::DECLARING_ID {
+                let rotation = s
+                    .parameters
+                    .get("input_rotation_deg")
+                    .and_then(ParamValue::as_number)
+                    .unwrap_or(30.0);
+                mirror
+                    .parameters
+                    .insert("input_rotation_deg", ParamValue::Number(-rotation));
+            }
+            let mirrored = shape_values(m, &mirror);
+            for (what, other, magnitude) in
+                [("scaled", &scaled, false), ("mirrored", &mirrored, true)]
+            {
+                assert_eq!(base.len(), other.len(), "{} {what}: keys differ", m.id());
+                for ((k, a), (k2, b)) in base.iter().zip(other.iter()) {
+                    assert_eq!(k, k2);
+                    let (a, b) = if magnitude {
+                        (a.abs(), b.abs())
+                    } else {
+                        (*a, *b)
+                    };
+                    assert!(close(a, b), "{} {what}: {k} {a} vs {b}", m.id());
+                }
+            }
+        }
+    }
+}
