@@ -544,7 +544,8 @@ mod registry_conformance {
                 continue;
             }
             let set = jawlink::validation::prepare(MECHANISMS, input.header, &[]).unwrap();
-            let raw = input.specimens.into_iter().next()?.unwrap();
+            let mut specimens = input.specimens;
+            let raw = specimens.next()?.unwrap();
             return Some(jawlink::validation::specimen(&set, &raw).unwrap());
         }
         None
