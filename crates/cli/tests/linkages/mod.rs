@@ -520,10 +520,11 @@ mod one_row_per_quantity {
 /// Item 4: the whole registry, walked. Every registered mechanism has a bundled example set
 /// (`fixtures/specimens/*.toml` with its `mechanism`), and its first specimen conforms
 /// (`conformance_problems`: documented keys, finite values, `summarize` = `simulate`),
-/// keeps its unitless and angular outputs when scaled (and moved), and their magnitudes when
-/// mirrored.
+/// reproduces its estimate through Monte Carlo with no error, keeps its unitless and angular
+/// outputs when scaled (and moved), and their magnitudes when mirrored.
 mod registry_conformance {
     use super::root;
+    use comparative::uncertainty::{ErrorModel, MonteCarlo, propagate};
     use jawlink::registry::MECHANISMS;
     use linkage_core::geometry::Point;
     use linkage_core::mechanism::{Mechanism, ParamValue, Specimen, conformance_problems};
@@ -596,6 +597,25 @@ mod registry_conformance {
             });
             let problems = conformance_problems(m, &s);
             assert!(problems.is_empty(), "{}: {problems:?}", m.id());
+            // Monte Carlo with no error reproduces the estimate, key by key.
+            let estimate = m.simulate(&s).unwrap();
+            let none = ErrorModel::isotropic(0.0).unwrap();
+            let mc = MonteCarlo {
+                replicates: 8,
+                seed: 1,
+            };
+            let u = propagate(m, &s, &estimate, &none, mc).unwrap();
+            assert_eq!(u.n_failed, 0, "{}", m.id());
+            for (k, v) in &estimate.summary {
+                let ku = u
+                    .key(k)
+                    .unwrap_or_else(|| panic!("{}: {k} not propagated", m.id()));
+                assert_eq!(ku.estimate, *v, "{} {k}", m.id());
+                for q in [ku.mean, ku.q025, ku.q975] {
+                    assert!(close(q.unwrap(), *v), "{} {k}: {q:?} vs {v}", m.id());
+                }
+                assert!(ku.sd.unwrap() <= 1e-9 * (1.0 + v.abs()), "{} {k}", m.id());
+            }
             let base = shape_values(m, &s);
             assert!(!base.is_empty(), "{}: no ratio or angle to compare", m.id());
             let scaled = shape_values(m, &transformed(m, &s, 2.5, 2.5));
