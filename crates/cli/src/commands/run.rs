@@ -233,11 +233,6 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
             return ctx.status;
         }
     };
-    if propagation.is_some() && args.format == OutputFormat::Csv {
-        say!(
-            "note: --digitization-error: the CSV on stdout holds the estimates; the SD and 95 % interval of every output are in uncertainty.csv (--out DIR), in the table (--format table) and in the JSON `uncertainty` blocks"
-        );
-    }
     let loaded = ctx.load(&args.input);
     let (sets, streams): (Vec<PreparedSet>, Vec<_>) = loaded.into_iter().unzip();
     let stdout = BufWriter::with_capacity(1 << 16, io::stdout().lock());
@@ -246,7 +241,10 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
             Some(width) => Box::new(TableSink::for_terminal(stdout, width)),
             None => Box::new(TableSink::new(stdout)),
         },
-        OutputFormat::Csv => match CsvSink::new(stdout, CsvKind::Summary, &sets, None) {
+        OutputFormat::Csv => match match propagation {
+            Some(_) => CsvSink::with_uncertainty(stdout, &sets),
+            None => CsvSink::new(stdout, CsvKind::Summary, &sets, None),
+        } {
             Ok(s) => Box::new(s),
             Err(e) => {
                 ctx.output_error("writing stdout", &e);

@@ -39,6 +39,9 @@ struct Layout {
     columns: Vec<String>,
     /// Grouping columns of the inputs.
     groups: Vec<String>,
+    /// Summary columns whose propagated SD and 95 % interval follow the status columns
+    /// (`<key>_sd`, `<key>_q025`, `<key>_q975`; [`CsvSink::with_uncertainty`]).
+    uncertainty: Vec<String>,
 }
 
 impl<W: Write> std::fmt::Debug for CsvSink<W> {
@@ -52,6 +55,9 @@ impl<W: Write> std::fmt::Debug for CsvSink<W> {
 /// Rows formatted into one buffer by one task.
 const ROWS_PER_BLOCK: usize = 64;
 
+/// Suffixes of the uncertainty columns of a key ([`CsvSink::with_uncertainty`]).
+const UNCERTAINTY_SUFFIXES: [&str; 3] = ["_sd", "_q025", "_q975"];
+
 /// Leading columns of every table.
 const ID_COLUMNS: &str = "set,specimen,species,mechanism";
 /// Trailing columns of the summary, after the grouping columns.
@@ -61,10 +67,21 @@ impl<W: Write> CsvSink<W> {
     /// A writer of `kind` for `sets` (or only those of mechanism `only`); writes the header
     /// now.
     pub fn new(
+        out: W,
+        kind: CsvKind,
+        sets: &[PreparedSet],
+        only: Option<&str>,
+    ) -> io::Result<Self> {
+        Self::create(out, kind, sets, only, Vec::new())
+    }
+
+    /// [`CsvSink::new`] with the uncertainty columns of `uncertainty` keys.
+    fn create(
         mut out: W,
         kind: CsvKind,
         sets: &[PreparedSet],
         only: Option<&str>,
+        uncertainty: Vec<String>,
     ) -> io::Result<Self> {
         let sets: Vec<&PreparedSet> = sets
             .iter()
@@ -100,6 +117,12 @@ impl<W: Write> CsvSink<W> {
             head.push(b',');
             csv_field(&mut head, c);
         }
+        for k in &uncertainty {
+            for suffix in UNCERTAINTY_SUFFIXES {
+                head.push(b',');
+                csv_field(&mut head, &format!("{k}{suffix}"));
+            }
+        }
         head.push(b'\n');
         out.write_all(&head)?;
         Ok(Self {
@@ -108,9 +131,28 @@ impl<W: Write> CsvSink<W> {
                 kind,
                 columns,
                 groups,
+                uncertainty,
             },
             only: only.map(str::to_owned),
         })
+    }
+
+    /// A summary writer (as [`CsvSink::new`]) whose rows end with the propagated error of
+    /// every numeric summary key of `sets` (`--digitization-error`): `<key>_sd`,
+    /// `<key>_q025`, `<key>_q975` after the `units,status,error` columns, so every other
+    /// column keeps its place. Headline aliases (`kt` of a preset) are left out: their key
+    /// carries them.
+    pub fn with_uncertainty(out: W, sets: &[PreparedSet]) -> io::Result<Self> {
+        let keys = super::union_keys(sets.iter().map(|s| {
+            let m = s.mechanism();
+            m.summary_quantities()
+                .iter()
+                .filter(|q| !q.unit.is_empty() && q.unit != "label")
+                .filter(|q| !m.summary_aliases().iter().any(|a| a.alias == q.key))
+                .map(|q| q.key.as_ref())
+                .collect()
+        }));
+        Self::create(out, CsvKind::Summary, sets, None, keys)
     }
 
     /// The underlying writer.
@@ -253,6 +295,7 @@ impl Layout {
         &self,
         row: &RowOf<'_>,
         result: &'a Result<Report, Failure>,
+        uncertainty: Option<&crate::uncertainty::Propagated>,
         slots: &mut SummarySlots<'a>,
         out: &mut Vec<u8>,
     ) {
@@ -273,6 +316,24 @@ impl Layout {
                 }
                 row.groups(&self.groups, out);
                 status_cells(out, row.set.header.units.as_deref(), result.as_ref().err());
+                if !self.uncertainty.is_empty() {
+                    out.pop();
+                    let u = uncertainty.and_then(|u| u.as_ref().ok());
+                    for k in &self.uncertainty {
+                        let ku = u.and_then(|u| u.key(k));
+                        for v in [
+                            ku.and_then(|k| k.sd),
+                            ku.and_then(|k| k.q025),
+                            ku.and_then(|k| k.q975),
+                        ] {
+                            out.push(b',');
+                            if let Some(v) = v.filter(|v| v.is_finite()) {
+                                number(out, v);
+                            }
+                        }
+                    }
+                    out.push(b'\n');
+                }
             }
             (CsvKind::Steps, Ok(report)) => {
                 let mut prefix = Vec::with_capacity(64);
@@ -377,7 +438,8 @@ impl<W: Write> Sink for CsvSink<W> {
                         species: o.species(set),
                         groups: &o.groups,
                     };
-                    layout.rows(&row, &o.result, &mut slots, &mut out);
+                    let u = o.uncertainty.as_deref();
+                    layout.rows(&row, &o.result, u, &mut slots, &mut out);
                 }
                 out
             })
@@ -401,6 +463,11 @@ impl<W: Write> Sink for CsvSink<W> {
         let empty = self.layout.columns.len() + self.layout.groups.len();
         out.extend(std::iter::repeat_n(b',', empty));
         status_cells(&mut out, None, Some(failure));
+        if !self.layout.uncertainty.is_empty() {
+            out.pop();
+            out.extend(std::iter::repeat_n(b',', 3 * self.layout.uncertainty.len()));
+            out.push(b'\n');
+        }
         self.out.write_all(&out)
     }
 

@@ -501,8 +501,8 @@ mod one_row_per_quantity {
         let (estimate, sd, lo, hi) = (cells[0], cells[1], cells[2], cells[3]);
         assert!(sd > 0.0 && lo < estimate && estimate < hi, "{row}");
         assert!(!errors.lines().any(|l| l.contains(" kt ")), "{errors}");
-        // The CSV on stdout says where the intervals are.
-        let (code, _, stderr) = output(jawlink().args([
+        // The CSV on stdout ends its rows with each key's SD and interval.
+        let csv = clean(jawlink().args([
             "run",
             "fixtures/specimens/oral-sciaenops-ocellatus.toml",
             "--digitization-error",
@@ -512,8 +512,24 @@ mod one_row_per_quantity {
             "--format",
             "csv",
         ]));
-        assert_eq!(code, Some(0));
-        assert!(stderr.contains("uncertainty.csv"), "{stderr}");
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let error = header.iter().position(|h| *h == "error").unwrap();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        assert!(
+            !header.contains(&"kt_sd"),
+            "the alias has no columns of its own"
+        );
+        let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let sd: f64 = first[col("maxillary_kt_sd")].parse().unwrap();
+        let lo: f64 = first[col("maxillary_kt_q025")].parse().unwrap();
+        let hi: f64 = first[col("maxillary_kt_q975")].parse().unwrap();
+        let kt: f64 = first[col("maxillary_kt")].parse().unwrap();
+        assert!(sd > 0.0 && lo < kt && kt < hi, "{sd} {lo} {kt} {hi}");
+        assert!(
+            col("maxillary_kt_sd") > error,
+            "uncertainty columns come after `error`"
+        );
     }
 }
 
