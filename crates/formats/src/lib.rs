@@ -26,6 +26,7 @@ pub mod input;
 pub mod landmark_csv;
 pub mod landmark_wide;
 pub mod line_endings;
+pub mod linkage_file;
 pub mod parameter_table;
 pub mod set;
 pub mod toml_set;

@@ -251,7 +251,10 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
             Some(width) => Box::new(TableSink::for_terminal(stdout, width)),
             None => Box::new(TableSink::new(stdout)),
         },
-        OutputFormat::Csv => match CsvSink::new(stdout, CsvKind::Summary, &sets, None) {
+        OutputFormat::Csv => match match propagation {
+            Some(_) => CsvSink::with_uncertainty(stdout, &sets),
+            None => CsvSink::new(stdout, CsvKind::Summary, &sets, None),
+        } {
             Ok(s) => Box::new(s),
             Err(e) => {
                 ctx.output_error("writing stdout", &e);
