@@ -69,7 +69,10 @@ fn survey_by_a_column_names_the_group_by_it() {
     // `--by lake` finds the column whatever its case and names it as the file does.
     let (code, csv, err) = output(&["survey", "--by", "lake", "-f", "csv"]);
     assert_eq!(code, Some(0), "{err}");
-    assert!(csv.starts_with("Lake,mechanism,key,n,mean,sd,alias\n"), "{csv}");
+    assert!(
+        csv.starts_with("Lake,mechanism,key,n,mean,sd,alias\n"),
+        "{csv}"
+    );
     for (name, values) in [("Crystal", &crystal), ("Paxton", &paxton)] {
         let row: Vec<&str> = csv
             .lines()

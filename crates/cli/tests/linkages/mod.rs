@@ -465,7 +465,10 @@ mod one_row_per_quantity {
         );
         assert_eq!(code, Some(0), "{stderr}");
         assert!(
-            out.lines().next().unwrap().ends_with(",species,var_among,alias"),
+            out.lines()
+                .next()
+                .unwrap()
+                .ends_with(",species,var_among,alias"),
             "{out}"
         );
         assert!(!out.lines().any(|l| l.starts_with("oral,kt,")), "{out}");
