@@ -19,6 +19,20 @@ use super::species_labels::{
 use super::style::{DASHES, FigureStyle, Marker, SERIES_COLOURS, lower_first, pick, wrap_runs};
 use super::svg::{SvgDoc, drawable, message_svg, num, plain};
 
+/// A reference line (the line of equality, of no difference) in the reference ink, dashed.
+fn reference_line(doc: &mut SvgDoc, (p, q): ((f64, f64), (f64, f64)), dash: &str, class: &str) {
+    doc.line(
+        p,
+        q,
+        &[
+            ("stroke", REFERENCE_INK),
+            ("stroke-width", "1.2"),
+            ("stroke-dasharray", dash),
+            ("class", class),
+        ],
+    );
+}
+
 /// One species' means (and SDs) of the two quantities.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeciesMeans {
@@ -475,17 +489,7 @@ pub fn species_means_svg(
     let mut doc = draw_page(&lay, &page, style);
     let axes = &lay.axes;
     if equality {
-        let (p, q) = equality_px(axes);
-        doc.line(
-            p,
-            q,
-            &[
-                ("stroke", REFERENCE_INK),
-                ("stroke-width", "1.2"),
-                ("stroke-dasharray", EQUALITY_DASH),
-                ("class", "equality"),
-            ],
-        );
+        reference_line(&mut doc, equality_px(axes), EQUALITY_DASH, "equality");
     }
     let mut bars: Vec<Vec<(char, Vec<Line>)>> = vec![Vec::new(); pts.len()];
     for (i, axis, lines) in bars_of(axes, cap) {
@@ -677,17 +681,7 @@ pub fn difference_svg(
     let mut doc = draw_page(&lay, &page, style);
     let axes = &lay.axes;
     if zero {
-        let (p, q) = zero_px(axes);
-        doc.line(
-            p,
-            q,
-            &[
-                ("stroke", REFERENCE_INK),
-                ("stroke-width", "1.2"),
-                ("stroke-dasharray", ZERO_DASH),
-                ("class", "zero"),
-            ],
-        );
+        reference_line(&mut doc, zero_px(axes), ZERO_DASH, "zero");
     }
     doc.open_group(&[("class", "fits")]);
     for (l, (colour, dash)) in fits.iter().zip(&styles) {
