@@ -54,6 +54,16 @@ fn jawlink() -> Command {
     c
 }
 
+/// Exit code, stdout and stderr of a command (shared by the test modules).
+fn output(cmd: &mut Command) -> (Option<i32>, String, String) {
+    let out = cmd.output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// Files of a fixtures directory with this extension, sorted, relative to the root.
 fn fixtures(dir: &str, ext: &str) -> Vec<String> {
     let mut out: Vec<String> = std::fs::read_dir(root().join(dir))

@@ -28,17 +28,12 @@ fn output(args: &[&str]) -> (Option<i32>, String, String) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("lakes.csv");
     std::fs::write(&path, lakes_csv()).unwrap();
-    let out = jawlink()
-        .arg(args[0])
-        .arg(&path)
-        .args(["-m", "pharyngeal"])
-        .args(&args[1..])
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
+    super::output(
+        jawlink()
+            .arg(args[0])
+            .arg(&path)
+            .args(["-m", "pharyngeal"])
+            .args(&args[1..]),
     )
 }
 

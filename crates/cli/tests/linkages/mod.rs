@@ -1,20 +1,10 @@
 //! Declared linkages as first-class mechanisms (issue 24): their own ids, declarations from
 //! `--linkage FILE` for every input and command, one id naming one linkage in a run.
 
-use super::{jawlink, root};
+use super::{jawlink, output, root};
 
 /// The bundled declaration file.
 const LINKAGES: &str = "fixtures/linkages/cranial-elevation.toml";
-
-/// Exit code, stdout and stderr of a command.
-fn output(cmd: &mut std::process::Command) -> (Option<i32>, String, String) {
-    let out = cmd.output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// stdout of a command that must succeed with nothing on stderr.
 fn clean(cmd: &mut std::process::Command) -> String {

@@ -9,16 +9,14 @@ fn run(text: &str) -> (Option<i32>, String) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.csv");
     std::fs::write(&path, text).unwrap();
-    let out = jawlink()
-        .arg("run")
-        .arg(&path)
-        .args(["-m", "pharyngeal", "-f", "csv"])
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (code, _, stderr) =
+        super::output(
+            jawlink()
+                .arg("run")
+                .arg(&path)
+                .args(["-m", "pharyngeal", "-f", "csv"]),
+        );
+    (code, stderr)
 }
 
 /// The line an error names (`t.csv:<line>:`).

@@ -2,7 +2,7 @@
 //! digitizations, `NA` markers, generated names that never collide, partial `SCALE=`, `#`
 //! comments, and a hint at `--map` for records with more landmarks than the mechanism.
 
-use super::{jawlink, root};
+use super::{jawlink, output, root};
 
 /// The Table 3 tpsDig file.
 fn table3() -> String {
@@ -38,17 +38,7 @@ fn run_on(name: &str, text: &str, args: &[&str]) -> (Option<i32>, String, String
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join(name);
     std::fs::write(&path, text).unwrap();
-    let out = jawlink()
-        .arg(args[0])
-        .arg(&path)
-        .args(&args[1..])
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    output(jawlink().arg(args[0]).arg(&path).args(&args[1..]))
 }
 
 /// The cells of column `key` in a CSV.
