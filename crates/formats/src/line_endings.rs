@@ -24,7 +24,7 @@ pub struct Lf<R> {
     after_cr: bool,
     /// The last byte given out, if any (a last line without its end gets one).
     last: Option<u8>,
-    /// Bytes read from `inner`.
+    /// Bytes read from `inner` that hold a `\r`, kept while they are converted.
     raw: Vec<u8>,
     /// Bytes ready to give out, from `at` on.
     ready: Vec<u8>,
@@ -38,7 +38,7 @@ impl<R: Read> Lf<R> {
             inner,
             after_cr: false,
             last: None,
-            raw: vec![0; 1 << 16],
+            raw: Vec::new(),
             ready: Vec::with_capacity(1 << 16),
             at: 0,
         }
@@ -47,8 +47,21 @@ impl<R: Read> Lf<R> {
 
 impl<R: Read> Read for Lf<R> {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        if buf.is_empty() {
+            return Ok(0);
+        }
         while self.at == self.ready.len() {
-            let n = self.inner.read(&mut self.raw)?;
+            // The common LF file: read straight into `buf`, with no copy, when the bytes hold
+            // no `\r` (and the last one read was none).
+            let n = self.inner.read(buf)?;
+            if n > 0 && !self.after_cr && !buf[..n].contains(&b'\r') {
+                self.last = Some(buf[n - 1]);
+                return Ok(n);
+            }
+            if self.raw.len() < n {
+                self.raw.resize(n, 0);
+            }
+            self.raw[..n].copy_from_slice(&buf[..n]);
             self.ready.clear();
             self.at = 0;
             if n == 0 {
