@@ -491,7 +491,7 @@ mod tests {
             id: id.into(),
             groups: vec![scale.into()],
             landmarks: vec![RawLandmark {
-                key: At::new("1".into(), Loc::Unknown),
+                key: At::new(Arc::from("1"), Loc::Unknown),
                 at,
             }],
             ..RawSpecimen::default()

@@ -150,7 +150,7 @@ impl CsvSpecimens {
                 }
                 let landmark = parse_xy(x, y)
                     .map(|at| RawLandmark {
-                        key: At::new(key.to_owned(), loc.clone()),
+                        key: At::new(Arc::from(key), loc.clone()),
                         at,
                     })
                     .map_err(|m| Failure::new(&self.source, loc, format!("landmark `{key}`: {m}")));

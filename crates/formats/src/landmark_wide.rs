@@ -226,7 +226,7 @@ pub struct WideSpecimens {
     specimen: usize,
     replicate: Option<usize>,
     /// (landmark key as the specimens carry it, x column, y column).
-    pairs: Vec<(String, usize, usize)>,
+    pairs: Vec<(Arc<str>, usize, usize)>,
     /// The header's column names, for errors.
     header: Vec<String>,
     extra: GroupColumns,
@@ -281,7 +281,7 @@ impl WideSpecimens {
                     FileLandmark::Number(n) => n.to_string(),
                     FileLandmark::Name(name) => name,
                 };
-                (key, x, y)
+                (Arc::from(key), x, y)
             })
             .collect();
         Ok(Self {
@@ -354,7 +354,7 @@ impl WideSpecimens {
                 .for_specimen(id)
             })?;
             landmarks.push(RawLandmark {
-                key: At::new(key.clone(), loc.clone()),
+                key: At::new(Arc::clone(key), loc.clone()),
                 at,
             });
         }
@@ -415,10 +415,7 @@ mod tests {
     }
 
     fn keys(r: &RawSpecimen) -> Vec<(&str, Option<[f64; 2]>)> {
-        r.landmarks
-            .iter()
-            .map(|l| (l.key.value.as_str(), l.at))
-            .collect()
+        r.landmarks.iter().map(|l| (&*l.key.value, l.at)).collect()
     }
 
     #[test]

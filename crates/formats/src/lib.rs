@@ -29,6 +29,7 @@ pub mod line_endings;
 pub mod linkage_file;
 pub mod parameter_table;
 pub mod set;
+pub mod tee;
 pub mod toml_set;
 pub mod tps;
 
@@ -136,6 +137,10 @@ pub struct Input {
     /// What a user should know about how the file was read (lines skipped, names read as
     /// replicates, scale applied in part), one sentence each, without the file name.
     pub notes: Vec<String>,
+    /// The file is a parameter table: its rows depend on the mechanism it was read for
+    /// (its parameter columns), unlike a landmark file's, which every mechanism of a map
+    /// can share ([`tee`]).
+    pub parameter_table: bool,
 }
 
 impl std::fmt::Debug for Input {
@@ -244,6 +249,7 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             header,
             specimens: Box::new(specimens.into_iter()),
             notes: Vec::new(),
+            parameter_table: false,
         });
     }
     let Some(mechanism) = opts.mechanism.clone() else {
@@ -411,6 +417,7 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         header,
         specimens,
         notes,
+        parameter_table: table,
     })
 }
 

@@ -77,8 +77,9 @@ impl<T> At<T> {
 /// missing: an empty CSV cell, or a negative tpsDig coordinate under `--negative-missing`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawLandmark {
-    /// The key as written (`"lp_origin"` or `"1"`).
-    pub key: At<String>,
+    /// The key as written (`"lp_origin"` or `"1"`), shared by every row of a file whose
+    /// header wrote it once (a wide table), so that copying a specimen copies no string.
+    pub key: At<Arc<str>>,
     /// Coordinates, or `None` when marked missing.
     pub at: Option<[f64; 2]>,
 }

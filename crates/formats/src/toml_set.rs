@@ -611,7 +611,7 @@ fn landmarks(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<Vec<RawLandmark>, 
             _ => return Err(bad()),
         };
         out.push(RawLandmark {
-            key: At::new(key.get_ref().to_string(), cx.span(key)),
+            key: At::new(Arc::from(key.get_ref().as_ref()), cx.span(key)),
             at: Some(at),
         });
     }

@@ -176,7 +176,7 @@ pub fn parse(source: &Arc<SourceFile>, opts: TpsOptions) -> Result<Parsed, Failu
                 }
             };
             b.raw.landmarks.push(RawLandmark {
-                key: At::new(number.to_string(), loc),
+                key: At::new(Arc::from(number.to_string()), loc),
                 at,
             });
             continue;

@@ -168,7 +168,7 @@ impl Context {
                 None => args.mechanism.clone(),
             };
             let (parameter_keys, parameter_aliases) = self.parameter_keys(first.as_deref());
-            let input = match formats::open(
+            let mut input = match formats::open(
                 path,
                 &ReadOptions {
                     mechanism: first,
@@ -205,11 +205,34 @@ impl Context {
                 }
             };
             let embedded = file_map.is_none();
+            // A landmark file's specimens serve every mechanism of its map: read it once
+            // (a parameter table's rows depend on the mechanism's columns: re-read).
+            let mut copies = if input.parameter_table || ids.len() < 2 {
+                Vec::new()
+            } else {
+                formats::tee::tee(
+                    std::mem::replace(&mut input.specimens, Box::new(std::iter::empty())),
+                    ids.len(),
+                )
+            }
+            .into_iter();
+            let header = input.header.clone();
             let mut input = Some(input);
             for id in ids {
-                let mut input = match input.take() {
-                    Some(i) => i,
-                    None => match formats::open(path, &{
+                let copy = copies.next();
+                let mut input = match (input.take(), copy) {
+                    (Some(mut i), Some(copy)) => {
+                        i.specimens = Box::new(copy);
+                        i
+                    }
+                    (Some(i), None) => i,
+                    (None, Some(copy)) => formats::Input {
+                        header: header.clone(),
+                        specimens: Box::new(copy),
+                        notes: Vec::new(),
+                        parameter_table: false,
+                    },
+                    (None, None) => match formats::open(path, &{
                         let (parameter_keys, parameter_aliases) = self.parameter_keys(Some(&id));
                         ReadOptions {
                             mechanism: Some(id.clone()),
