@@ -37,7 +37,9 @@ pub struct PreparedSet {
     names: ParameterNames,
     /// A table's parameter columns as its first good row resolved them ([`TableColumns`]).
     columns: TableColumns,
-    /// The summary quantities `--keys` selects, when it does ([`PreparedSet::select_keys`]).
+    /// The summary quantities reported when not all are: those the set's parameters switch
+    /// on ([`Mechanism::reported_quantities`]), narrowed by `--keys`
+    /// ([`PreparedSet::select_keys`]).
     selected: Option<Arc<[linkage_core::mechanism::Quantity]>>,
 }
 
@@ -182,8 +184,9 @@ impl PreparedSet {
         self.mechanism.get()
     }
 
-    /// The summary quantities this run reports for the set: the mechanism's, or those
-    /// `--keys` selected, in the mechanism's order.
+    /// The summary quantities this run reports for the set, in the mechanism's order: the
+    /// mechanism's, less those the set's parameters switch off (joint forces without
+    /// `joint_reactions`) and those `--keys` leaves out.
     pub fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
         match &self.selected {
             Some(q) => q,
@@ -193,7 +196,7 @@ impl PreparedSet {
 
     /// Reports only these summary keys (`--keys`; keys the mechanism lacks are skipped).
     pub fn select_keys(&mut self, keys: &[String]) {
-        let quantities = self.mechanism().summary_quantities();
+        let quantities = self.summary_quantities();
         let selected: Vec<_> = quantities
             .iter()
             .filter(|q| keys.iter().any(|k| q.key == k.as_str()))
@@ -324,6 +327,17 @@ pub fn prepare(
         warn_role_names(m, &src, &[o.key.as_str()], &role_warning);
         checked.push((key, o.value.clone()));
     }
+    // The columns this set's parameters switch off (joint forces without reactions) are
+    // not reported: no output carries a column empty in every row.
+    let mut at_set_level = Specimen::new(String::new());
+    at_set_level.parameters = set_parameters.clone();
+    for (key, value) in &checked {
+        at_set_level.parameters.insert(key.clone(), value.clone());
+    }
+    let selected = match mechanism.get().reported_quantities(&at_set_level) {
+        std::borrow::Cow::Owned(q) => Some(q.into()),
+        std::borrow::Cow::Borrowed(_) => None,
+    };
     Ok(PreparedSet {
         header,
         mechanism,
@@ -335,7 +349,7 @@ pub fn prepare(
         marker_warning: Arc::default(),
         names,
         columns: TableColumns::default(),
-        selected: None,
+        selected,
     })
 }
 
@@ -511,7 +525,7 @@ pub fn specimen(set: &PreparedSet, raw: &RawSpecimen) -> Result<Specimen, Failur
     }
     let mut seen = std::collections::BTreeSet::new();
     for l in raw.landmarks.iter().filter(|_| set.map.is_none()) {
-        let key = l.key.value.as_str();
+        let key: &str = &l.key.value;
         let name = if set.header.positional {
             let i: usize = key.parse().unwrap_or(0);
             set.landmark_order
@@ -609,8 +623,25 @@ fn mapped_landmarks(
 ) -> Result<BTreeMap<String, Point>, Failure> {
     let src = &set.header.source;
     let mut out = BTreeMap::new();
+    // Each key parsed once, not once per map line.
+    let keys: Vec<(Option<u32>, &str)> = raw
+        .landmarks
+        .iter()
+        .map(|l| {
+            let k = l.key.value.trim();
+            (k.parse().ok(), k)
+        })
+        .collect();
     for (name, file, map_loc) in &map.entries {
-        let mut found = raw.landmarks.iter().filter(|l| file.matches(&l.key.value));
+        let mut found = raw
+            .landmarks
+            .iter()
+            .zip(&keys)
+            .filter(|(_, (number, key))| match file {
+                FileLandmark::Number(n) => *number == Some(*n),
+                FileLandmark::Name(s) => s == key,
+            })
+            .map(|(l, _)| l);
         let Some(l) = found.next() else {
             let (line, _) = match map_loc {
                 Loc::Span(r) => map.source.line_col(r.start).unwrap_or((0, 0)),
@@ -648,7 +679,7 @@ fn file_landmarks(landmarks: &[RawLandmark]) -> String {
     if landmarks.iter().all(|l| l.key.value.parse::<u32>().is_ok()) {
         return format!("it has {} landmarks", landmarks.len());
     }
-    let names: Vec<&str> = landmarks.iter().map(|l| l.key.value.as_str()).collect();
+    let names: Vec<&str> = landmarks.iter().map(|l| &*l.key.value).collect();
     let shown = names
         .iter()
         .take(12)

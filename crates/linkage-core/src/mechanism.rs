@@ -346,6 +346,31 @@ pub trait Mechanism: Send + Sync {
     /// Runs the model on one specimen.
     fn simulate(&self, specimen: &Specimen) -> Result<Report, MechanismError>;
 
+    /// The summary quantities a set whose specimens take the parameters of `set` (a specimen
+    /// without landmarks) can report: [`Mechanism::summary_quantities`] less those these
+    /// parameters switch off (joint forces when `joint_reactions` is `"none"`), so that no
+    /// table carries a column empty in every row. By default all of them.
+    ///
+    /// ```
+    /// # use linkage_core::mechanism::*;
+    /// # use linkage_core::report::Report;
+    /// struct Null;
+    /// impl Mechanism for Null {
+    ///     fn id(&self) -> &str { "null" }
+    ///     fn description(&self) -> &str { "does nothing" }
+    ///     fn landmarks(&self) -> &[LandmarkDef] { &[] }
+    ///     fn parameters(&self) -> &[ParameterDef] { &[] }
+    ///     fn summary_quantities(&self) -> &[Quantity] { &[] }
+    ///     fn step_quantities(&self) -> &[Quantity] { &[] }
+    ///     fn simulate(&self, _: &Specimen) -> Result<Report, MechanismError> { Ok(Report::default()) }
+    /// }
+    /// assert!(Null.reported_quantities(&Specimen::new("set")).is_empty());
+    /// ```
+    fn reported_quantities(&self, set: &Specimen) -> Cow<'_, [Quantity]> {
+        let _ = set;
+        Cow::Borrowed(self.summary_quantities())
+    }
+
     /// For mechanisms declared in the specimen file (the user-defined four-bar): builds the
     /// configured mechanism from the set's `[linkage]` table. Others return `Ok(None)` and the
     /// CLI rejects a `[linkage]` table for them.

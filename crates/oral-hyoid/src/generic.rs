@@ -125,6 +125,10 @@ impl Mechanism for GenericFourBar {
         &MODEL.summary
     }
 
+    fn reported_quantities(&self, set: &Specimen) -> std::borrow::Cow<'_, [Quantity]> {
+        MODEL.reported_quantities(set)
+    }
+
     fn step_quantities(&self) -> &[Quantity] {
         &MODEL.steps
     }

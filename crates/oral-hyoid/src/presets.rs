@@ -83,6 +83,9 @@ macro_rules! preset {
             fn summary_quantities(&self) -> &[Quantity] {
                 self.engine().summary_quantities()
             }
+            fn reported_quantities(&self, set: &Specimen) -> std::borrow::Cow<'_, [Quantity]> {
+                self.engine().reported_quantities(set)
+            }
             fn step_quantities(&self) -> &[Quantity] {
                 self.engine().step_quantities()
             }

@@ -642,6 +642,10 @@ impl Mechanism for UserFourBar {
         &self.model.summary
     }
 
+    fn reported_quantities(&self, set: &Specimen) -> std::borrow::Cow<'_, [Quantity]> {
+        self.model.reported_quantities(set)
+    }
+
     fn step_quantities(&self) -> &[Quantity] {
         &self.model.steps
     }

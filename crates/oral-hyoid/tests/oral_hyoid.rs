@@ -296,14 +296,24 @@ fn presets_are_scale_rotation_translation_and_mirror_invariant() {
         let base = m.simulate(&specimen(&names, &joints)).unwrap();
         let (s, c) = 0.7f64.sin_cos();
         let variants = [
-            transform(&joints, |x, y| (3.7 * x, 3.7 * y)),
-            transform(&joints, |x, y| (c * x - s * y + 12.0, s * x + c * y - 4.0)),
-            transform(&joints, |x, y| (-x, y)),
-            transform(&joints, |x, y| (x, -y)),
+            (3.7, transform(&joints, |x, y| (3.7 * x, 3.7 * y))),
+            (
+                1.0,
+                transform(&joints, |x, y| (c * x - s * y + 12.0, s * x + c * y - 4.0)),
+            ),
+            (1.0, transform(&joints, |x, y| (-x, y))),
+            (1.0, transform(&joints, |x, y| (x, -y))),
         ];
-        for v in variants {
+        // Lengths (the links at rest, tracked displacements) scale with the specimen.
+        let is_length = |key: &str| {
+            m.summary_quantities()
+                .iter()
+                .any(|q| q.key == key && q.unit == "length")
+        };
+        for (scale, v) in variants {
             let r = m.simulate(&specimen(&names, &v)).unwrap();
             for (key, want) in &base.summary {
+                let want = &if is_length(key) { want * scale } else { *want };
                 let got = value(&r, key);
                 assert!(
                     (got - want).abs() <= 1e-9 * want.abs().max(1.0),

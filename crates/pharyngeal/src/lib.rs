@@ -478,6 +478,27 @@ impl Mechanism for PharyngealJaw {
         SUMMARY_QUANTITIES
     }
 
+    fn reported_quantities(&self, set: &Specimen) -> std::borrow::Cow<'_, [Quantity]> {
+        let reactions = set
+            .text_or(
+                "joint_reactions",
+                reactions::JointReactions::default().name(),
+            )
+            .ok()
+            .and_then(|t| reactions::JointReactions::parse(t).ok());
+        match reactions {
+            Some(reactions::JointReactions::None) => SUMMARY_QUANTITIES
+                .iter()
+                .filter(|q| {
+                    !q.key.starts_with("joint_force_")
+                        && !q.key.starts_with("joint_reaction_bite_force_")
+                })
+                .cloned()
+                .collect(),
+            _ => std::borrow::Cow::Borrowed(SUMMARY_QUANTITIES),
+        }
+    }
+
     fn step_quantities(&self) -> &[Quantity] {
         STEP_QUANTITIES
     }

@@ -7,6 +7,7 @@ use linkage_core::fourbar::{AngularVelocities, FourBar, Link, PointId};
 use linkage_core::mechanism::Key;
 use linkage_core::report::Report;
 
+use super::quantities;
 use super::reactions::{self, JointReactions};
 use super::run::Run;
 use super::{FourBarModel, ROTATION_KEY, TRANSMISSION};
@@ -181,7 +182,25 @@ impl FourBarModel {
             let d = fb.position(last, *id) - fb.position(first, *id);
             report.push_summary(p.displacement.clone(), d.norm());
         }
-        report.push_label("grashof_type", fb.lengths().grashof_type().label());
+        let lengths = fb.lengths();
+        let at_rest = [
+            lengths.input,
+            lengths.coupler,
+            lengths.output,
+            lengths.ground,
+        ];
+        for (q, length) in quantities::link_length_keys(&self.summary)
+            .unwrap_or_default()
+            .iter()
+            .zip(at_rest)
+        {
+            report.push_summary(q.key.clone(), length);
+        }
+        report.push_summary(
+            quantities::DIAGONAL_KEY,
+            (first.joints[1] - first.joints[3]).norm(),
+        );
+        report.push_label("grashof_type", lengths.grashof_type().label());
         if let (Some(f), Some((_, _, i))) = (&self.frame, run.frame) {
             report.push_label(f.parameter.clone(), f.options[i].0.clone());
         }

@@ -208,6 +208,22 @@ impl FourBarModel {
                 format!("displacement of {} over the motion", p.name),
             ));
         }
+        let link_words = ["input link", "coupler", "output link", "fixed link"];
+        for (link, role) in self.links.iter().zip(link_words) {
+            summary.push(q(
+                link_length_key(link),
+                "length",
+                format!(
+                    "length of the {} ({role}), joint to joint at rest",
+                    words(link)
+                ),
+            ));
+        }
+        summary.push(q(
+            DIAGONAL_KEY,
+            "length",
+            "distance from the input-coupler joint to the output pivot at rest (the diagonal of the published KT formula)".into(),
+        ));
         summary.push(Quantity {
             key: Cow::Borrowed("grashof_type"),
             unit: Cow::Borrowed(""),
@@ -235,6 +251,24 @@ impl FourBarModel {
         self
     }
 }
+
+/// Summary key of a link's length at rest: `opercle` → `opercle_length` (the anatomical
+/// name of a parameter table's column for it). Made once per model and borrowed by every
+/// report ([`link_length_keys`]): a model lives for the run (presets for the process), and an
+/// owned key would be one allocation per key per specimen.
+fn link_length_key(link: &str) -> Key {
+    Cow::Borrowed(Box::leak(format!("{link}_length").into_boxed_str()))
+}
+
+/// The link-length keys of `summary` (a model's quantities), input, coupler, output, fixed:
+/// the four before [`DIAGONAL_KEY`].
+pub(crate) fn link_length_keys(summary: &[Quantity]) -> Option<&[Quantity]> {
+    let at = summary.iter().position(|q| q.key == DIAGONAL_KEY)?;
+    summary.get(at.checked_sub(4)?..at)
+}
+
+/// Summary key of the diagonal at rest, as the parameter of the same name.
+pub(crate) const DIAGONAL_KEY: &str = "diagonal";
 
 fn q(key: impl Into<Key>, unit: &'static str, meaning: String) -> Quantity {
     Quantity {

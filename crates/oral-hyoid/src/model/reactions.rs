@@ -10,7 +10,7 @@
 
 use linkage_core::fourbar::{AngularVelocities, FourBar, Link, Pose};
 use linkage_core::geometry::cross;
-use linkage_core::mechanism::Specimen;
+use linkage_core::mechanism::{Quantity, Specimen};
 use linkage_core::statics::Balance;
 
 use super::JOINT_REACTIONS_KEY;
@@ -41,6 +41,28 @@ impl JointReactions {
             .into()),
         }
     }
+}
+
+impl super::FourBarModel {
+    /// [`linkage_core::mechanism::Mechanism::reported_quantities`]: without joint reactions
+    /// (`joint_reactions = "none"`, the default), none of their keys.
+    pub fn reported_quantities(&self, set: &Specimen) -> std::borrow::Cow<'_, [Quantity]> {
+        match JointReactions::of(set) {
+            Ok(JointReactions::None) => self
+                .summary
+                .iter()
+                .filter(|q| !is_reaction_key(&q.key))
+                .cloned()
+                .collect(),
+            _ => std::borrow::Cow::Borrowed(&self.summary),
+        }
+    }
+}
+
+/// Whether summary key `key` is a joint reaction output (`joint_force_*`, `input_force_*`),
+/// reported only with `joint_reactions` other than `"none"`.
+pub(crate) fn is_reaction_key(key: &str) -> bool {
+    key.starts_with("joint_force_") || key.starts_with("input_force_")
 }
 
 /// Joint forces at one pose: magnitudes and directions (deg) at the input pivot, the
