@@ -433,12 +433,15 @@ impl<I> Declared<I> {
         let factor = self.factor(&raw).map_err(|f| f.for_specimen(&raw.id))?;
         if let Some(f) = factor {
             if raw.scale.is_some() {
-                return Err(Failure::new(
-                    &self.source,
-                    raw.loc.clone(),
-                    "the record has its own SCALE= and the map's [input] gives another: give one",
-                )
-                .for_specimen(&raw.id));
+                // A set's own [input] meets the `tps_scale` `jawlink import` wrote.
+                let message = if Arc::ptr_eq(&self.source, &self.spec.source) {
+                    "the specimen's `tps_scale` says its coordinates are already scaled, and the set's [input] `scale` scales them again: give one"
+                } else {
+                    "the record has its own SCALE= and the map's [input] gives another: give one"
+                };
+                return Err(
+                    Failure::new(&self.source, raw.loc.clone(), message).for_specimen(&raw.id)
+                );
             }
             raw.scale = Some(f);
         }

@@ -33,6 +33,7 @@ pub mod toml_set;
 pub mod tps;
 
 use std::path::Path;
+use std::sync::Arc;
 
 pub use crate::error::{Failure, Severity};
 use crate::set::{At, Loc, RawSpecimen, SetHeader, SourceFile};
@@ -217,6 +218,39 @@ pub fn read_map_file(path: &str) -> Result<toml_set::MapFile, Failure> {
     toml_set::parse_map_file(&source)
 }
 
+/// A specimen set's specimens with its own `[input]` table applied (coordinates scaled and
+/// turned y-up) and `header.units` settled: the set's `units`, else its `[input]` `units`,
+/// else `cli_units` (`--units`, for a set that names none), else `px` for unscaled y-down
+/// coordinates. `Err` (exit 2) for a unit claimed for pixels, a `scale` without a unit.
+fn declared_set(
+    header: &mut SetHeader,
+    specimens: Vec<Result<RawSpecimen, Failure>>,
+    cli_units: Option<&str>,
+) -> Result<SpecimenStream, Failure> {
+    let Some(input) = header.input.clone() else {
+        header.units = header.units.take().or_else(|| cli_units.map(str::to_owned));
+        return Ok(Box::new(specimens.into_iter()));
+    };
+    // What the coordinates are claimed to be in once [input] has converted them.
+    let claim = match (&input.units, &header.units) {
+        (None, None) => cli_units,
+        (_, set) => set.as_deref(),
+    };
+    input.check(claim, false)?;
+    header.units = input.units(claim);
+    if !input.transforms() {
+        return Ok(Box::new(specimens.into_iter()));
+    }
+    let source = Arc::clone(&header.source);
+    Ok(Box::new(input::Declared::new(
+        specimens.into_iter(),
+        &source,
+        &input,
+        &[],
+        &[],
+    )?))
+}
+
 /// Opens `path`. `Err` is a file-level failure (exit 2).
 pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
     let format = Format::of(path).ok_or_else(|| {
@@ -239,10 +273,10 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         let (mut header, mut specimens) = toml_set::parse(&source)?;
         header.group_columns = tps::record_columns(specimens.iter_mut().flatten().collect());
         header.species = header.species.or_else(|| opts.species.clone());
-        header.units = header.units.or_else(|| opts.units.clone());
+        let specimens = declared_set(&mut header, specimens, opts.units.as_deref())?;
         return Ok(Input {
             header,
-            specimens: Box::new(specimens.into_iter()),
+            specimens,
             notes: Vec::new(),
         });
     }
@@ -417,6 +451,125 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The specimens of set `text` as [`open`] reads them, and their units.
+    fn read_set(
+        text: &str,
+        cli_units: Option<&str>,
+    ) -> Result<(Option<String>, Vec<RawSpecimen>), Failure> {
+        let source = SourceFile::with_text("s.toml", text);
+        let (mut header, specimens) = toml_set::parse(&source)?;
+        let stream = declared_set(&mut header, specimens, cli_units)?;
+        let specimens = stream.collect::<Result<Vec<_>, _>>()?;
+        Ok((header.units, specimens))
+    }
+
+    const SPECIMEN: &str =
+        "[[specimens]]\nid = \"a\"\n[specimens.landmarks]\n1 = [20, 30]\n2 = [0, 5]\n";
+
+    #[test]
+    fn a_set_s_own_input_scales_and_mirrors_its_coordinates() {
+        let (units, s) = read_set(
+            &format!(
+                "mechanism = \"m\"\n[input]\nscale = 10\nscale_is = \"pixels_per_unit\"\nunits = \"mm\"\ny = \"down\"\n{SPECIMEN}"
+            ),
+            Some("cm"),
+        )
+        .unwrap();
+        assert_eq!(units.as_deref(), Some("mm"));
+        assert_eq!(s[0].landmarks[0].at, Some([2.0, -3.0]));
+        assert_eq!(s[0].landmarks[1].at, Some([0.0, -0.5]));
+        assert_eq!(s[0].scale, Some(0.1));
+        // The set's own `units` may say the unit instead of [input], and y alone mirrors.
+        let (units, s) = read_set(
+            &format!(
+                "mechanism = \"m\"\nunits = \"cm\"\n[input]\nscale = 0.5\nscale_is = \"units_per_pixel\"\n{SPECIMEN}"
+            ),
+            None,
+        )
+        .unwrap();
+        assert_eq!(units.as_deref(), Some("cm"));
+        assert_eq!(s[0].landmarks[0].at, Some([10.0, 15.0]));
+        let (units, s) = read_set(
+            &format!("mechanism = \"m\"\n[input]\ny = \"down\"\n{SPECIMEN}"),
+            None,
+        )
+        .unwrap();
+        assert_eq!(units.as_deref(), Some("px"));
+        assert_eq!(s[0].landmarks[0].at, Some([20.0, -30.0]));
+        // Without [input] nothing changes, and --units names the unit of a set without one.
+        let (units, s) = read_set(&format!("mechanism = \"m\"\n{SPECIMEN}"), Some("mm")).unwrap();
+        assert_eq!(units.as_deref(), Some("mm"));
+        assert_eq!(s[0].landmarks[0].at, Some([20.0, 30.0]));
+    }
+
+    #[test]
+    fn a_set_s_input_refuses_columns_pixels_with_a_unit_and_two_units() {
+        for (input, cli, wanted) in [
+            (
+                "[input]\nspecimen = \"FishEc\"\n",
+                None,
+                "`specimen` names a column: it applies to CSV files",
+            ),
+            (
+                "[input]\nspecies = \"Taxon\"\n",
+                None,
+                "`species` names a column",
+            ),
+            (
+                "[input]\nreplicate = \"Rep\"\n",
+                None,
+                "`replicate` names a column",
+            ),
+            (
+                "[input.columns]\nfixed_length = \"Fixed\"\n",
+                None,
+                "`columns` names a column",
+            ),
+            (
+                "[input]\nscale = \"V2\"\nscale_is = \"pixels_per_unit\"\nunits = \"mm\"\n",
+                None,
+                "is a column, and a specimen set has none",
+            ),
+            (
+                "units = \"cm\"\n[input]\nunits = \"mm\"\n",
+                None,
+                "[input] says `units = \"mm\"` but the set says `units = \"cm\"`",
+            ),
+            (
+                "[input]\ny = \"down\"\nunits = \"mm\"\n",
+                None,
+                "image pixels",
+            ),
+            (
+                "units = \"mm\"\n[input]\ny = \"down\"\n",
+                None,
+                "image pixels",
+            ),
+            ("[input]\ny = \"down\"\n", Some("mm"), "image pixels"),
+            (
+                "[input]\nscale = 2\nscale_is = \"units_per_pixel\"\n",
+                None,
+                "no unit is given",
+            ),
+            (
+                "[input]\nunit = \"mm\"\n",
+                None,
+                "unknown key `unit` in [input]",
+            ),
+        ] {
+            let text = format!("mechanism = \"m\"\n{input}{SPECIMEN}");
+            let e = read_set(&text, cli).unwrap_err();
+            assert!(e.message.contains(wanted), "{input}: {}", e.message);
+            assert_eq!(e.severity, Severity::Fatal, "{input}");
+            assert!(matches!(e.loc, Loc::Span(_)), "{input}: {:?}", e.loc);
+        }
+        // A specimen already scaled by `jawlink import` is not scaled twice.
+        let text = "mechanism = \"m\"\nunits = \"mm\"\n[input]\nscale = 2\nscale_is = \"units_per_pixel\"\n[[specimens]]\nid = \"a\"\ntps_scale = 0.1\n[specimens.landmarks]\n1 = [1, 1]\n";
+        let e = read_set(text, None).unwrap_err();
+        assert!(e.message.contains("`tps_scale`"), "{}", e.message);
+        assert_eq!(e.specimen.as_deref(), Some("a"));
+    }
 
     #[test]
     fn the_header_line_counts_comment_lines() {

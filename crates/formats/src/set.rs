@@ -143,6 +143,9 @@ pub struct SetHeader {
     /// A landmark map: the file's landmarks are the map's, not the mechanism's; the set runs
     /// once per mapped mechanism (`mechanism` is then the one this copy runs).
     pub map: Option<Arc<LandmarkMap>>,
+    /// A specimen set's own `[input]` table (scale, units, y axis of the coordinates it
+    /// holds), applied on reading ([`crate::input::Declared`]); `None` for other inputs.
+    pub input: Option<Arc<crate::input::InputSpec>>,
 }
 
 impl SetHeader {
@@ -160,6 +163,7 @@ impl SetHeader {
             species_column: false,
             group_columns: Vec::new(),
             map: None,
+            input: None,
         }
     }
 }

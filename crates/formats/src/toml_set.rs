@@ -24,6 +24,7 @@ const SET_KEYS: &[&str] = &[
     "parameters",
     "linkage",
     "map",
+    "input",
     "specimens",
 ];
 /// Top-level keys of a landmark-map file.
@@ -197,6 +198,9 @@ fn header(cx: &Cx<'_>, doc: &DeTable<'_>) -> Result<SetHeader, Failure> {
     header.species = text_field(cx, doc, "species")?;
     header.units = text_field(cx, doc, "units")?;
     header.citation = text_field(cx, doc, "source")?;
+    if let Some(v) = doc.get("input") {
+        header.input = Some(Arc::new(set_input(cx, v, header.units.as_deref())?));
+    }
     if let Some(v) = doc.get("parameters") {
         header.parameters = params(cx, v).map_err(fatalize)?;
     }
@@ -212,6 +216,64 @@ fn header(cx: &Cx<'_>, doc: &DeTable<'_>) -> Result<SetHeader, Failure> {
         header.linkage = Some(At::new(decl, cx.span(v)));
     }
     Ok(header)
+}
+
+/// A set's own `[input]` table: the keys that describe coordinates written in the set
+/// (`scale` as a number, `scale_is`, `units`, `y`). Column keys are an error (a set has no
+/// columns), and so is a `units` other than the set's own `units`.
+fn set_input(
+    cx: &Cx<'_>,
+    v: &Spanned<DeValue<'_>>,
+    set_units: Option<&str>,
+) -> Result<InputSpec, Failure> {
+    let spec = input_table(cx, v)?;
+    let csv_only = |loc: &Loc, key: &str| {
+        Failure::fatal(
+            cx.source,
+            loc.clone(),
+            format!("[input] `{key}` names a column: it applies to CSV files, and a specimen set has no columns"),
+        )
+        .with_help(
+            "a set's [input] may hold `scale` (a number), `scale_is`, `units` and `y`; declare a CSV's columns in the map file given with `--map`",
+        )
+    };
+    for (key, at) in [
+        ("specimen", &spec.specimen),
+        ("species", &spec.species),
+        ("replicate", &spec.replicate),
+    ] {
+        if let Some(at) = at {
+            return Err(csv_only(&at.loc, key));
+        }
+    }
+    if let DeValue::Table(t) = v.get_ref() {
+        if let Some((key, _)) = t.get_key_value("columns") {
+            return Err(csv_only(&cx.span(key), "columns"));
+        }
+    }
+    if let Some(c) = spec.scale_column() {
+        let loc = spec.scale.as_ref().map_or(Loc::Unknown, |s| s.loc.clone());
+        return Err(Failure::fatal(
+            cx.source,
+            loc,
+            format!("[input] `scale = \"{c}\"` is a column, and a specimen set has none"),
+        )
+        .with_help("give the scale as a number (`scale = 0.01` with `scale_is`)"));
+    }
+    if let (Some(u), Some(set)) = (&spec.units, set_units) {
+        if u.value != set {
+            return Err(Failure::fatal(
+                cx.source,
+                u.loc.clone(),
+                format!(
+                    "[input] says `units = \"{}\"` but the set says `units = \"{set}\"`",
+                    u.value
+                ),
+            )
+            .with_help("give the unit once: the set's `units` or its [input] `units`"));
+        }
+    }
+    Ok(spec)
 }
 
 /// A map file as read: its `[map.<mechanism>]` tables and its `[input]` table, either of
