@@ -7,7 +7,9 @@
 //! tpsDig file, or ids split by `--replicate-pattern`. Ids are per file (every bundled set
 //! numbers its fish 1, 2, 3), so the same id in two files is two fish unless
 //! `--files-are-sessions` says the files are digitizing sessions of the same fish. R is
-//! reported pooled over the species and, where there are several, per species.
+//! reported pooled and, where there are several groups, per group: per species, or per
+//! value of the `--by` columns (lake, site), grouped as `survey --by` groups
+//! ([`super::grouping`]).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -23,7 +25,7 @@ use rayon::prelude::*;
 use regex::Regex;
 use serde_json::json;
 
-use super::survey::NO_SPECIES;
+use super::grouping::{self, GROUP_SEPARATOR};
 use super::{Context, Status};
 use crate::cli::InputArgs;
 use crate::validation;
@@ -52,6 +54,11 @@ pub struct RepeatabilityArgs {
     /// id in several files is one specimen (by default ids are per file).
     #[arg(long)]
     pub files_are_sessions: bool,
+    /// Report R per value of this column of the inputs instead of per species (repeatable:
+    /// lake, site, population; `species` is one of them), as `survey --by`. Outputs name
+    /// the group by the column's own name.
+    #[arg(long = "by", value_name = "COLUMN")]
+    pub by: Vec<String>,
 }
 
 /// One digitization of a specimen: its coordinates, and its report when it ran. A
@@ -61,12 +68,14 @@ pub struct RepeatabilityArgs {
 struct Digitization {
     landmarks: BTreeMap<String, Point>,
     report: Option<Report>,
+    /// Its values of the grouping columns (`--by`, else its species).
+    group: Vec<String>,
 }
 
 /// Which specimen a digitization is of: ids are unique only within a species and a file.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 struct SpecimenKey {
-    /// Species (the specimen's, else its set's, else [`NO_SPECIES`]).
+    /// Species (the specimen's, else its set's, else [`grouping::NO_SPECIES`]).
     species: String,
     /// The file, unless the files are sessions of the same specimens.
     file: Option<String>,
@@ -77,7 +86,7 @@ struct SpecimenKey {
 /// One mechanism's specimens (key and digitizations), in first-seen order.
 type Specimens = Vec<(SpecimenKey, Vec<Digitization>)>;
 
-/// The repeatability of a group of specimens (a mechanism's, or one species' of them).
+/// The repeatability of a group of specimens (a mechanism's, or one group's of them).
 #[derive(Debug)]
 pub struct GroupRepeatability {
     /// Specimens (with at least one digitization that ran).
@@ -136,11 +145,13 @@ fn alias_of<'a>(aliases: &'a [QuantityAlias], key: &str) -> Option<&'a str> {
 pub struct MechanismRepeatability {
     /// Mechanism id.
     pub mechanism: String,
-    /// Every specimen of the mechanism, all species pooled: its among-specimen variance
-    /// includes the differences between species.
+    /// Every specimen of the mechanism, all groups pooled: its among-specimen variance
+    /// includes the differences between groups.
     pub pooled: GroupRepeatability,
-    /// Per species (name order), when the specimens are of two species or more.
-    pub species: Vec<(String, GroupRepeatability)>,
+    /// Per group (species, or the `--by` columns' values; label order), when the
+    /// specimens are of two groups or more. A specimen is in the group of its first
+    /// digitization.
+    pub groups: Vec<(Vec<String>, GroupRepeatability)>,
     /// Per landmark, pooled over every specimen.
     pub landmarks: Vec<LandmarkSd>,
     /// The mechanism's headline aliases: each is one quantity with its key, shown under the
@@ -182,6 +193,16 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
         }
     };
     let loaded = ctx.load(&args.input);
+    // Every set must have every `--by` column; the first file's spelling names it.
+    let columns = match grouping::column_names(loaded.iter().map(|(set, _)| set), &args.by) {
+        Ok(names) if names.is_empty() => vec!["species".to_owned()],
+        Ok(names) => names,
+        Err(e) => {
+            say!("error: {e}");
+            ctx.status.fatal = true;
+            return ctx.status;
+        }
+    };
     // mechanism -> specimen -> digitizations, both in first-seen order.
     let mut groups: Vec<(String, Specimens)> = Vec::new();
     let mut aliases: BTreeMap<String, Vec<QuantityAlias>> = BTreeMap::new();
@@ -190,6 +211,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
             .entry(set.mechanism().id().to_owned())
             .or_insert_with(|| set.mechanism().summary_aliases().to_vec());
         let file = (!args.files_are_sessions).then(|| set.header.source.name.clone());
+        let by = grouping::by_columns(&set, &args.by).unwrap_or_default();
         let raws: Vec<_> = stream.collect();
         let results: Vec<_> = raws
             .into_par_iter()
@@ -216,12 +238,12 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                     Some(_) => raw.id.clone(),
                     None => split_id(pattern.as_ref(), &raw.id),
                 };
-                let species = raw
-                    .species
-                    .as_deref()
-                    .or(set.header.species.as_deref())
-                    .map_or(NO_SPECIES, str::trim)
-                    .to_owned();
+                let species = grouping::species_name(&set, raw.species.as_deref());
+                let group = if by.is_empty() {
+                    vec![species.clone()]
+                } else {
+                    grouping::values_of(&set, raw.species.as_deref(), &raw.groups, &by)
+                };
                 let specimen = SpecimenKey {
                     species,
                     file: file.clone(),
@@ -232,6 +254,7 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                     Digitization {
                         landmarks: s.landmarks,
                         report,
+                        group,
                     },
                     failure,
                 ))
@@ -268,29 +291,38 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
                 .iter()
                 .map(|(_, ds)| ds.iter().map(|d| d.landmarks.clone()).collect())
                 .collect();
-            let mut names: Vec<&str> = specimens.iter().map(|(k, _)| k.species.as_str()).collect();
-            names.sort_unstable();
-            names.dedup();
-            let species = if names.len() < 2 {
+            // A specimen is in its first digitization's group.
+            let group_of = |ds: &[Digitization]| ds.first().map(|d| d.group.clone());
+            let mut labels: Vec<Vec<String>> = specimens
+                .iter()
+                .filter_map(|(_, ds)| group_of(ds))
+                .collect();
+            labels.sort_unstable();
+            labels.dedup();
+            let groups = if labels.len() < 2 {
                 Vec::new()
             } else {
-                names
-                    .iter()
-                    .map(|n| {
-                        let of = specimens.iter().filter(|(k, _)| k.species == *n);
-                        ((*n).to_owned(), GroupRepeatability::of(of, &aliases))
+                labels
+                    .into_iter()
+                    .map(|label| {
+                        let of = specimens
+                            .iter()
+                            .filter(|(_, ds)| group_of(ds).as_ref() == Some(&label));
+                        let g = GroupRepeatability::of(of, &aliases);
+                        (label, g)
                     })
                     .collect()
             };
             MechanismRepeatability {
                 mechanism: mechanism.clone(),
                 pooled: GroupRepeatability::of(specimens.iter(), &aliases),
-                species,
+                groups,
                 landmarks: repeatability::landmark_sd(&coordinates),
                 aliases,
             }
         })
         .collect();
+    warn_split_groups(&groups, &columns);
     let recurring = ids_in_several_files(&groups);
     if !recurring.is_empty() {
         let shown: Vec<&str> = recurring.iter().take(5).map(String::as_str).collect();
@@ -312,10 +344,10 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
         ctx.status.failed = true;
     }
     let text = match args.format {
-        OutputFormat::Table => table(&results).into_bytes(),
-        OutputFormat::Csv => keys_csv(&results),
+        OutputFormat::Table => table(&results, &columns).into_bytes(),
+        OutputFormat::Csv => keys_csv(&results, &columns),
         OutputFormat::Json => {
-            let mut t = serde_json::to_vec_pretty(&to_json(&results)).unwrap_or_default();
+            let mut t = serde_json::to_vec_pretty(&to_json(&results, &columns)).unwrap_or_default();
             t.push(b'\n');
             t
         }
@@ -325,7 +357,9 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
     }
     if let Some(dir) = &args.out {
         let written = std::fs::create_dir_all(dir)
-            .and_then(|()| crate::atomic::write(dir.join("repeatability.csv"), &keys_csv(&results)))
+            .and_then(|()| {
+                crate::atomic::write(dir.join("repeatability.csv"), &keys_csv(&results, &columns))
+            })
             .and_then(|()| {
                 crate::atomic::write(dir.join("digitization-error.csv"), &landmarks_csv(&results))
             });
@@ -334,6 +368,41 @@ pub fn run(ctx: &mut Context, args: &RepeatabilityArgs) -> Status {
         }
     }
     ctx.status
+}
+
+/// Warns (once, with the first few) where a specimen's digitizations differ in a `--by`
+/// column: each specimen is in its first digitization's group.
+fn warn_split_groups(groups: &[(String, Specimens)], columns: &[String]) {
+    let split: Vec<String> = groups
+        .iter()
+        .flat_map(|(mechanism, specimens)| {
+            specimens.iter().filter_map(move |(k, ds)| {
+                let first = &ds.first()?.group;
+                let other = ds.iter().map(|d| &d.group).find(|g| *g != first)?;
+                Some(format!(
+                    "{mechanism} `{}` ({} and {})",
+                    k.id,
+                    first.join(GROUP_SEPARATOR),
+                    other.join(GROUP_SEPARATOR)
+                ))
+            })
+        })
+        .collect();
+    if split.is_empty() {
+        return;
+    }
+    let shown: Vec<&str> = split.iter().take(5).map(String::as_str).collect();
+    say!(
+        "warning: {} specimen(s) have digitizations that differ in {}: {}{}; each is grouped by its first digitization",
+        split.len(),
+        columns.join(GROUP_SEPARATOR),
+        shown.join(", "),
+        if split.len() > shown.len() {
+            ", …"
+        } else {
+            ""
+        }
+    );
 }
 
 /// `mechanism: species id` of the specimens whose species and id recur in several files
@@ -345,7 +414,7 @@ fn ids_in_several_files(groups: &[(String, Specimens)]) -> Vec<String> {
             let again = specimens[..i]
                 .iter()
                 .any(|(j, _)| j.species == k.species && j.id == k.id && j.file != k.file);
-            let label = if k.species == NO_SPECIES {
+            let label = if k.species == grouping::NO_SPECIES {
                 format!("{mechanism} `{}`", k.id)
             } else {
                 format!("{mechanism} {} `{}`", k.species, k.id)
@@ -362,7 +431,8 @@ fn ids_in_several_files(groups: &[(String, Specimens)]) -> Vec<String> {
 /// places; empty on the pooled rows), then `var_among`: the among-specimen variance
 /// component s²_A, negative when the specimens differ less than their digitizations (then R
 /// is negative and `among_sd` empty), then `alias`: the headline alias the key is also
-/// reported as (`kt` for `opercular_kt`).
+/// reported as (`kt` for `opercular_kt`). With `--by`, each of its columns other than
+/// `species` follows, named as the file writes it ([`keys_csv`]).
 pub const KEYS_HEADER: &str = "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,var_among,alias\n";
 
 /// Columns of `digitization-error.csv`.
@@ -380,19 +450,48 @@ fn anova_cells(out: &mut Vec<u8>, a: &Anova) {
     }
 }
 
-/// The groups of a mechanism: the pooled one (no species), then each species'.
+/// The groups of a mechanism: the pooled one (no group), then each group's (its values of
+/// the grouping columns).
 fn groups_of(
     m: &MechanismRepeatability,
-) -> impl Iterator<Item = (Option<&str>, &GroupRepeatability)> {
-    std::iter::once((None, &m.pooled)).chain(m.species.iter().map(|(s, g)| (Some(s.as_str()), g)))
+) -> impl Iterator<Item = (Option<&[String]>, &GroupRepeatability)> {
+    std::iter::once((None, &m.pooled)).chain(m.groups.iter().map(|(v, g)| (Some(&v[..]), g)))
 }
 
-/// `repeatability.csv`: one row per mechanism and summary key pooled over the species, then
-/// per species and key when there are several species.
-pub fn keys_csv(results: &[MechanismRepeatability]) -> Vec<u8> {
-    let mut out = KEYS_HEADER.as_bytes().to_vec();
+/// Whether the groups are species alone (no `--by`, or `--by species`): the outputs are
+/// those of a survey by species.
+fn by_species(columns: &[String]) -> bool {
+    columns == ["species"]
+}
+
+/// The value of column `name` in a group's `values` (one per `columns`).
+fn value_of<'a>(columns: &[String], values: &'a [String], name: &str) -> Option<&'a str> {
+    columns
+        .iter()
+        .position(|c| c == name)
+        .and_then(|i| values.get(i))
+        .map(String::as_str)
+}
+
+/// `repeatability.csv`: one row per mechanism and summary key pooled over the groups, then
+/// per group and key when there are several groups. `columns` are the grouping columns
+/// (`species`, or the `--by` columns): `species` fills the `species` column, every other
+/// one a column of its own name at the end.
+pub fn keys_csv(results: &[MechanismRepeatability], columns: &[String]) -> Vec<u8> {
+    let extra: Vec<&String> = columns.iter().filter(|c| *c != "species").collect();
+    let mut out = KEYS_HEADER.trim_end().as_bytes().to_vec();
+    for c in &extra {
+        out.push(b',');
+        csv_field(&mut out, c);
+    }
+    out.push(b'\n');
     for m in results {
-        for (species, g) in groups_of(m) {
+        for (values, g) in groups_of(m) {
+            let cell = |name: &str| {
+                values
+                    .and_then(|v| value_of(columns, v, name))
+                    .unwrap_or("")
+            };
             for k in &g.keys {
                 csv_field(&mut out, &m.mechanism);
                 out.push(b',');
@@ -409,13 +508,17 @@ pub fn keys_csv(results: &[MechanismRepeatability]) -> Vec<u8> {
                     }
                 }
                 out.push(b',');
-                csv_field(&mut out, species.unwrap_or(""));
+                csv_field(&mut out, cell("species"));
                 out.push(b',');
                 if let Ok(a) = &k.anova {
                     number(&mut out, a.var_among);
                 }
                 out.push(b',');
                 csv_field(&mut out, alias_of(&m.aliases, &k.key).unwrap_or(""));
+                for c in &extra {
+                    out.push(b',');
+                    csv_field(&mut out, cell(c));
+                }
                 out.push(b'\n');
             }
         }
@@ -441,11 +544,13 @@ pub fn landmarks_csv(results: &[MechanismRepeatability]) -> Vec<u8> {
     out
 }
 
-fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
+/// The repeatability as JSON: a group's rows carry each grouping column by its name
+/// (`species`, `Lake`); the pooled rows none.
+fn to_json(results: &[MechanismRepeatability], columns: &[String]) -> serde_json::Value {
     let keys: Vec<_> = results
         .iter()
         .flat_map(|m| {
-            groups_of(m).flat_map(move |(species, g)| {
+            groups_of(m).flat_map(move |(values, g)| {
                 g.keys.iter().map(move |k| {
                     let mut v = match &k.anova {
                         Ok(a) => json!({
@@ -459,8 +564,10 @@ fn to_json(results: &[MechanismRepeatability]) -> serde_json::Value {
                             "note": e.to_string(),
                         }),
                     };
-                    if let (Some(s), Some(o)) = (species, v.as_object_mut()) {
-                        o.insert("species".into(), s.into());
+                    if let (Some(values), Some(o)) = (values, v.as_object_mut()) {
+                        for (c, value) in columns.iter().zip(values) {
+                            o.insert(c.clone(), value.clone().into());
+                        }
                     }
                     if let (Some(a), Some(o)) = (alias_of(&m.aliases, &k.key), v.as_object_mut()) {
                         o.insert("alias".into(), a.into());
@@ -518,28 +625,49 @@ fn key_table(s: &mut String, g: &GroupRepeatability, aliases: &[QuantityAlias]) 
     }
 }
 
-/// The readable tables: per mechanism, the keys pooled over species, then per species (when
-/// there are several), then the landmarks.
-pub fn table(results: &[MechanismRepeatability]) -> String {
+/// The readable tables: per mechanism, the keys pooled over the groups, then per group
+/// (species, or the `--by` columns' values; when there are several), then the landmarks.
+pub fn table(results: &[MechanismRepeatability], columns: &[String]) -> String {
     let mut s = String::new();
+    let species = by_species(columns);
+    let label = columns.join(GROUP_SEPARATOR);
     for m in results {
-        for (species, g) in groups_of(m) {
-            let title = match species {
-                None if m.species.is_empty() => format!(
+        for (values, g) in groups_of(m) {
+            let title = match values {
+                None if m.groups.is_empty() => format!(
                     "{}: {} specimens, {} digitized more than once",
                     m.mechanism, g.specimens, g.replicated
                 ),
-                None => format!(
+                None if species => format!(
                     "{}, {} species pooled: {} specimens, {} digitized more than once (R includes the differences between species)",
                     m.mechanism,
-                    m.species.len(),
+                    m.groups.len(),
                     g.specimens,
                     g.replicated
                 ),
-                Some(sp) => format!(
-                    "\n{}, {sp}: {} specimens, {} digitized more than once",
-                    m.mechanism, g.specimens, g.replicated
+                None => format!(
+                    "{}, {} groups of {label} pooled: {} specimens, {} digitized more than once (R includes the differences between groups)",
+                    m.mechanism,
+                    m.groups.len(),
+                    g.specimens,
+                    g.replicated
                 ),
+                Some(v) => {
+                    let group = if species {
+                        v.join(GROUP_SEPARATOR)
+                    } else {
+                        columns
+                            .iter()
+                            .zip(v)
+                            .map(|(c, v)| format!("{c} = {v}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    format!(
+                        "\n{}, {group}: {} specimens, {} digitized more than once",
+                        m.mechanism, g.specimens, g.replicated
+                    )
+                }
             };
             let _ = writeln!(s, "{title}");
             key_table(&mut s, g, &m.aliases);

@@ -12,6 +12,9 @@ use serde_json::json;
 use linkage_core::report::Report;
 
 use super::digitizations::Digitizations;
+pub use super::grouping::{
+    ByColumn, ByColumns, GROUP_SEPARATOR, NO_SPECIES, by_columns, group_of, species_of,
+};
 use super::{Context, Status};
 use crate::cli::SurveyArgs;
 use crate::pipeline;
@@ -22,9 +25,6 @@ use crate::writers::{OutputFormat, csv_field, number};
 use figures::{FigureStyle, SurveyPoint, survey_svg_styled};
 use formats::Failure;
 use formats::SpecimenStream;
-
-/// Species label used when a set names none.
-pub const NO_SPECIES: &str = "(species not given)";
 
 /// Whether a summary key is KT-like.
 pub fn is_kt_key(key: &str) -> bool {
@@ -96,9 +96,6 @@ pub struct Survey {
     /// Each mechanism's headline aliases ([`Survey::note_aliases`]): key → alias.
     aliases: BTreeMap<String, BTreeMap<String, String>>,
 }
-
-/// Joins the values of several `--by` columns into one group label (`Lake A / female`).
-pub const GROUP_SEPARATOR: &str = " / ";
 
 impl Survey {
     /// A survey of exactly these summary keys (every KT-like key when empty).
@@ -591,64 +588,6 @@ pub fn unknown_key<'a>(
     ))
 }
 
-/// How `--by` finds a group's values in a set: species, or a grouping column's index.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ByColumn {
-    /// The specimen's species ([`species_of`]).
-    Species,
-    /// The grouping column at this index of the set's `group_columns`.
-    Group(usize),
-}
-
-/// The `--by` columns as one set resolves them: where each is, and its name there.
-pub type ByColumns = Vec<(ByColumn, String)>;
-
-/// Each `--by` column of `set` (case-insensitive), with its name as the set writes it; `Err`
-/// names the first column the set lacks and the columns it has.
-pub fn by_columns(set: &PreparedSet, by: &[String]) -> Result<ByColumns, String> {
-    by.iter()
-        .map(|want| {
-            if want.eq_ignore_ascii_case("species") {
-                return Ok((ByColumn::Species, "species".to_owned()));
-            }
-            let columns = &set.header.group_columns;
-            match columns.iter().position(|c| c.eq_ignore_ascii_case(want)) {
-                Some(i) => Ok((ByColumn::Group(i), columns[i].clone())),
-                None => Err(format!(
-                    "`--by {want}`: {} has no column `{want}` (its grouping columns: {})",
-                    set.label(),
-                    if columns.is_empty() {
-                        "none, only species".to_owned()
-                    } else {
-                        format!("{}, and species", columns.join(", "))
-                    }
-                )),
-            }
-        })
-        .collect()
-}
-
-/// A specimen's values of the `--by` columns (an empty cell is `(no <column>)`).
-pub fn group_of(set: &PreparedSet, outcome: &Outcome, by: &[(ByColumn, String)]) -> Vec<String> {
-    by.iter()
-        .map(|(c, name)| match c {
-            ByColumn::Species => species_of(set, outcome),
-            ByColumn::Group(i) => match outcome.groups.get(*i).map(|v| v.trim()) {
-                Some(v) if !v.is_empty() => v.to_owned(),
-                _ => format!("(no {name})"),
-            },
-        })
-        .collect()
-}
-
-/// A specimen's species (its own, else its set's), trimmed, or [`NO_SPECIES`].
-pub fn species_of(set: &PreparedSet, outcome: &Outcome) -> String {
-    outcome
-        .species(set)
-        .map_or(NO_SPECIES, str::trim)
-        .to_owned()
-}
-
 /// Simulates every loaded set in order, handing each specimen's report to `each` with its
 /// set and outcome; failures are printed, recorded in `ctx` and returned (the others still
 /// reach `each`). A specimen digitized several times reaches `each` once, at the end of its
@@ -707,18 +646,14 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         return ctx.status;
     }
     // Every set must have every `--by` column; the first file's spelling names it.
-    let mut names = Vec::new();
-    for (set, _) in &loaded {
-        match by_columns(set, &args.by) {
-            Ok(b) if names.is_empty() => names = b.into_iter().map(|(_, n)| n).collect(),
-            Ok(_) => {}
-            Err(e) => {
-                say!("error: {e}");
-                ctx.status.fatal = true;
-                return ctx.status;
-            }
+    let names = match super::grouping::column_names(loaded.iter().map(|(set, _)| set), &args.by) {
+        Ok(names) => names,
+        Err(e) => {
+            say!("error: {e}");
+            ctx.status.fatal = true;
+            return ctx.status;
         }
-    }
+    };
     let mut survey = Survey::of_keys(args.keys.clone()).grouped_by(names);
     // The plotted key's quantity: the first that has a table label, else the first.
     let quantities: Vec<&Quantity> = loaded
@@ -741,17 +676,9 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         ..pipeline::Extras::default()
     };
     // Where each `--by` column is, resolved again only when a set's columns differ.
-    let mut resolved: Option<(Vec<String>, ByColumns)> = None;
+    let mut resolver = super::grouping::Resolver::default();
     errors.extend(simulate_each(ctx, loaded, extras, |set, o, r| {
-        let columns = &set.header.group_columns;
-        if resolved.as_ref().is_none_or(|(c, _)| c != columns) {
-            let b = by_columns(set, &args.by).unwrap_or_default();
-            resolved = Some((columns.clone(), b));
-        }
-        let values = match resolved.as_ref() {
-            Some((_, b)) if !b.is_empty() => group_of(set, o, b),
-            _ => vec![species_of(set, o)],
-        };
+        let values = resolver.values(set, &args.by, o.species.as_deref(), &o.groups);
         let m = set.mechanism();
         survey.note_aliases(m.id(), m.summary_aliases());
         let label = survey.add_to(values, m.id(), &r.summary);

@@ -194,3 +194,149 @@ fn the_survey_figure_names_the_group_column() {
     assert!(svg.contains(">Lake<"), "no Lake heading");
     assert!(svg.contains(">Crystal<") && svg.contains(">Paxton<"));
 }
+
+/// [`lakes_csv`] digitized twice: a `replicate` column, the second digitization's
+/// coordinates moved by a small deterministic offset per fish and landmark; only the fish
+/// of lake `only` when given.
+fn lakes_replicates_csv(only: Option<&str>) -> String {
+    let mut out = String::from("specimen,Lake,Sex,replicate,landmark,x,y\n");
+    let lines: Vec<String> = lakes_csv().lines().skip(1).map(str::to_owned).collect();
+    for replicate in 1..=2 {
+        for (i, line) in lines.iter().enumerate() {
+            let c: Vec<&str> = line.split(',').collect();
+            if only.is_some_and(|l| l != c[1]) {
+                continue;
+            }
+            let (x, y): (f64, f64) = (c[4].parse().unwrap(), c[5].parse().unwrap());
+            let d = if replicate == 1 {
+                0.0
+            } else {
+                0.01 * (((i * 7919) % 13) as f64 - 6.0) / 6.0
+            };
+            out += &format!(
+                "{},{},{},{replicate},{},{},{}\n",
+                c[0],
+                c[1],
+                c[2],
+                c[3],
+                x + d,
+                y - 0.5 * d
+            );
+        }
+    }
+    // A specimen's rows of one replicate must be consecutive: sort by fish, then replicate.
+    let mut rows: Vec<&str> = out.lines().skip(1).collect();
+    rows.sort_by_key(|l| {
+        let c: Vec<&str> = l.split(',').collect();
+        (c[0].parse::<u32>().unwrap(), c[3].to_owned())
+    });
+    format!(
+        "specimen,Lake,Sex,replicate,landmark,x,y\n{}\n",
+        rows.join("\n")
+    )
+}
+
+/// `repeatability` of a replicate table `csv` with `args`.
+fn repeatability(csv: &str, args: &[&str]) -> (Option<i32>, String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("replicates.csv");
+    std::fs::write(&path, csv).unwrap();
+    super::output(
+        jawlink()
+            .arg("repeatability")
+            .arg(&path)
+            .args(["-m", "pharyngeal"])
+            .args(args),
+    )
+}
+
+/// The `pharyngeal,kt` rows of a `repeatability.csv`, as cells.
+fn kt_rows(csv: &str) -> Vec<Vec<String>> {
+    csv.lines()
+        .filter(|l| l.starts_with("pharyngeal,kt,"))
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn repeatability_by_a_column_reports_r_per_group_named_by_it() {
+    let all = lakes_replicates_csv(None);
+    let (code, csv, err) = repeatability(&all, &["--by", "lake", "-f", "csv"]);
+    assert_eq!(code, Some(0), "{err}");
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "mechanism,key,n_specimens,replicates,r,r_se,me_percent,within_sd,among_sd,note,species,var_among,alias,Lake"
+    );
+    let rows = kt_rows(&csv);
+    assert_eq!(rows.len(), 3, "{csv}");
+    // Pooled first (no lake), then each lake, its R that of its fish alone.
+    assert_eq!((rows[0][13].as_str(), rows[0][2].as_str()), ("", "6"));
+    for (row, lake) in rows[1..].iter().zip(["Crystal", "Paxton"]) {
+        assert_eq!(row[13], lake);
+        assert_eq!(row[10], "", "grouped by lake, not species");
+        assert_eq!(row[2], "3");
+        let (code, alone, err) = repeatability(&lakes_replicates_csv(Some(lake)), &["-f", "csv"]);
+        assert_eq!(code, Some(0), "{err}");
+        let alone = &kt_rows(&alone)[0];
+        for i in [4, 5, 6, 7] {
+            let (a, b): (f64, f64) = (row[i].parse().unwrap(), alone[i].parse().unwrap());
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                "{lake} column {i}: {a} vs {b}"
+            );
+        }
+    }
+    assert_ne!(rows[1][4], rows[2][4], "the two lakes' R differ");
+    // The table and JSON name the group by the column.
+    let (_, table, _) = repeatability(&all, &["--by", "Lake"]);
+    assert!(
+        table.contains("pharyngeal, 2 groups of Lake pooled: 6 specimens"),
+        "{table}"
+    );
+    assert!(
+        table.contains("\npharyngeal, Lake = Crystal: 3 specimens"),
+        "{table}"
+    );
+    let (_, json, _) = repeatability(&all, &["--by", "Lake", "-f", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let kt: Vec<&serde_json::Value> = v["repeatability"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["key"] == "kt")
+        .collect();
+    assert_eq!(kt.len(), 3);
+    assert!(kt[0].get("Lake").is_none());
+    assert_eq!(
+        (kt[1]["Lake"].as_str(), kt[2]["Lake"].as_str()),
+        (Some("Crystal"), Some("Paxton"))
+    );
+    // Two columns: a group per (lake, sex); species among them fills `species`.
+    let (code, csv, _) = repeatability(&all, &["--by", "Lake", "--by", "Sex", "-f", "csv"]);
+    assert_eq!(code, Some(0));
+    assert!(
+        csv.lines().next().unwrap().ends_with(",alias,Lake,Sex"),
+        "{csv}"
+    );
+    assert_eq!(kt_rows(&csv).len(), 5, "{csv}");
+    // Without --by the groups are species: one here, so only the pooled rows.
+    let (_, csv, _) = repeatability(&all, &["-f", "csv"]);
+    assert!(csv.lines().next().unwrap().ends_with(",alias"), "{csv}");
+    assert_eq!(kt_rows(&csv).len(), 1, "{csv}");
+}
+
+#[test]
+fn repeatability_by_a_column_the_input_lacks_lists_what_it_has() {
+    let (code, _, err) = repeatability(&lakes_replicates_csv(None), &["--by", "site"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("has no column `site`"), "{err}");
+    assert!(err.contains("Lake, Sex, replicate, and species"), "{err}");
+    // A column whose value changes between a fish's digitizations groups it by its first.
+    let (code, _, err) = repeatability(&lakes_replicates_csv(None), &["--by", "replicate"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("warning: 6 specimen(s) have digitizations that differ in replicate"),
+        "{err}"
+    );
+}
