@@ -12,6 +12,7 @@ use proptest::prelude::*;
 mod grouping;
 mod lab_data;
 mod linkages;
+mod mechanism_tables;
 mod set_input;
 mod tired_files;
 mod tps_records;

@@ -57,6 +57,9 @@ pub struct ReadOptions {
     /// The map file's `[input]` table: how the file reads (its id, species and scale
     /// columns, scale, units, y axis and parameter columns; [`input`]).
     pub input: Option<std::sync::Arc<input::InputSpec>>,
+    /// How a parameter table's `mechanism` column is read (every row as `mechanism`, or
+    /// only the rows naming it; [`parameter_table::TableRows`]).
+    pub table_rows: parameter_table::TableRows,
 }
 
 /// A CSV reader as every CSV input is read: `#` comments, ragged rows allowed (reported per
@@ -408,7 +411,8 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                     &opts.parameter_aliases,
                     opts.input.as_deref(),
                 )
-                .map_err(here)?;
+                .map_err(here)?
+                .for_mechanism(&mechanism, opts.table_rows);
                 extra = stream.extra().clone();
                 Box::new(stream)
             };

@@ -6,6 +6,10 @@
 //! any other column is a grouping column passed through to the outputs, unless it looks like
 //! a misspelt parameter (an error). An empty cell leaves the parameter to the set or its default. Read as a
 //! stream.
+//!
+//! A `mechanism` column (any case) says which mechanism each row is of, so that one table
+//! holds several mechanisms' specimens ([`TableRows`], [`mechanisms_of`]); it is never a
+//! parameter or a grouping column.
 
 use std::io::Read;
 use std::sync::Arc;
@@ -17,6 +21,80 @@ use super::group_columns::GroupColumns;
 use crate::error::{Failure, Severity};
 use crate::input::{ColumnNames, InputSpec};
 use crate::set::{At, Loc, RawParam, RawSpecimen, SourceFile};
+
+/// The name of a parameter table's column of mechanism ids (matched in any case).
+pub const MECHANISM_COLUMN: &str = "mechanism";
+
+/// How the rows of a table with a `mechanism` column are read as the table is read for one
+/// mechanism ([`ParameterSpecimens::for_mechanism`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum TableRows {
+    /// Every row is read as the mechanism (`--mechanism` given): a row naming another fails
+    /// (file, line, specimen); a row with an empty cell is the mechanism's.
+    #[default]
+    All,
+    /// The table is split by its `mechanism` column: only the rows naming the mechanism are
+    /// read (the others are another mechanism's). A row with an empty cell fails when
+    /// `report_empty` (in one mechanism's reading only, so it is reported once) and is
+    /// skipped otherwise.
+    Only {
+        /// Report the rows that name no mechanism.
+        report_empty: bool,
+    },
+}
+
+/// What a CSV says of its mechanisms before it is read ([`mechanisms_of`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TableMechanisms {
+    /// The header, each name trimmed (empty when the file cannot be read: reading it then
+    /// says why).
+    pub header: Vec<String>,
+    /// Whether the file reads as a parameter table: no `landmark`, `x`, `y` or landmark
+    /// coordinate columns.
+    pub table: bool,
+    /// For a parameter table with a `mechanism` column: the ids its rows name (trimmed,
+    /// distinct in any case, empty cells left out), in first-seen order, each at the line
+    /// that first names it. `None` without the column.
+    pub mechanisms: Option<Vec<At<String>>>,
+}
+
+/// The header of the CSV at `path` and the mechanisms its `mechanism` column names: one
+/// pass over that column (nothing else of a row is looked at), none without the column.
+pub fn mechanisms_of(path: &str) -> TableMechanisms {
+    let Ok(file) = std::fs::File::open(path) else {
+        return TableMechanisms::default();
+    };
+    let source = SourceFile::streamed(path);
+    let mut reader = crate::csv_reader(Box::new(std::io::BufReader::with_capacity(1 << 16, file)));
+    let Ok(header) = crate::csv_header(&source, &mut reader) else {
+        return TableMechanisms::default();
+    };
+    let table = !header.iter().any(|h| {
+        ["landmark", "x", "y"]
+            .iter()
+            .any(|c| h.eq_ignore_ascii_case(c))
+            || crate::landmark_wide::coordinate(h).is_some()
+    });
+    let column = ColumnNames::find(&header, MECHANISM_COLUMN).filter(|_| table);
+    let mechanisms = column.map(|column| {
+        let mut ids: Vec<At<String>> = Vec::new();
+        let mut record = ByteRecord::new();
+        while let Ok(true) = crate::read_filled(&mut reader, &mut record) {
+            let cell = String::from_utf8_lossy(record.get(column).unwrap_or(b""));
+            let cell = cell.trim();
+            if !cell.is_empty() && !ids.iter().any(|i| i.value.eq_ignore_ascii_case(cell)) {
+                let line = crate::record_line(&reader);
+                ids.push(At::new(cell.to_owned(), Loc::Line(line)));
+            }
+        }
+        ids
+    });
+    TableMechanisms {
+        header,
+        table,
+        mechanisms,
+    }
+}
 
 /// Specimens of a parameter table.
 pub struct ParameterSpecimens {
@@ -31,6 +109,11 @@ pub struct ParameterSpecimens {
     extra: GroupColumns,
     record: ByteRecord,
     done: bool,
+    /// The `mechanism` column, if any.
+    mechanism_column: Option<usize>,
+    /// The mechanism the table is read for, and how its rows are read; `None`: the
+    /// `mechanism` column is not looked at.
+    rows: Option<(String, TableRows)>,
 }
 
 impl std::fmt::Debug for ParameterSpecimens {
@@ -106,8 +189,9 @@ impl ParameterSpecimens {
         }
         let mut parameters: Vec<(usize, Arc<str>)> = Vec::new();
         let mut others = Vec::new();
+        let mechanism_column = ColumnNames::find(original, MECHANISM_COLUMN);
         for (i, name) in original.iter().enumerate() {
-            if i == specimen {
+            if i == specimen || Some(i) == mechanism_column {
                 continue;
             }
             let key = match declared.iter().find(|(c, _)| *c == i) {
@@ -152,6 +236,7 @@ impl ParameterSpecimens {
             .iter()
             .map(|(i, _)| names[*i].as_str())
             .chain([names[specimen].as_str()])
+            .chain(mechanism_column.map(|i| names[i].as_str()))
             .collect();
         let extra = GroupColumns::from_header_named(source, original, &required, &column_names)?;
         Ok(Self {
@@ -163,7 +248,52 @@ impl ParameterSpecimens {
             extra,
             record: ByteRecord::new(),
             done: false,
+            mechanism_column,
+            rows: None,
         })
+    }
+
+    /// The table read for `mechanism`: with a `mechanism` column, its rows are read as
+    /// `rows` says. Without one, every row is the mechanism's.
+    pub fn for_mechanism(mut self, mechanism: &str, rows: TableRows) -> Self {
+        self.rows = Some((mechanism.to_owned(), rows));
+        self
+    }
+
+    /// Whether the row in `record` is read (`Ok(false)`: another mechanism's, skipped), or
+    /// why it fails.
+    fn row_is_read(&self, line: usize) -> Result<bool, Failure> {
+        let (Some(column), Some((mechanism, rows))) = (self.mechanism_column, &self.rows) else {
+            return Ok(true);
+        };
+        let cell = String::from_utf8_lossy(self.record.get(column).unwrap_or(b""));
+        let cell = cell.trim();
+        let id = || {
+            let id = self.record.get(self.specimen).unwrap_or(b"");
+            String::from_utf8_lossy(id).trim().to_owned()
+        };
+        let loc = Loc::Line(line);
+        match rows {
+            _ if cell.eq_ignore_ascii_case(mechanism) => Ok(true),
+            TableRows::All if cell.is_empty() => Ok(true),
+            TableRows::All => Err(Failure::new(
+                &self.source,
+                loc,
+                format!("the row's mechanism is `{cell}`, but --mechanism says `{mechanism}`"),
+            )
+            .for_specimen(id())
+            .with_help(format!(
+                "leave out --mechanism to run every row with the mechanism its `mechanism` cell names, or run the `{cell}` rows separately"
+            ))),
+            TableRows::Only { report_empty: true } if cell.is_empty() => Err(Failure::new(
+                &self.source,
+                loc,
+                "empty `mechanism` cell: the row names no mechanism",
+            )
+            .for_specimen(id())
+            .with_help("write the row's mechanism id (`jawlink mechanisms`), or give --mechanism ID for the rows that name none")),
+            TableRows::Only { .. } => Ok(false),
+        }
     }
 
     /// The species and grouping columns.
@@ -281,30 +411,38 @@ impl Iterator for ParameterSpecimens {
     type Item = Result<RawSpecimen, Failure>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.done {
-            return None;
-        }
-        match crate::read_filled(&mut self.reader, &mut self.record) {
-            Ok(false) => {
-                self.done = true;
-                None
+        // Rows of another mechanism are skipped in this loop (a table split by mechanism).
+        loop {
+            if self.done {
+                return None;
             }
-            Err(e) => {
-                let line = e
-                    .position()
-                    .map_or(Loc::Unknown, |p| Loc::Line(p.line() as usize));
-                let mut f = Failure::new(&self.source, line, format!("unreadable CSV: {e}"));
-                f.severity = Severity::Fatal;
-                self.done = true;
-                Some(Err(f))
-            }
-            Ok(true) => {
-                let line = crate::record_line(&self.reader);
-                let r = self.specimen(line);
-                if let Err(f) = &r {
-                    self.done = f.severity == Severity::Fatal;
+            match crate::read_filled(&mut self.reader, &mut self.record) {
+                Ok(false) => {
+                    self.done = true;
+                    return None;
                 }
-                Some(r)
+                Err(e) => {
+                    let line = e
+                        .position()
+                        .map_or(Loc::Unknown, |p| Loc::Line(p.line() as usize));
+                    let mut f = Failure::new(&self.source, line, format!("unreadable CSV: {e}"));
+                    f.severity = Severity::Fatal;
+                    self.done = true;
+                    return Some(Err(f));
+                }
+                Ok(true) => {
+                    let line = crate::record_line(&self.reader);
+                    match self.row_is_read(line) {
+                        Ok(true) => {}
+                        Ok(false) => continue,
+                        Err(f) => return Some(Err(f)),
+                    }
+                    let r = self.specimen(line);
+                    if let Err(f) = &r {
+                        self.done = f.severity == Severity::Fatal;
+                    }
+                    return Some(r);
+                }
             }
         }
     }
@@ -414,6 +552,111 @@ mod tests {
             "{}",
             e.message
         );
+    }
+
+    /// The rows of `text` read for `mechanism` as `rows` says.
+    fn read_for(
+        text: &'static str,
+        mechanism: &str,
+        rows: TableRows,
+    ) -> Vec<Result<RawSpecimen, Failure>> {
+        let src = SourceFile::streamed("t.csv");
+        let mut reader = super::super::csv_reader(Box::new(text.as_bytes()));
+        let header = super::super::csv_header(&src, &mut reader).unwrap();
+        let known = ["ground_length", "opercle_length", "maxilla_length"].map(String::from);
+        ParameterSpecimens::new(&src, reader, &header, &known)
+            .unwrap()
+            .for_mechanism(mechanism, rows)
+            .collect()
+    }
+
+    const MIXED: &str = "specimen,Mechanism,site,ground_length,maxilla_length,opercle_length\n\
+        a,oral,reef,1,0.5,\nb, Opercular ,reef,2,,0.7\nc,,lagoon,3,0.6,\nd,oral,lagoon,4,0.4,\n";
+
+    #[test]
+    fn a_mechanism_column_splits_the_table_and_is_no_group() {
+        let ids = |rows: &[Result<RawSpecimen, Failure>]| -> Vec<String> {
+            rows.iter()
+                .map(|r| match r {
+                    Ok(s) => s.id.clone(),
+                    Err(f) => format!("error {}", f.specimen.as_deref().unwrap_or("")),
+                })
+                .collect()
+        };
+        // Only the rows naming the mechanism (any case); an empty cell reported once.
+        let oral = read_for(MIXED, "oral", TableRows::Only { report_empty: true });
+        assert_eq!(ids(&oral), ["a", "error c", "d"]);
+        let a = oral[0].as_ref().unwrap();
+        assert_eq!(
+            a.groups,
+            ["reef"],
+            "the mechanism column is not a grouping column"
+        );
+        assert_eq!(
+            a.parameters.len(),
+            2,
+            "empty cells of the other mechanism's columns are left out"
+        );
+        let e = oral[1].as_ref().unwrap_err();
+        assert!(
+            e.message.contains("empty `mechanism` cell"),
+            "{}",
+            e.message
+        );
+        assert_eq!(
+            (e.loc.clone(), e.severity),
+            (Loc::Line(4), Severity::Specimen)
+        );
+        let opercular = read_for(
+            MIXED,
+            "opercular",
+            TableRows::Only {
+                report_empty: false,
+            },
+        );
+        assert_eq!(ids(&opercular), ["b"]);
+        // `--mechanism` given: every row is read as it, a row naming another fails.
+        let all = read_for(MIXED, "oral", TableRows::All);
+        assert_eq!(ids(&all), ["a", "error b", "c", "d"]);
+        let e = all[1].as_ref().unwrap_err();
+        assert!(
+            e.message
+                .contains("the row's mechanism is `Opercular`, but --mechanism says `oral`"),
+            "{}",
+            e.message
+        );
+        assert_eq!(e.loc, Loc::Line(3));
+    }
+
+    #[test]
+    fn mechanisms_of_names_each_mechanism_at_its_first_line() {
+        let dir =
+            std::env::temp_dir().join(format!("jawlink-mechanisms-of-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.csv");
+        std::fs::write(&path, format!("# a comment\n{MIXED}")).unwrap();
+        let shape = mechanisms_of(path.to_str().unwrap());
+        assert!(shape.table);
+        let named: Vec<(String, Loc)> = shape
+            .mechanisms
+            .unwrap()
+            .into_iter()
+            .map(|m| (m.value, m.loc))
+            .collect();
+        assert_eq!(
+            named,
+            [
+                ("oral".to_owned(), Loc::Line(3)),
+                ("Opercular".to_owned(), Loc::Line(4))
+            ]
+        );
+        std::fs::write(&path, "specimen,ground_length\na,1\n").unwrap();
+        assert_eq!(mechanisms_of(path.to_str().unwrap()).mechanisms, None);
+        // A landmark table's `mechanism` column is not looked at.
+        std::fs::write(&path, "specimen,mechanism,landmark,x,y\na,oral,1,0,0\n").unwrap();
+        let shape = mechanisms_of(path.to_str().unwrap());
+        assert!(!shape.table && shape.mechanisms.is_none());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

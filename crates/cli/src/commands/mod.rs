@@ -13,6 +13,7 @@ pub mod repeatability;
 pub mod run;
 pub mod signal_output;
 pub mod survey;
+pub mod tables;
 
 use std::io;
 use std::process::ExitCode;
@@ -141,6 +142,7 @@ impl Context {
             parameter_keys: Vec::new(),
             parameter_aliases: Vec::new(),
             input: None,
+            table_rows: formats::parameter_table::TableRows::All,
         };
         let (map, input) = match args.map.as_deref().map(formats::read_map_file).transpose() {
             Ok(Some(file)) => (file.map.map(Arc::new), file.input.map(Arc::new)),
@@ -152,8 +154,43 @@ impl Context {
             }
         };
         let opts = ReadOptions { input, ..opts };
+        // Parameter tables (not under a landmark map): their headers and `mechanism` columns.
+        let shapes: Vec<Option<formats::parameter_table::TableMechanisms>> = args
+            .files
+            .iter()
+            .map(|path| {
+                (map.is_none() && formats::Format::of(path) == Some(formats::Format::Csv))
+                    .then(|| formats::parameter_table::mechanisms_of(path))
+                    .filter(|shape| shape.table)
+            })
+            .collect();
+        if let Some(id) = args.mechanism.as_deref() {
+            let tables: Vec<(&str, &[String])> = args
+                .files
+                .iter()
+                .zip(&shapes)
+                .filter_map(|(path, shape)| {
+                    let shape = shape.as_ref().filter(|s| s.mechanisms.is_none())?;
+                    Some((path.as_str(), &shape.header[..]))
+                })
+                .collect();
+            let declared: Vec<String> = opts
+                .input
+                .iter()
+                .flat_map(|i| i.columns.iter().map(|(_, c)| c.value.clone()))
+                .collect();
+            if let Some(f) = tables::mismatched(self.registry, id, &tables, &declared) {
+                self.fail(&f);
+                self.load_failures.push(f);
+                return Vec::new();
+            }
+        }
         let mut out = Vec::new();
-        for path in &args.files {
+        for (path, shape) in args.files.iter().zip(&shapes) {
+            if let Some(shape) = shape.as_ref().filter(|s| s.mechanisms.is_some()) {
+                self.load_table(path, shape, args, &opts, &mut out);
+                continue;
+            }
             let file_map = map
                 .as_ref()
                 .filter(|_| formats::Format::of(path) != Some(formats::Format::Toml));
@@ -237,6 +274,89 @@ impl Context {
             }
         }
         out
+    }
+
+    /// Opens a parameter table with a `mechanism` column: with `--mechanism`, every row as
+    /// that mechanism (a row naming another fails); without, once per mechanism the column
+    /// names, each reading only its rows. Every reading knows the parameters of all the
+    /// table's mechanisms, so that one mechanism's columns are not another's grouping
+    /// columns (a row's cell of another mechanism's parameter fails that row).
+    fn load_table(
+        &mut self,
+        path: &str,
+        shape: &formats::parameter_table::TableMechanisms,
+        args: &InputArgs,
+        opts: &ReadOptions,
+        out: &mut Vec<(PreparedSet, SpecimenStream)>,
+    ) {
+        use formats::parameter_table::TableRows;
+        let named = match tables::column_ids(self.registry, path, shape) {
+            Ok(ids) => ids,
+            Err(f) => {
+                self.fail(&f);
+                self.load_failures.push(f);
+                return;
+            }
+        };
+        let runs: Vec<(String, TableRows)> = match &args.mechanism {
+            Some(id) => vec![(id.clone(), TableRows::All)],
+            None => named
+                .iter()
+                .enumerate()
+                .map(|(i, id)| {
+                    (
+                        id.clone(),
+                        TableRows::Only {
+                            report_empty: i == 0,
+                        },
+                    )
+                })
+                .collect(),
+        };
+        if runs.is_empty() {
+            let f = Failure::fatal(
+                &formats::set::SourceFile::streamed(path),
+                formats::set::Loc::Unknown,
+                "the `mechanism` column is empty in every row",
+            )
+            .with_help(
+                "write each row's mechanism id (`jawlink mechanisms`), or give --mechanism ID",
+            );
+            self.fail(&f);
+            self.load_failures.push(f);
+            return;
+        }
+        let mut keys: Vec<String> = Vec::new();
+        for id in runs.iter().map(|(id, _)| id).chain(&named) {
+            for k in self.parameter_keys(Some(id)).0 {
+                if !keys.contains(&k) {
+                    keys.push(k);
+                }
+            }
+        }
+        for (id, rows) in runs {
+            let (_, parameter_aliases) = self.parameter_keys(Some(&id));
+            let read = ReadOptions {
+                mechanism: Some(id),
+                parameter_keys: keys.clone(),
+                parameter_aliases,
+                table_rows: rows,
+                ..opts.clone()
+            };
+            match formats::open(path, &read) {
+                Ok(input) => {
+                    for note in &input.notes {
+                        say!("note: {path}: {note}");
+                    }
+                    self.prepare(input, &args.params, out);
+                }
+                Err(f) => {
+                    self.fail(&f);
+                    self.load_failures.push(f);
+                    return;
+                }
+            }
+        }
     }
 
     /// The parameter keys and aliases of mechanism `id` (the columns of a parameter table),
