@@ -334,8 +334,22 @@ impl Context {
                 }
             }
         }
+        let ids: Vec<String> = runs.iter().map(|(id, _)| id.clone()).collect();
         for (id, rows) in runs {
-            let (_, parameter_aliases) = self.parameter_keys(Some(&id));
+            let (own, parameter_aliases) = self.parameter_keys(Some(&id));
+            // A `--param` of another of the table's mechanisms is theirs, as for a map; one
+            // that none of them has is still an error.
+            let params: Vec<crate::params::Override> = args
+                .params
+                .iter()
+                .filter(|o| {
+                    own.contains(&o.key)
+                        || !ids
+                            .iter()
+                            .any(|other| self.parameter_keys(Some(other)).0.contains(&o.key))
+                })
+                .cloned()
+                .collect();
             let read = ReadOptions {
                 mechanism: Some(id),
                 parameter_keys: keys.clone(),
@@ -348,7 +362,7 @@ impl Context {
                     for note in &input.notes {
                         say!("note: {path}: {note}");
                     }
-                    self.prepare(input, &args.params, out);
+                    self.prepare(input, &params, out);
                 }
                 Err(f) => {
                     self.fail(&f);

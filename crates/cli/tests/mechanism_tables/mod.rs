@@ -130,6 +130,30 @@ fn a_mixed_caliper_table_gives_the_numbers_of_separate_runs() {
         .parse()
         .unwrap();
     assert!((kt - 6.15).abs() < 0.01, "{kt}");
+    // `--param` reaches the mechanisms that have it (only the hyoid's muscle shortens).
+    let (code, csv, err) = output(jawlink().args([
+        "run",
+        &table,
+        "-f",
+        "csv",
+        "--no-steps",
+        "--param",
+        "sternohyoideus_shortening=0.1",
+    ]));
+    assert_eq!(code, Some(0), "{err}");
+    let shortened = by_specimen(&csv);
+    let key = |m: &str, s: &str| (m.to_owned(), s.to_owned());
+    assert_eq!(
+        shortened[&key("oral", "L1")]["kt"],
+        together[&key("oral", "L1")]["kt"]
+    );
+    assert_ne!(
+        shortened[&key("hyoid", "H1")]["sternohyoideus_kt"],
+        together[&key("hyoid", "H1")]["sternohyoideus_kt"]
+    );
+    let (code, _, err) = output(jawlink().args(["run", &table, "--param", "no_such_key=1"]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("unknown parameter `no_such_key`"), "{err}");
     // `--out` writes one summary per mechanism, as for a map.
     let out = dir.path().join("out");
     let (code, _, err) = output(
