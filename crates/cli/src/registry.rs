@@ -12,9 +12,9 @@ use linkage_core::mechanism::{Mechanism, ParamValue, SpecimenError};
 /// Every mechanism `jawlink` can run, in the order `jawlink mechanisms` lists them.
 pub static MECHANISMS: &[&dyn Mechanism] = &[
     &oral_hyoid::GenericFourBar,
-    &oral_hyoid::OralJaw,
-    &oral_hyoid::Opercular,
-    &oral_hyoid::Hyoid,
+    &oral_hyoid::ORAL_JAW,
+    &oral_hyoid::OPERCULAR,
+    &oral_hyoid::HYOID,
     &oral_hyoid::JawLever,
     &pharyngeal::PharyngealJaw,
 ];

@@ -6,7 +6,7 @@
 use comparative::uncertainty::{ErrorModel, MonteCarlo, propagate};
 use criterion::{Criterion, criterion_group, criterion_main};
 use linkage_core::prelude::*;
-use oral_hyoid::OralJaw;
+use oral_hyoid::ORAL_JAW;
 use pharyngeal::PharyngealJaw;
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -22,10 +22,10 @@ fn oral_specimens() -> Vec<(Specimen, Report)> {
         .enumerate()
         .map(|(i, joints)| {
             let mut s = Specimen::new(format!("oral-{i}"));
-            for (joint, [x, y]) in OralJaw.landmarks().iter().zip(joints) {
+            for (joint, [x, y]) in ORAL_JAW.landmarks().iter().zip(joints) {
                 s.landmarks.insert(joint.name.to_string(), Point::new(x, y));
             }
-            let r = OralJaw.simulate(&s).expect("simulates");
+            let r = ORAL_JAW.simulate(&s).expect("simulates");
             (s, r)
         })
         .collect()
@@ -67,7 +67,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("uncertainty");
     g.sample_size(10);
     g.bench_function("1000_replicates_of_1000_oral_four_bars", |b| {
-        b.iter(|| black_box(propagate_all(&OralJaw, black_box(&oral), 0.01)))
+        b.iter(|| black_box(propagate_all(&ORAL_JAW, black_box(&oral), 0.01)))
     });
     // The mechanism's share: the same 10⁶ simulations, unperturbed, without the Monte Carlo
     // layer (error draws, value extraction, statistics).
@@ -79,7 +79,7 @@ fn bench(c: &mut Criterion) {
                     .map(|(s, _)| {
                         (0..1000)
                             .map(|_| {
-                                OralJaw
+                                ORAL_JAW
                                     .simulate(black_box(s))
                                     .map_or(0, |r| r.summary.len())
                             })

@@ -13,7 +13,7 @@
 
 use comparative::uncertainty::{ErrorModel, MonteCarlo, propagate};
 use linkage_core::prelude::*;
-use oral_hyoid::OralJaw;
+use oral_hyoid::ORAL_JAW;
 
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
@@ -37,11 +37,11 @@ fn main() {
     {
         let mut s = Specimen::new(format!("oral-{i}"));
         // The first four landmarks of the oral jaw are its joints, in loop order.
-        for (joint, [x, y]) in OralJaw.landmarks().iter().zip(joints) {
+        for (joint, [x, y]) in ORAL_JAW.landmarks().iter().zip(joints) {
             s.landmarks.insert(joint.name.to_string(), Point::new(x, y));
         }
-        let estimate = OralJaw.summarize(&s).expect("simulates");
-        failed += propagate(&OralJaw, &s, &estimate, &model, mc)
+        let estimate = ORAL_JAW.summarize(&s).expect("simulates");
+        failed += propagate(&ORAL_JAW, &s, &estimate, &model, mc)
             .expect("propagates")
             .n_failed;
     }

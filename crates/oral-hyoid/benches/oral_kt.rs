@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use linkage_core::prelude::*;
-use oral_hyoid::{GenericFourBar, JawLever, OralJaw};
+use oral_hyoid::{GenericFourBar, JawLever, ORAL_JAW};
 use std::hint::black_box;
 
 fn specimen(names: [&str; 4], joints: [[f64; 2]; 4]) -> Specimen {
@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     c.bench_function("oral_simulate_30deg_30steps_full_report", |b| {
-        b.iter(|| black_box(OralJaw.simulate(black_box(&oral)).unwrap()))
+        b.iter(|| black_box(ORAL_JAW.simulate(black_box(&oral)).unwrap()))
     });
     c.bench_function("four_bar_simulate_30deg_30steps_full_report", |b| {
         b.iter(|| black_box(GenericFourBar.simulate(black_box(&generic)).unwrap()))

@@ -465,8 +465,8 @@ impl UserFourBar {
         id: &'static str,
         description: &'static str,
         declaration: &BTreeMap<String, ParamValue>,
-    ) -> Self {
-        let mut m = Self::declare(declaration).expect("preset declarations are valid");
+    ) -> Result<Self, SpecimenError> {
+        let mut m = Self::declare(declaration)?;
         m.id = id.to_owned();
         m.description = description.to_owned();
         m.model.make_static();
@@ -476,7 +476,7 @@ impl UserFourBar {
                 a.alias = Cow::Borrowed(Box::leak(std::mem::take(s).into_boxed_str()));
             }
         }
-        m
+        Ok(m)
     }
 
     /// The preset with a parameter choosing the frame of one reported link's rotation

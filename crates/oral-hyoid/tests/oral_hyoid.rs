@@ -8,7 +8,8 @@ use jawlink_fixtures::snapshot::sig6;
 use linkage_core::geometry::{Point, angle_at};
 use linkage_core::mechanism::{Mechanism, MechanismError, ParamValue, Specimen, SpecimenError};
 use linkage_core::report::Report;
-use oral_hyoid::{GenericFourBar, Hyoid, JawLever, Opercular, OralJaw, UserFourBar};
+use oral_hyoid::{GenericFourBar, HYOID, JawLever, OPERCULAR, ORAL_JAW, UserFourBar};
+use proptest::strategy::Strategy as _;
 
 // ---------------------------------------------------------------- fixture reading (tests only)
 
@@ -31,29 +32,38 @@ fn table(v: Option<&toml::Value>) -> BTreeMap<String, ParamValue> {
 
 /// A fixture set as the CLI would hand it over: the mechanism and its merged specimens.
 struct Set {
-    mechanism: Box<dyn Mechanism>,
+    mechanism: &'static dyn Mechanism,
     specimens: Vec<Specimen>,
 }
 
-fn registered(id: &str) -> Box<dyn Mechanism> {
-    match id {
-        "oral" => Box::new(OralJaw),
-        "opercular" => Box::new(Opercular),
-        "hyoid" => Box::new(Hyoid),
-        "four-bar" => Box::new(GenericFourBar),
-        "jaw-lever" => Box::new(JawLever),
-        other => panic!("unknown mechanism {other}"),
-    }
+/// This crate's mechanisms: the generic four-bar, the jaw lever and every preset.
+fn mechanisms() -> Vec<&'static dyn Mechanism> {
+    let mut all: Vec<&'static dyn Mechanism> = vec![&GenericFourBar, &JawLever];
+    all.extend(
+        oral_hyoid::presets::PRESETS
+            .iter()
+            .map(|p| *p as &'static dyn Mechanism),
+    );
+    all
+}
+
+fn registered(id: &str) -> &'static dyn Mechanism {
+    mechanisms()
+        .into_iter()
+        .find(|m| m.id() == id)
+        .unwrap_or_else(|| panic!("unknown mechanism {id}"))
 }
 
 fn load(text: &str) -> Set {
     let doc: toml::Table = text.parse().expect("fixture parses");
     let id = doc["mechanism"].as_str().unwrap();
     let mechanism = match doc.get("linkage") {
-        Some(decl) => registered(id)
-            .declare(&table(Some(decl)))
-            .expect("valid declaration")
-            .expect("declarable"),
+        Some(decl) => &*Box::leak(
+            registered(id)
+                .declare(&table(Some(decl)))
+                .expect("valid declaration")
+                .expect("declarable"),
+        ),
         None => registered(id),
     };
     let set_params = table(doc.get("parameters"));
@@ -134,9 +144,9 @@ fn transform(joints: &[[f64; 2]], f: impl Fn(f64, f64) -> (f64, f64)) -> Vec<[f6
 
 fn presets() -> [(&'static dyn Mechanism, [[f64; 2]; 4]); 3] {
     [
-        (&OralJaw, fx::SCIAENOPS_ORAL_JOINTS),
-        (&Opercular, fx::SCIAENOPS_OPERCULAR_JOINTS),
-        (&Hyoid, fx::SCIAENOPS_HYOID_JOINTS),
+        (&ORAL_JAW, fx::SCIAENOPS_ORAL_JOINTS),
+        (&OPERCULAR, fx::SCIAENOPS_OPERCULAR_JOINTS),
+        (&HYOID, fx::SCIAENOPS_HYOID_JOINTS),
     ]
 }
 
@@ -205,12 +215,7 @@ fn generic_steps_snapshot() {
 #[test]
 fn quantities_snapshot() {
     let mut out = BTreeMap::new();
-    for m in [
-        &GenericFourBar as &dyn Mechanism,
-        &OralJaw,
-        &Opercular,
-        &Hyoid,
-    ] {
+    for m in mechanisms().into_iter().filter(|m| m.id() != "jaw-lever") {
         let keys = |q: &[linkage_core::mechanism::Quantity]| {
             q.iter()
                 .map(|q| format!("{} [{}]", q.key, q.unit))
@@ -325,14 +330,14 @@ proptest::proptest! {
         mirror: bool,
     ) {
         let joints = fx::SCIAENOPS_ORAL_JOINTS;
-        let names = joint_names(&OralJaw);
-        let base = value(&OralJaw.simulate(&specimen(&names, &joints)).unwrap(), "kt");
+        let names = joint_names(&ORAL_JAW);
+        let base = value(&ORAL_JAW.simulate(&specimen(&names, &joints)).unwrap(), "kt");
         let (s, c) = turn.sin_cos();
         let v = transform(&joints, |x, y| {
             let x = if mirror { -x } else { x };
             (scale * (c * x - s * y) + dx, scale * (s * x + c * y) - dx)
         });
-        let kt = value(&OralJaw.simulate(&specimen(&names, &v)).unwrap(), "kt");
+        let kt = value(&ORAL_JAW.simulate(&specimen(&names, &v)).unwrap(), "kt");
         proptest::prop_assert!((kt - base).abs() < 1e-9);
     }
 }
@@ -369,11 +374,11 @@ fn jaw_angle(r: &Report, last: bool, vertex: usize, ground: usize, link: usize) 
 
 #[test]
 fn oral_opening_is_positive_facing_left_and_mirrored_right() {
-    let names = joint_names(&OralJaw);
+    let names = joint_names(&ORAL_JAW);
     let left = fx::SCIAENOPS_ORAL_JOINTS;
     let right = transform(&left, |x, y| (-x + 5.0, y));
     for joints in [left.to_vec(), right] {
-        let r = OralJaw.simulate(&specimen(&names, &joints)).unwrap();
+        let r = ORAL_JAW.simulate(&specimen(&names, &joints)).unwrap();
         // Depression widens the fixed-link–lower-jaw angle at the quadrate–articular joint.
         let opened = jaw_angle(&r, true, 0, 3, 1) - jaw_angle(&r, false, 0, 3, 1);
         assert!((opened - 30.0).abs() < 1e-9, "{opened}");
@@ -385,12 +390,12 @@ fn oral_opening_is_positive_facing_left_and_mirrored_right() {
 
 #[test]
 fn opercular_opening_depresses_the_lower_jaw_both_ways_round() {
-    let names = joint_names(&Opercular);
+    let names = joint_names(&OPERCULAR);
     let left = fx::SCIAENOPS_OPERCULAR_JOINTS;
     let right = transform(&left, |x, y| (-x, y));
     let mut kts = Vec::new();
     for joints in [left.to_vec(), right] {
-        let r = Opercular.simulate(&specimen(&names, &joints)).unwrap();
+        let r = OPERCULAR.simulate(&specimen(&names, &joints)).unwrap();
         // The retroarticular process swings toward the suspensorium at the jaw joint.
         let closed = jaw_angle(&r, false, 3, 0, 2) - jaw_angle(&r, true, 3, 0, 2);
         assert!(closed > 0.0, "{closed}");
@@ -528,7 +533,7 @@ fn hand_computed_kt_of_each_preset() {
     );
     let cases: [Case; 4] = [
         (
-            &OralJaw,
+            &ORAL_JAW,
             fx::SCIAENOPS_ORAL_JOINTS,
             30.0,
             Opening::InputAwayFromGround,
@@ -536,7 +541,7 @@ fn hand_computed_kt_of_each_preset() {
             None,
         ),
         (
-            &Opercular,
+            &OPERCULAR,
             fx::SCIAENOPS_OPERCULAR_JOINTS,
             5.0,
             Opening::OutputTowardGround,
@@ -544,7 +549,7 @@ fn hand_computed_kt_of_each_preset() {
             None,
         ),
         (
-            &Hyoid,
+            &HYOID,
             fx::SCIAENOPS_HYOID_JOINTS,
             10.0,
             Opening::InputAwayFromGround,
@@ -552,7 +557,7 @@ fn hand_computed_kt_of_each_preset() {
             None,
         ),
         (
-            &Hyoid,
+            &HYOID,
             fx::SCIAENOPS_HYOID_JOINTS,
             10.0,
             Opening::InputAwayFromGround,
@@ -584,10 +589,10 @@ fn hand_computed_kt_of_each_preset() {
         assert!((value(&m.simulate(&s).unwrap(), "kt") - expected).abs() < 1e-9);
     }
     // The two hyoid frames differ by the neurocranial rotation itself: 1 in KT.
-    let s = specimen(&joint_names(&Hyoid), &fx::SCIAENOPS_HYOID_JOINTS);
-    let neuro = value(&Hyoid.simulate(&s).unwrap(), "hyoid_kt");
+    let s = specimen(&joint_names(&HYOID), &fx::SCIAENOPS_HYOID_JOINTS);
+    let neuro = value(&HYOID.simulate(&s).unwrap(), "hyoid_kt");
     let girdle = value(
-        &Hyoid
+        &HYOID
             .simulate(&with_text(s.clone(), "hyoid_kt_frame", "pectoral_girdle"))
             .unwrap(),
         "hyoid_kt",
@@ -596,7 +601,7 @@ fn hand_computed_kt_of_each_preset() {
         ((neuro - girdle).abs() - 1.0).abs() < 1e-9,
         "{neuro} vs {girdle}"
     );
-    let bad = Hyoid
+    let bad = HYOID
         .simulate(&with_text(s, "hyoid_kt_frame", "skull"))
         .unwrap_err();
     assert!(
@@ -643,7 +648,7 @@ fn stickleback_test_example_of_thompson_et_al_2017() {
     ] {
         s = with(s, key, v);
     }
-    let r = Opercular.simulate(&s).unwrap();
+    let r = OPERCULAR.simulate(&s).unwrap();
     assert_eq!(value(&r, "input_rotation_deg"), 5.0);
     let kt = value(&r, "opercular_kt");
     assert!(
@@ -662,8 +667,8 @@ fn with_text(mut s: Specimen, key: &str, value: &str) -> Specimen {
 
 #[test]
 fn hyoid_elevation_widens_the_girdle_neurocranium_angle() {
-    let names = joint_names(&Hyoid);
-    let r = Hyoid
+    let names = joint_names(&HYOID);
+    let r = HYOID
         .simulate(&specimen(&names, &fx::SCIAENOPS_HYOID_JOINTS))
         .unwrap();
     let elevated = jaw_angle(&r, true, 0, 3, 1) - jaw_angle(&r, false, 0, 3, 1);
@@ -673,14 +678,14 @@ fn hyoid_elevation_widens_the_girdle_neurocranium_angle() {
 
 #[test]
 fn hyoid_sternohyoideus_shortening_alone_rotates_the_hyoid_without_a_kt() {
-    let names = joint_names(&Hyoid);
+    let names = joint_names(&HYOID);
     let s = specimen(&names, &fx::SCIAENOPS_HYOID_JOINTS);
     let s = with(
         with(s, "input_rotation_deg", 0.0),
         "sternohyoideus_shortening",
         0.1,
     );
-    let r = Hyoid.simulate(&s).unwrap();
+    let r = HYOID.simulate(&s).unwrap();
     assert_eq!(r.step_keys[0], "sternohyoideus_shortening_percent");
     assert!(value(&r, "hyoid_rotation_deg").abs() > 1.0);
     assert_eq!(r.summary_value("kt"), None);
@@ -697,8 +702,8 @@ fn hyoid_sternohyoideus_shortening_alone_rotates_the_hyoid_without_a_kt() {
 fn lengths_give_the_same_kt_as_landmarks() {
     let landmarks = load(fx::ORAL_CHEILINUS_CHLOROURUS);
     let lengths = load(fx::ORAL_CHEILINUS_CHLOROURUS_LENGTHS);
-    let a = OralJaw.simulate(&landmarks.specimens[0]).unwrap();
-    let b = OralJaw.simulate(&lengths.specimens[0]).unwrap();
+    let a = ORAL_JAW.simulate(&landmarks.specimens[0]).unwrap();
+    let b = ORAL_JAW.simulate(&lengths.specimens[0]).unwrap();
     assert!(lengths.specimens[0].landmarks.is_empty());
     for key in [
         "kt",
@@ -741,7 +746,7 @@ fn diagonal_and_input_angle_agree() {
 #[test]
 fn lengths_that_cannot_close_name_the_failing_inequality() {
     let s = with(lengths_specimen(10.0, 1.0, 3.0, 3.0), "diagonal", 9.5);
-    let e = OralJaw.simulate(&s).unwrap_err();
+    let e = ORAL_JAW.simulate(&s).unwrap_err();
     assert!(matches!(e, MechanismError::Linkage { .. }));
     let msg = e.to_string();
     assert!(
@@ -770,9 +775,9 @@ fn lengths_need_a_starting_position_and_all_four_lengths() {
 
 #[test]
 fn missing_landmark_is_named() {
-    let mut s = specimen(&joint_names(&OralJaw), &fx::SCIAENOPS_ORAL_JOINTS);
+    let mut s = specimen(&joint_names(&ORAL_JAW), &fx::SCIAENOPS_ORAL_JOINTS);
     s.landmarks.remove("maxilla_nasal");
-    let e = OralJaw.simulate(&s).unwrap_err();
+    let e = ORAL_JAW.simulate(&s).unwrap_err();
     assert_eq!(
         e,
         MechanismError::Specimen(SpecimenError::MissingLandmark {
@@ -783,8 +788,8 @@ fn missing_landmark_is_named() {
 
 #[test]
 fn motion_past_a_limit_position_is_an_error_not_a_nan() {
-    let s = specimen(&joint_names(&Opercular), &fx::SCIAENOPS_OPERCULAR_JOINTS);
-    let e = Opercular
+    let s = specimen(&joint_names(&OPERCULAR), &fx::SCIAENOPS_OPERCULAR_JOINTS);
+    let e = OPERCULAR
         .simulate(&with(s, "input_rotation_deg", 60.0))
         .unwrap_err();
     assert!(e.to_string().contains("limit position"), "{e}");
@@ -796,16 +801,16 @@ fn motion_past_a_limit_position_is_an_error_not_a_nan() {
 fn presets_are_their_own_declarations() {
     for (m, joints, decl) in [
         (
-            &OralJaw as &dyn Mechanism,
+            &ORAL_JAW as &dyn Mechanism,
             fx::SCIAENOPS_ORAL_JOINTS,
-            OralJaw::declaration(),
+            ORAL_JAW.declaration(),
         ),
         (
-            &Opercular,
+            &OPERCULAR,
             fx::SCIAENOPS_OPERCULAR_JOINTS,
-            Opercular::declaration(),
+            OPERCULAR.declaration(),
         ),
-        (&Hyoid, fx::SCIAENOPS_HYOID_JOINTS, Hyoid::declaration()),
+        (&HYOID, fx::SCIAENOPS_HYOID_JOINTS, HYOID.declaration()),
     ] {
         let user = GenericFourBar.declare(&decl).unwrap().unwrap();
         let s = specimen(&joint_names(m), &joints);
@@ -891,7 +896,7 @@ fn declaration_errors_name_the_key() {
     let e = UserFourBar::declare(&d).unwrap_err().to_string();
     assert!(e.contains("muscle_origin"), "{e}");
     assert!(GenericFourBar.declare(&BTreeMap::new()).is_err());
-    assert!(OralJaw.declare(&base()).unwrap().is_none());
+    assert!(ORAL_JAW.declare(&base()).unwrap().is_none());
 }
 
 #[test]
@@ -919,12 +924,12 @@ fn a_declaration_names_its_linkage_and_its_headline_aliases() {
             .find(|a| a.alias == alias)
             .map(|a| a.key.to_string())
     };
-    assert_eq!(alias_of(&Opercular, "kt").as_deref(), Some("opercular_kt"));
+    assert_eq!(alias_of(&OPERCULAR, "kt").as_deref(), Some("opercular_kt"));
     assert_eq!(
-        alias_of(&OralJaw, "kt_instantaneous_end").as_deref(),
+        alias_of(&ORAL_JAW, "kt_instantaneous_end").as_deref(),
         Some("maxillary_kt_instantaneous_end")
     );
-    assert_eq!(alias_of(&Hyoid, "kt").as_deref(), Some("hyoid_kt"));
+    assert_eq!(alias_of(&HYOID, "kt").as_deref(), Some("hyoid_kt"));
     d.remove("id");
     assert_eq!(
         alias_of(&UserFourBar::declare(&d).unwrap(), "kt").as_deref(),
@@ -959,11 +964,11 @@ fn closed_form_kt_does_not_depend_on_the_step_count() {
 
 #[test]
 fn hyoid_shortening_is_mirror_invariant() {
-    let names = joint_names(&Hyoid);
+    let names = joint_names(&HYOID);
     let joints = fx::SCIAENOPS_HYOID_JOINTS;
     let run = |j: &[[f64; 2]]| {
         let s = with(specimen(&names, j), "sternohyoideus_shortening", 0.08);
-        Hyoid.simulate(&s).unwrap()
+        HYOID.simulate(&s).unwrap()
     };
     let a = run(&joints);
     let b = run(&transform(&joints, |x, y| (-x, y)));
@@ -974,12 +979,12 @@ fn hyoid_shortening_is_mirror_invariant() {
 
 #[test]
 fn a_signed_declaration_keeps_the_counter_rotation_of_the_maxilla() {
-    let mut d = OralJaw::declaration();
+    let mut d = ORAL_JAW.declaration();
     d.insert("kt_sign".into(), ParamValue::Text("signed".into()));
     let signed = UserFourBar::declare(&d).unwrap();
-    let s = specimen(&joint_names(&OralJaw), &fx::SCIAENOPS_ORAL_JOINTS);
+    let s = specimen(&joint_names(&ORAL_JAW), &fx::SCIAENOPS_ORAL_JOINTS);
     let r = signed.simulate(&s).unwrap();
-    let preset = OralJaw.simulate(&s).unwrap();
+    let preset = ORAL_JAW.simulate(&s).unwrap();
     // The maxilla turns against the depressing lower jaw in this specimen.
     assert!(value(&r, "maxilla_rotation_deg") < 0.0);
     assert!((value(&r, "maxillary_kt") + value(&preset, "maxillary_kt")).abs() < 1e-12);
@@ -992,7 +997,7 @@ fn every_fixture_conforms_to_the_mechanism_contract() {
         let set = load(text);
         for sp in &set.specimens {
             let problems =
-                linkage_core::mechanism::conformance_problems(set.mechanism.as_ref(), sp);
+                linkage_core::mechanism::conformance_problems(set.mechanism, sp);
             assert!(
                 problems.is_empty(),
                 "{name} specimen {}: {problems:?}",
@@ -1155,6 +1160,19 @@ fn jaw_lever_errors_name_the_landmark_or_parameter() {
     );
 }
 
+/// Whether five random landmarks make a jaw at all: no two within 0.25 of each other (the
+/// shrinker otherwise stacks them at the origin) and the adductor line at least 0.05 from
+/// the jaw joint (a moment arm, so opening starts by stretching it measurably).
+fn apart(xy: &[f64]) -> bool {
+    let p: Vec<[f64; 2]> = xy.chunks(2).map(|c| [c[0], c[1]]).collect();
+    let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let spread = (0..p.len()).all(|i| (i + 1..p.len()).all(|j| d(p[i], p[j]) >= 0.25));
+    // The adductor runs from its origin (4) to the coronoid insertion (1); the joint is 0.
+    let (o, c, q) = (p[4], p[1], p[0]);
+    let arm = ((c[0] - o[0]) * (q[1] - o[1]) - (c[1] - o[1]) * (q[0] - o[0])).abs() / d(o, c);
+    spread && arm >= 0.05
+}
+
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
 
@@ -1162,7 +1180,10 @@ proptest::proptest! {
     /// MA, the bite force is the EMA times the force, and a mirror image agrees.
     #[test]
     fn jaw_lever_on_random_landmarks(
-        xy in proptest::collection::vec(-5.0f64..5.0, 10),
+        xy in proptest::collection::vec(-5.0f64..5.0, 10).prop_filter(
+            "landmarks apart and an adductor moment arm",
+            |xy| apart(xy),
+        ),
         gape in 1.0f64..120.0,
     ) {
         let joints: Vec<[f64; 2]> = xy.chunks(2).map(|c| [c[0], c[1]]).collect();
@@ -1197,12 +1218,12 @@ fn joint_reactions_agree_with_virtual_work() {
     let dist = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
     for (m, joints, output_kt) in [
         (
-            &Opercular as &dyn Mechanism,
+            &OPERCULAR as &dyn Mechanism,
             fx::SCIAENOPS_OPERCULAR_JOINTS,
             "opercular_kt_instantaneous",
         ),
         (
-            &OralJaw,
+            &ORAL_JAW,
             fx::SCIAENOPS_ORAL_JOINTS,
             "nasal_kt_instantaneous",
         ),
@@ -1259,9 +1280,9 @@ fn joint_reactions_agree_with_virtual_work() {
             );
         }
     }
-    let bad = Opercular
+    let bad = OPERCULAR
         .simulate(&with_text(
-            specimen(&joint_names(&Opercular), &fx::SCIAENOPS_OPERCULAR_JOINTS),
+            specimen(&joint_names(&OPERCULAR), &fx::SCIAENOPS_OPERCULAR_JOINTS),
             "joint_reactions",
             "all",
         ))
@@ -1271,4 +1292,51 @@ fn joint_reactions_agree_with_virtual_work() {
         bad.contains("joint_reactions") && bad.contains("steps"),
         "{bad}"
     );
+}
+
+// ---------------------------------------------------------------- the guide's coded example
+
+#[path = "../examples/cranial_elevation.rs"]
+mod cranial_elevation;
+
+/// docs/extending.md: the coded cranial elevation preset (examples/cranial_elevation.rs) is
+/// well declared, conforms, and reports exactly what the bundled declaration of the same
+/// linkage (fixtures/linkages/cranial-elevation.toml) reports.
+#[test]
+fn the_guides_coded_preset_is_its_declared_linkage() {
+    use cranial_elevation::{CRANIAL_ELEVATION, bluegill};
+    assert_eq!(CRANIAL_ELEVATION.check(), Ok(()));
+    let file: toml::Table = include_str!("../../../fixtures/linkages/cranial-elevation.toml")
+        .parse()
+        .unwrap();
+    let decl = file["linkage"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["id"].as_str() == Some("cranial-elevation"))
+        .unwrap();
+    let declared = GenericFourBar.declare(&table(Some(decl))).unwrap().unwrap();
+    assert_eq!(declared.id(), CRANIAL_ELEVATION.id());
+    let s = bluegill();
+    let problems = linkage_core::mechanism::conformance_problems(&CRANIAL_ELEVATION, &s);
+    assert!(problems.is_empty(), "{problems:?}");
+    let (coded, decl) = (
+        CRANIAL_ELEVATION.simulate(&s).unwrap(),
+        declared.simulate(&s).unwrap(),
+    );
+    assert_eq!(coded.summary, decl.summary);
+    assert_eq!(coded.labels, decl.labels);
+    assert_eq!(coded.step_keys, decl.step_keys);
+    assert_eq!(coded.steps, decl.steps);
+    let parameters = |m: &dyn Mechanism| {
+        m.parameters()
+            .iter()
+            .map(|p| (p.key.to_string(), p.default.to_string()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(parameters(&CRANIAL_ELEVATION), parameters(declared.as_ref()));
+    // Elevating the neurocranium depresses the hyoid: a KT below 1, as for centrarchids.
+    let kt = value(&coded, "hyoid_kt");
+    assert!((0.3..1.2).contains(&kt), "{kt}");
+    assert!(value(&coded, "input_rotation_deg") > 0.0);
 }

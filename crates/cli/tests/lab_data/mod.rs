@@ -724,6 +724,6 @@ fn the_bundled_stickleback_test_example_runs_from_its_table() {
     ] {
         s.parameters.insert(k, ParamValue::Number(v));
     }
-    let preset = oral_hyoid::Opercular.simulate(&s).unwrap();
+    let preset = oral_hyoid::OPERCULAR.simulate(&s).unwrap();
     assert_close(&kt, &[preset.summary_value("opercular_kt").unwrap()], 1e-15);
 }
