@@ -309,8 +309,9 @@ pub fn prepare(
         let key = names
             .get(m, &o.key)
             .map(|n| n.key.clone())
-            .map_err(|help| {
-                Failure::new(
+            .map_err(|help| match m.inapplicable(&o.key) {
+                Some(why) => Failure::new(&src, Loc::Unknown, format!("--param `{}` {why}", o.key)),
+                None => Failure::new(
                     &src,
                     Loc::Unknown,
                     format!(
@@ -319,7 +320,7 @@ pub fn prepare(
                         m.id()
                     ),
                 )
-                .with_help(help)
+                .with_help(help),
             })?;
         warn_role_names(m, &src, &[o.key.as_str()], &role_warning);
         checked.push((key, o.value.clone()));
@@ -470,14 +471,22 @@ fn merge_parameters<'n>(
     out.reserve(given.len());
     let mut role_named = false;
     for p in given.iter().filter(|p| !theirs(&p.key.value)) {
-        let name = names.get(m, &p.key.value).map_err(|help| {
-            Failure::new(
-                src,
-                p.key.loc.clone(),
-                format!("unknown parameter `{}`", p.key.value),
-            )
-            .with_help(help)
-        })?;
+        let name =
+            names
+                .get(m, &p.key.value)
+                .map_err(|help| match m.inapplicable(&p.key.value) {
+                    Some(why) => Failure::new(
+                        src,
+                        p.key.loc.clone(),
+                        format!("parameter `{}` {why}", p.key.value),
+                    ),
+                    None => Failure::new(
+                        src,
+                        p.key.loc.clone(),
+                        format!("unknown parameter `{}`", p.key.value),
+                    )
+                    .with_help(help),
+                })?;
         let key = name.key.as_ref();
         role_named |= name.role_named;
         if let Some((_, first)) = written.iter().find(|(k, _)| *k == key) {

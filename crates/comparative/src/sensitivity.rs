@@ -14,8 +14,6 @@ use linkage_core::geometry::cross;
 use linkage_core::geometry::{Point, Vector};
 use linkage_core::mechanism::{Mechanism, ParamValue, Specimen};
 
-use crate::uncertainty::LENGTH_UNIT;
-
 /// Why an elasticity cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SensitivityError {
@@ -178,14 +176,14 @@ pub fn finite_kt_elasticities(
 /// The elasticity of one summary key to one length parameter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParameterElasticity {
-    /// Parameter key (a link length, unit [`LENGTH_UNIT`]).
+    /// Parameter key (a link length: a length unit, [`linkage_core::mechanism::is_length_unit`]).
     pub parameter: String,
     /// The elasticity, or `None` when the key is absent, zero or changes sign nearby or the
     /// changed specimen does not simulate.
     pub elasticity: Option<Elasticity>,
 }
 
-/// Elasticities of summary `key` to every length parameter (unit [`LENGTH_UNIT`]) that the
+/// Elasticities of summary `key` to every length parameter (a length unit, [`linkage_core::mechanism::is_length_unit`]) that the
 /// specimen gives as a non-zero number, through any mechanism: for specimens given by link
 /// lengths, this is which link drives their KT.
 pub fn parameter_elasticities(
@@ -195,7 +193,7 @@ pub fn parameter_elasticities(
 ) -> Vec<ParameterElasticity> {
     let mut out = Vec::new();
     for def in mechanism.parameters() {
-        if def.unit != LENGTH_UNIT {
+        if !linkage_core::mechanism::is_length_unit(&def.unit) {
             continue;
         }
         let Some(ParamValue::Number(x)) = specimen.parameters.get(def.key.as_ref()) else {

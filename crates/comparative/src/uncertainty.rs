@@ -2,10 +2,12 @@
 //!
 //! Each specimen is simulated again `replicates` times with independent Gaussian error added
 //! to every landmark coordinate (isotropic: the same SD in x and y, independent between
-//! landmarks) and to every link length given as a parameter (a parameter whose unit is
-//! `"length"`). For every summary key of the unperturbed report (the estimate) the
-//! replicates give a mean, an SD and the 2.5 % and 97.5 % quantiles; replicates that fail to
-//! assemble are counted by reason. Method and formulas: `docs/uncertainty.md`.
+//! landmarks) and to every link length given as a parameter (a parameter whose unit is a
+//! length: `"length"`, the specimen's unit, or one named outright such as `"mm"`:
+//! [`linkage_core::mechanism::is_length_unit`]; its SD is the coordinates'). For every
+//! summary key of the unperturbed report (the estimate) the replicates give a mean, an SD
+//! and the 2.5 % and 97.5 % quantiles; replicates that fail to assemble are counted by
+//! reason. Method and formulas: `docs/uncertainty.md`.
 //!
 //! Results are reproducible: the replicate errors of a specimen come from one ChaCha8
 //! stream chosen by the seed and the specimen's set and id ([`stream_in_set`]; ids repeat
@@ -226,7 +228,7 @@ pub enum Perturbed {
 }
 
 /// What a specimen's replicates perturb: every landmark it has, in the specimen's order, then
-/// every length parameter (unit [`LENGTH_UNIT`]) it gives as a non-zero number (0 means "not
+/// every length parameter (a length unit: [`LENGTH_UNIT`] or a named one) it gives as a non-zero number (0 means "not
 /// given"), with the SD [`ErrorModel::length_sd_of`].
 pub fn perturbed(
     mechanism: &dyn Mechanism,
@@ -241,7 +243,7 @@ pub fn perturbed(
         });
     }
     for def in mechanism.parameters() {
-        if def.unit != LENGTH_UNIT {
+        if !linkage_core::mechanism::is_length_unit(&def.unit) {
             continue;
         }
         if let Some(ParamValue::Number(x)) = specimen.parameters.get(def.key.as_ref()) {
@@ -882,6 +884,57 @@ mod tests {
             r.push_summary("span", s.number_or("span", 0.0)?);
             Ok(r)
         }
+    }
+
+    /// A length declared in a named unit (`"mm"`): perturbed as a length, like `"length"`.
+    struct MmCaliper;
+
+    static SPAN_MM: [ParameterDef; 2] = [
+        ParameterDef::number("span", 0.0, "mm", "a length in mm"),
+        ParameterDef::number("angle", 0.0, "deg", "not a length"),
+    ];
+
+    impl Mechanism for MmCaliper {
+        fn id(&self) -> &str {
+            "mm-caliper"
+        }
+        fn description(&self) -> &str {
+            "the span, in mm"
+        }
+        fn landmarks(&self) -> &[linkage_core::mechanism::LandmarkDef] {
+            &[]
+        }
+        fn parameters(&self) -> &[ParameterDef] {
+            &SPAN_MM
+        }
+        fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            &[]
+        }
+        fn step_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            &[]
+        }
+        fn simulate(&self, s: &Specimen) -> Result<Report, MechanismError> {
+            Caliper.simulate(s)
+        }
+    }
+
+    #[test]
+    fn a_length_declared_in_mm_is_perturbed_as_a_length() {
+        let mut s = caliper();
+        s.parameters.insert("angle", ParamValue::Number(20.0));
+        let model = ErrorModel::isotropic(0.1).unwrap();
+        let p = perturbed(&MmCaliper, &s, &model).unwrap();
+        assert_eq!(
+            p.iter()
+                .filter(|p| matches!(p, Perturbed::Length { key, .. } if key == "span"))
+                .count(),
+            1,
+            "{p:?}"
+        );
+        assert!(
+            !p.iter()
+                .any(|p| matches!(p, Perturbed::Length { key, .. } if key == "angle"))
+        );
     }
 
     fn caliper() -> Specimen {

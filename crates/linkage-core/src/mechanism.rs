@@ -398,6 +398,14 @@ pub trait Mechanism: Send + Sync {
         &[]
     }
 
+    /// Why `key`, a parameter this mechanism does not list, does not apply to it, when it is
+    /// one its kind of mechanism takes under another driver (`input_rotation_deg` for a
+    /// muscle-driven four-bar): the error message for a specimen that gives it, naming the
+    /// driver. `None` (the default) for keys it knows nothing of.
+    fn inapplicable(&self, _key: &str) -> Option<String> {
+        None
+    }
+
     /// The landmark with this table number.
     fn landmark_by_number(&self, number: u32) -> Option<&LandmarkDef> {
         self.landmarks().iter().find(|l| l.number == number)
@@ -407,6 +415,37 @@ pub trait Mechanism: Send + Sync {
     fn landmark_by_name(&self, name: &str) -> Option<&LandmarkDef> {
         self.landmarks().iter().find(|l| l.name == name)
     }
+}
+
+/// Whether `unit` is a length: the specimen's length unit `"length"`, or a length unit named
+/// outright (`"mm"`, `"cm"`, `"m"`, `"µm"`, `"in"`, …), so that a parameter is recognized as a
+/// length by its dimension whatever unit it is declared in (Monte Carlo perturbs it as one).
+///
+/// ```
+/// use linkage_core::mechanism::is_length_unit;
+/// assert!(is_length_unit("length") && is_length_unit("cm") && is_length_unit("mm"));
+/// assert!(!is_length_unit("deg") && !is_length_unit("N") && !is_length_unit(""));
+/// ```
+pub fn is_length_unit(unit: &str) -> bool {
+    matches!(
+        unit.trim(),
+        "length"
+            | "m"
+            | "dm"
+            | "cm"
+            | "mm"
+            | "um"
+            | "µm"
+            | "μm"
+            | "nm"
+            | "in"
+            | "inch"
+            | "inches"
+            | "ft"
+            | "px"
+            | "pixel"
+            | "pixels"
+    )
 }
 
 /// Checks that a mechanism keeps the promises the CLI and writers rely on, on one specimen it

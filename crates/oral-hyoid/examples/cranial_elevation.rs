@@ -30,8 +30,14 @@ rotation| (a magnitude).",
     joints: [
         Joint::new("craniovertebral", "Craniovertebral joint (input pivot)"),
         Joint::new("interhyal", "Interhyal: hyoid–suspensorium articulation"),
-        Joint::new("hyoid_sternohyoideus", "Sternohyoideus insertion on the hyoid"),
-        Joint::new("sternohyoideus_cleithrum", "Sternohyoideus origin (output pivot)"),
+        Joint::new(
+            "hyoid_sternohyoideus",
+            "Sternohyoideus insertion on the hyoid",
+        ),
+        Joint::new(
+            "sternohyoideus_cleithrum",
+            "Sternohyoideus origin (output pivot)",
+        ),
     ],
     links: ["neurocranium", "hyoid", "sternohyoideus", "pectoral_girdle"],
     opening: Opening::InputAwayFromGround,

@@ -15,6 +15,17 @@ pub const LENGTH_KEYS: [&str; 4] = [
     "output_length",
 ];
 
+/// Every parameter key of the link-length input.
+pub const LENGTH_INPUT_KEYS: [&str; 7] = [
+    "ground_length",
+    "input_length",
+    "coupler_length",
+    "output_length",
+    DIAGONAL_KEY,
+    INPUT_ANGLE_KEY,
+    CROSSED_KEY,
+];
+
 /// Distance from the input–coupler joint to the output pivot at the start.
 pub const DIAGONAL_KEY: &str = "diagonal";
 /// Starting angle from the ground line (input pivot toward output pivot) to the input link.

@@ -48,8 +48,8 @@ use linkage_core::mechanism::{
 use linkage_core::report::Report;
 
 use crate::error::bad_parameter;
-pub use crate::model::Opening;
 use crate::model::FrameChoice;
+pub use crate::model::Opening;
 use crate::user::{UserFourBar, is_valid_id};
 
 /// A joint landmark of the four-bar: its name (the landmark key) and meaning.
@@ -395,6 +395,9 @@ impl Mechanism for Preset {
     fn summary_aliases(&self) -> &[QuantityAlias] {
         self.engine().summary_aliases()
     }
+    fn inapplicable(&self, key: &str) -> Option<String> {
+        self.engine().inapplicable(key)
+    }
     fn summary_quantities(&self) -> &[Quantity] {
         self.engine().summary_quantities()
     }
@@ -457,7 +460,12 @@ mod tests {
             ),
             (
                 PresetSpec {
-                    joints: [SPEC.joints[0], SPEC.joints[1], SPEC.joints[2], SPEC.joints[0]],
+                    joints: [
+                        SPEC.joints[0],
+                        SPEC.joints[1],
+                        SPEC.joints[2],
+                        SPEC.joints[0],
+                    ],
                     ..SPEC
                 },
                 "named twice",

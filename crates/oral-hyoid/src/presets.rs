@@ -130,10 +130,7 @@ the hyoid rotation measured relative to the neurocranium and suspensorium by def
             "craniovertebral",
             "Craniovertebral joint, where the neurocranium rotates on the body (input pivot)",
         ),
-        Joint::new(
-            "interhyal",
-            "Interhyal: hyoid–suspensorium articulation",
-        ),
+        Joint::new("interhyal", "Interhyal: hyoid–suspensorium articulation"),
         Joint::new(
             "hyoid_sternohyoideus",
             "Insertion of the sternohyoideus on the hyoid (urohyal)",

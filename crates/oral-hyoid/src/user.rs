@@ -55,6 +55,11 @@ pub struct UserFourBar {
     aliases: Vec<ParameterAlias>,
     /// The headline keys (`kt`, …) and the reported link's keys they repeat.
     summary_aliases: Vec<QuantityAlias>,
+    /// Parameters of a four-bar that this one's driver does not use (the input rotation of a
+    /// muscle-driven one; link lengths where landmarks are needed): an error when given.
+    inapplicable: Vec<Key>,
+    /// Why they do not apply: the driver, in words.
+    driver_words: String,
 }
 
 /// Whether `id` can name a declared linkage: ASCII letters, digits, `-` and `_`, starting
@@ -95,8 +100,19 @@ fn headline_aliases(model: &FourBarModel) -> Vec<QuantityAlias> {
 
 impl UserFourBar {
     /// The specimen with lengths given by anatomical name read under the engine's keys
-    /// (borrowed as it is when it uses none); one length under both names is an error.
+    /// (borrowed as it is when it uses none); one length under both names is an error, and
+    /// so is a parameter its driver does not use.
     fn canonical<'a>(&self, specimen: &'a Specimen) -> Result<Cow<'a, Specimen>, MechanismError> {
+        if !self.inapplicable.is_empty() {
+            if let Some(key) = specimen.parameters.keys().find(|k| {
+                self.inapplicable
+                    .iter()
+                    .any(|i| i.as_ref() == k.as_ref() as &str)
+            }) {
+                let reason = self.inapplicable(key).unwrap_or_default();
+                return Err(bad_parameter(key, reason).into());
+            }
+        }
         if !self.uses_an_alias(specimen) {
             return Ok(Cow::Borrowed(specimen));
         }
@@ -403,9 +419,23 @@ impl UserFourBar {
             }
         }
 
-        let mut parameters = FourBarModel::base_parameters(
-            default_rotation,
-            "rotation of the input link from the digitized position, opening positive",
+        // A muscle sets the input rotation; a muscle or tracked points need landmarks.
+        let uses_rotation = driver != "muscle";
+        let uses_lengths = uses_rotation && point_names.is_empty();
+        if !uses_rotation && rotation.is_some() {
+            return Err(bad_parameter(
+                "input_rotation_deg",
+                format!(
+                    "does not apply to driver = \"muscle\": the {muscle_name}'s shortening sets the rotation; set `shortening`"
+                ),
+            ));
+        }
+        let mut parameters = FourBarModel::parameters_for(
+            uses_rotation.then_some((
+                default_rotation,
+                "rotation of the input link from the digitized position, opening positive",
+            )),
+            uses_lengths,
         );
         if let Some(s) = &shortening {
             parameters.push(ParameterDef {
@@ -448,7 +478,25 @@ impl UserFourBar {
                 opening.name(),
             ),
         };
-        let aliases = length_aliases(&links);
+        let mut aliases = length_aliases(&links);
+        let mut inapplicable: Vec<Key> = Vec::new();
+        if !uses_rotation {
+            inapplicable.push(Cow::Borrowed(crate::model::ROTATION_KEY));
+        }
+        if !uses_lengths {
+            inapplicable.extend(crate::construct::LENGTH_INPUT_KEYS.map(Cow::Borrowed));
+            inapplicable.extend(aliases.drain(..).map(|a| a.alias));
+        }
+        let driver_words = if uses_rotation {
+            format!(
+                "its tracked points ({}) are landmarks, so its four-bar is built from landmark coordinates, not link lengths",
+                point_names.join(", ")
+            )
+        } else {
+            format!(
+                "its driver is the {muscle_name} (driver = \"muscle\"), between two landmarks: the muscle's shortening (`{shortening_parameter}`) sets the rotation, and the four-bar is built from landmark coordinates, not link lengths"
+            )
+        };
         let summary_aliases = headline_aliases(&model);
         Ok(Self {
             id,
@@ -456,6 +504,8 @@ impl UserFourBar {
             model,
             aliases,
             summary_aliases,
+            inapplicable,
+            driver_words,
         })
     }
 
@@ -624,12 +674,25 @@ impl Mechanism for UserFourBar {
         &self.summary_aliases
     }
 
+    fn inapplicable(&self, key: &str) -> Option<String> {
+        self.inapplicable
+            .iter()
+            .any(|k| k == key)
+            .then(|| format!("does not apply to `{}`: {}", self.id, self.driver_words))
+    }
+
     fn rest(&self, specimen: &Specimen) -> Result<Report, MechanismError> {
         let mut still = specimen.clone();
-        still.parameters.insert(
-            crate::model::ROTATION_KEY.to_owned(),
-            ParamValue::Number(0.0),
-        );
+        if !self
+            .inapplicable
+            .iter()
+            .any(|k| k == crate::model::ROTATION_KEY)
+        {
+            still.parameters.insert(
+                crate::model::ROTATION_KEY.to_owned(),
+                ParamValue::Number(0.0),
+            );
+        }
         if let Some(s) = &self.model.shortening {
             still
                 .parameters

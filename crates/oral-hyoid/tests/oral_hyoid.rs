@@ -996,8 +996,7 @@ fn every_fixture_conforms_to_the_mechanism_contract() {
     for (name, text) in fx::ALL.iter().chain(&fx::JAW_LEVER) {
         let set = load(text);
         for sp in &set.specimens {
-            let problems =
-                linkage_core::mechanism::conformance_problems(set.mechanism, sp);
+            let problems = linkage_core::mechanism::conformance_problems(set.mechanism, sp);
             assert!(
                 problems.is_empty(),
                 "{name} specimen {}: {problems:?}",
@@ -1334,9 +1333,77 @@ fn the_guides_coded_preset_is_its_declared_linkage() {
             .map(|p| (p.key.to_string(), p.default.to_string()))
             .collect::<Vec<_>>()
     };
-    assert_eq!(parameters(&CRANIAL_ELEVATION), parameters(declared.as_ref()));
+    assert_eq!(
+        parameters(&CRANIAL_ELEVATION),
+        parameters(declared.as_ref())
+    );
     // Elevating the neurocranium depresses the hyoid: a KT below 1, as for centrarchids.
     let kt = value(&coded, "hyoid_kt");
     assert!((0.3..1.2).contains(&kt), "{kt}");
     assert!(value(&coded, "input_rotation_deg") > 0.0);
+}
+
+/// Issue 24, item 5: a mechanism lists only the parameters its driver uses, and one its
+/// driver ignores is an error naming the driver, never silently dropped.
+#[test]
+fn a_driver_lists_only_the_parameters_it_uses() {
+    let keys = |m: &dyn Mechanism| -> Vec<String> {
+        m.parameters().iter().map(|p| p.key.to_string()).collect()
+    };
+    // Muscle-driven (with a tracked point): no input rotation, no link lengths.
+    let muscle = load(fx::USER_OPERCULAR_LEVATOR_SCIAENOPS);
+    let listed = keys(muscle.mechanism);
+    for absent in ["input_rotation_deg", "ground_length", "diagonal", "crossed"] {
+        assert!(!listed.iter().any(|k| k == absent), "{absent}: {listed:?}");
+    }
+    assert!(listed.iter().any(|k| k == "shortening"), "{listed:?}");
+    assert!(muscle.mechanism.parameter_aliases().is_empty());
+    let s = &muscle.specimens[0];
+    for (key, driver) in [
+        ("input_rotation_deg", "levator_operculi"),
+        ("ground_length", "landmark coordinates"),
+        ("opercle_length", "landmark coordinates"),
+    ] {
+        let e = muscle
+            .mechanism
+            .simulate(&with(s.clone(), key, 10.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key) && e.contains(driver), "{key}: {e}");
+        assert!(e.contains("driver = \"muscle\""), "{key}: {e}");
+        assert!(muscle.mechanism.inapplicable(key).is_some());
+    }
+    // Rotation-driven with tracked points: the rotation, but no lengths.
+    let points = load(fx::USER_ORAL_GAPE_CHEILINUS);
+    let listed = keys(points.mechanism);
+    assert!(listed.iter().any(|k| k == "input_rotation_deg"));
+    assert!(!listed.iter().any(|k| k == "ground_length"), "{listed:?}");
+    let e = points
+        .mechanism
+        .simulate(&with(points.specimens[0].clone(), "ground_length", 2.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("tracked points (lower_jaw_tip, premaxilla_tip)"),
+        "{e}"
+    );
+    // The presets use everything they list; nothing they list is inapplicable.
+    for p in oral_hyoid::presets::PRESETS {
+        let listed = keys(*p);
+        assert!(listed.iter().any(|k| k == "input_rotation_deg"));
+        assert!(listed.iter().any(|k| k == "ground_length"));
+        assert!(listed.iter().all(|k| p.inapplicable(k).is_none()));
+    }
+    // A muscle declaration that also sets an input rotation is an error at declaration.
+    let mut d = table(
+        toml::from_str::<toml::Table>(fx::USER_OPERCULAR_LEVATOR_SCIAENOPS)
+            .unwrap()
+            .get("linkage"),
+    );
+    d.insert("input_rotation_deg".into(), ParamValue::Number(5.0));
+    let e = UserFourBar::declare(&d).unwrap_err().to_string();
+    assert!(
+        e.contains("input_rotation_deg") && e.contains("muscle"),
+        "{e}"
+    );
 }

@@ -208,11 +208,34 @@ impl FourBarModel {
         default_rotation_deg: f64,
         rotation_meaning: &'static str,
     ) -> Vec<ParameterDef> {
-        let mut p = vec![
-            ParameterDef::number(ROTATION_KEY, default_rotation_deg, "deg", rotation_meaning),
-            ParameterDef::number(STEPS_KEY, 30.0, "", "number of equal steps of the motion"),
-        ];
-        p.extend(construct::length_parameters());
+        Self::parameters_for(Some((default_rotation_deg, rotation_meaning)), true)
+    }
+
+    /// The parameters a driver uses: the input rotation when it turns the input (`None`: a
+    /// muscle sets the rotation), `steps`, the link-length input when the model can run
+    /// without landmarks (`lengths`), and the joint reactions choice.
+    pub fn parameters_for(
+        rotation: Option<(f64, &'static str)>,
+        lengths: bool,
+    ) -> Vec<ParameterDef> {
+        let mut p = Vec::new();
+        if let Some((default_rotation_deg, rotation_meaning)) = rotation {
+            p.push(ParameterDef::number(
+                ROTATION_KEY,
+                default_rotation_deg,
+                "deg",
+                rotation_meaning,
+            ));
+        }
+        p.push(ParameterDef::number(
+            STEPS_KEY,
+            30.0,
+            "",
+            "number of equal steps of the motion",
+        ));
+        if lengths {
+            p.extend(construct::length_parameters());
+        }
         p.push(ParameterDef {
             key: std::borrow::Cow::Borrowed(JOINT_REACTIONS_KEY),
             default: linkage_core::mechanism::ParamValue::Text("none".into()),
