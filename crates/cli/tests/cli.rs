@@ -9,6 +9,7 @@ use insta_cmd::{assert_cmd_snapshot, get_cargo_bin};
 use jawlink_fixtures::snapshot::sig6;
 use proptest::prelude::*;
 
+mod extending;
 mod grouping;
 mod lab_data;
 mod linkages;
@@ -89,9 +90,25 @@ fn readme_run_command_succeeds_on_all_bundled_sets() {
     assert!(stderr.is_empty(), "{stderr}");
 }
 
+/// `jawlink mechanisms` is every registered mechanism's listing, in registry order; each
+/// listing is its own snapshot (`cli__mechanism@<id>.snap`) and the ids one sorted snapshot,
+/// so a new mechanism adds its own snapshot file and one line.
 #[test]
 fn mechanisms_lists_the_registry() {
-    assert_cmd_snapshot!(jawlink().arg("mechanisms"));
+    use jawlink::commands::mechanisms::describe;
+    use jawlink::registry::MECHANISMS;
+    let (code, stdout, stderr) = output(jawlink().arg("mechanisms"));
+    assert_eq!(code, Some(0), "{stderr}");
+    let each: Vec<String> = MECHANISMS.iter().map(|m| describe(*m)).collect();
+    assert_eq!(stdout, each.join("\n"));
+    for m in MECHANISMS {
+        insta::with_settings!({ snapshot_suffix => m.id() }, {
+            insta::assert_snapshot!("mechanism", describe(*m));
+        });
+    }
+    let mut ids: Vec<&str> = MECHANISMS.iter().map(|m| m.id()).collect();
+    ids.sort_unstable();
+    insta::assert_snapshot!("registered_ids", ids.join("\n"));
 }
 
 #[test]

@@ -378,6 +378,64 @@ fn every_command_takes_a_declared_linkage() {
     );
 }
 
+/// Item 5: a parameter the driver ignores is an error naming the driver, from `--param`
+/// and from a set, never dropped; `mechanisms` does not list it.
+#[test]
+fn a_parameter_the_driver_ignores_is_an_error_naming_it() {
+    let (code, _, stderr) = output(jawlink().args([
+        "run",
+        "fixtures/tps/lepomis-cranial-6.tps",
+        "-m",
+        "cranial-elevation",
+        "--linkage",
+        LINKAGES,
+        "--param",
+        "input_rotation_deg=10",
+    ]));
+    assert_eq!(code, Some(1), "{stderr}");
+    // The message as one line (miette wraps it).
+    let flat = |t: &str| {
+        t.split_whitespace()
+            .filter(|w| *w != "|")
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let stderr = flat(&stderr);
+    assert!(
+        stderr.contains("input_rotation_deg")
+            && stderr.contains("epaxialis")
+            && stderr.contains("driver = \"muscle\""),
+        "{stderr}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        root().join("fixtures/specimens/user-opercular-levator-sciaenops.toml"),
+    )
+    .unwrap()
+    .replacen("[parameters]\n", "[parameters]\nground_length = 2.0\n", 1);
+    let set = dir.path().join("lengths.toml");
+    std::fs::write(&set, text).unwrap();
+    let (code, _, stderr) = output(jawlink().arg("run").arg(&set));
+    assert!(matches!(code, Some(1 | 2)), "{stderr}");
+    let stderr = flat(&stderr);
+    assert!(
+        stderr.contains("ground_length") && stderr.contains("landmark coordinates"),
+        "{stderr}"
+    );
+    let listing = clean(jawlink().args(["mechanisms", "--linkage", LINKAGES]));
+    let (_, declared) = listing.split_once("\ncranial-elevation\n").unwrap();
+    let parameters = declared
+        .split("\n  summary keys")
+        .next()
+        .unwrap()
+        .split("parameters (")
+        .nth(1)
+        .unwrap();
+    assert!(!parameters.contains("input_rotation_deg"), "{parameters}");
+    assert!(!parameters.contains("ground_length"), "{parameters}");
+    assert!(parameters.contains("shortening"), "{parameters}");
+}
+
 /// Item 6: a headline alias is one quantity.
 mod one_row_per_quantity {
     use super::{clean, jawlink, output};
@@ -527,16 +585,20 @@ mod one_row_per_quantity {
 }
 
 /// Item 4: the whole registry, walked. Every registered mechanism has a bundled example set
-/// (`fixtures/specimens/*.toml` with its `mechanism`), and its first specimen conforms
-/// (`conformance_problems`: documented keys, finite values, `summarize` = `simulate`),
-/// reproduces its estimate through Monte Carlo with no error, keeps its unitless and angular
-/// outputs when scaled (and moved), and their magnitudes when mirrored.
+/// (`fixtures/specimens/*.toml` with its `mechanism`: its fixture), and its first specimen
+/// conforms (`conformance_problems`: documented keys, finite values, `summarize` =
+/// `simulate`), reproduces its estimate through Monte Carlo with no error, keeps its unitless
+/// and angular outputs when scaled (and moved), and their magnitudes when mirrored; every
+/// parameter it lists applies (given at its default it changes nothing) and reads back from a
+/// parameter table as written.
 mod registry_conformance {
     use super::root;
     use comparative::uncertainty::{ErrorModel, MonteCarlo, propagate};
     use jawlink::registry::MECHANISMS;
     use linkage_core::geometry::Point;
-    use linkage_core::mechanism::{Mechanism, ParamValue, Specimen, conformance_problems};
+    use linkage_core::mechanism::{
+        Mechanism, ParamValue, Specimen, conformance_problems, is_length_unit,
+    };
 
     /// The first specimen of the first bundled set of mechanism `id` (sets that declare
     /// their own linkage or map several mechanisms left out).
@@ -567,7 +629,7 @@ mod registry_conformance {
         for p in t.landmarks.values_mut() {
             *p = Point::new(p.x * sx + 3.0, p.y * sy - 1.0);
         }
-        for def in m.parameters().iter().filter(|d| d.unit == "length") {
+        for def in m.parameters().iter().filter(|d| is_length_unit(&d.unit)) {
             if let Some(ParamValue::Number(v)) = t.parameters.get_mut(def.key.as_ref()) {
                 *v *= sx.abs();
             }
@@ -656,6 +718,80 @@ mod registry_conformance {
                     assert!(close(a, b), "{} {what}: {k} {a} vs {b}", m.id());
                 }
             }
+        }
+    }
+
+    /// A parameter table (`specimen,<key>,...`) holding every parameter a mechanism lists,
+    /// each at the example's value or its default, read back as the CLI reads it.
+    fn table_round_trip(m: &'static dyn Mechanism, s: &Specimen, dir: &std::path::Path) {
+        let value_of = |key: &str, default: &ParamValue| {
+            s.parameters
+                .get(key)
+                .cloned()
+                .unwrap_or_else(|| default.clone())
+        };
+        let cell = |v: &ParamValue| match v {
+            ParamValue::Text(t) => t.clone(),
+            other => other.to_string(),
+        };
+        let defs = m.parameters();
+        let header: Vec<&str> = defs.iter().map(|d| d.key.as_ref()).collect();
+        let row: Vec<String> = defs
+            .iter()
+            .map(|d| cell(&value_of(&d.key, &d.default)))
+            .collect();
+        let path = dir.join(format!("{}-parameters.csv", m.id()));
+        std::fs::write(
+            &path,
+            format!("specimen,{}\nt1,{}\n", header.join(","), row.join(",")),
+        )
+        .unwrap();
+        let opts = formats::ReadOptions {
+            mechanism: Some(m.id().to_owned()),
+            parameter_keys: header.iter().map(|k| k.to_string()).collect(),
+            ..Default::default()
+        };
+        let input = formats::open(path.to_str().unwrap(), &opts)
+            .unwrap_or_else(|e| panic!("{}: {e:?}", m.id()));
+        let set = jawlink::validation::prepare(MECHANISMS, input.header, &[])
+            .unwrap_or_else(|e| panic!("{}: {e:?}", m.id()));
+        let raw = input.specimens.into_iter().next().unwrap().unwrap();
+        let read = jawlink::validation::specimen(&set, &raw)
+            .unwrap_or_else(|e| panic!("{}: {e:?}", m.id()));
+        for d in defs {
+            let want = value_of(&d.key, &d.default);
+            let got = read.parameters.get(d.key.as_ref());
+            let same = match (got, &want) {
+                (Some(ParamValue::Number(a)), ParamValue::Number(b)) => a == b,
+                (Some(a), b) => a == b,
+                (None, _) => false,
+            };
+            assert!(same, "{} `{}`: wrote {want}, read {got:?}", m.id(), d.key);
+        }
+    }
+
+    #[test]
+    fn every_listed_parameter_applies_and_round_trips_through_a_parameter_table() {
+        let dir = tempfile::tempdir().unwrap();
+        for &m in MECHANISMS {
+            let s = example(m).unwrap();
+            let base = m.simulate(&s).unwrap();
+            let mut full = s.clone();
+            for d in m.parameters() {
+                assert!(
+                    m.inapplicable(&d.key).is_none(),
+                    "{} lists {}",
+                    m.id(),
+                    d.key
+                );
+                if full.parameters.get(d.key.as_ref()).is_none() {
+                    full.parameters.insert(d.key.to_string(), d.default.clone());
+                }
+            }
+            let defaults = m.simulate(&full).unwrap();
+            assert_eq!(base.summary, defaults.summary, "{}", m.id());
+            assert_eq!(base.labels, defaults.labels, "{}", m.id());
+            table_round_trip(m, &s, dir.path());
         }
     }
 }
