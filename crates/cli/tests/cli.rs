@@ -12,6 +12,7 @@ use proptest::prelude::*;
 mod extending;
 mod grouping;
 mod lab_data;
+mod extending;
 mod linkages;
 mod tired_files;
 mod tps_records;
