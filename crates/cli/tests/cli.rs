@@ -12,7 +12,6 @@ use proptest::prelude::*;
 mod extending;
 mod grouping;
 mod lab_data;
-mod extending;
 mod linkages;
 mod tired_files;
 mod tps_records;

@@ -755,7 +755,8 @@ mod registry_conformance {
             .unwrap_or_else(|e| panic!("{}: {e:?}", m.id()));
         let set = jawlink::validation::prepare(MECHANISMS, input.header, &[])
             .unwrap_or_else(|e| panic!("{}: {e:?}", m.id()));
-        let raw = input.specimens.into_iter().next().unwrap().unwrap();
+        let mut specimens = input.specimens;
+        let raw = specimens.next().unwrap().unwrap();
         let read = jawlink::validation::specimen(&set, &raw)
             .unwrap_or_else(|e| panic!("{}: {e:?}", m.id()));
         for d in defs {
