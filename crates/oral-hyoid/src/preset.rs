@@ -78,8 +78,12 @@ pub struct Muscle {
     pub name: &'static str,
     /// Landmark of its origin (on the fixed link).
     pub origin: &'static str,
+    /// What the origin is (`""`: generated from the muscle's and link's names).
+    pub origin_meaning: &'static str,
     /// Landmark of its insertion.
     pub insertion: &'static str,
+    /// What the insertion is (`""`: generated).
+    pub insertion_meaning: &'static str,
     /// The moving link carrying the insertion.
     pub insertion_link: Link,
     /// Parameter key of the shortening fraction (`"shortening"`).
@@ -132,6 +136,8 @@ impl Reported {
 pub struct Carried {
     /// Landmark name.
     pub name: &'static str,
+    /// What it is (`""` on every point: generated from the link's name).
+    pub meaning: &'static str,
     /// The link carrying it.
     pub link: Link,
 }
@@ -248,6 +254,12 @@ impl PresetSpec {
                 put("muscle", text(m.name));
                 put("muscle_origin", text(m.origin));
                 put("muscle_insertion", text(m.insertion));
+                if !m.origin_meaning.is_empty() {
+                    put("muscle_origin_meaning", text(m.origin_meaning));
+                }
+                if !m.insertion_meaning.is_empty() {
+                    put("muscle_insertion_meaning", text(m.insertion_meaning));
+                }
                 put(
                     "muscle_insertion_link",
                     text(self.link_name(m.insertion_link)),
@@ -262,6 +274,12 @@ impl PresetSpec {
                 "point_links",
                 list(self.points.iter().map(|p| self.link_name(p.link)).collect()),
             );
+            if self.points.iter().any(|p| !p.meaning.is_empty()) {
+                put(
+                    "point_meanings",
+                    list(self.points.iter().map(|p| p.meaning).collect()),
+                );
+            }
         }
         put(
             "report",
@@ -482,7 +500,9 @@ mod tests {
                     driver: Driver::Muscle(Muscle {
                         name: "m",
                         origin: "o",
+                        origin_meaning: "",
                         insertion: "i",
+                        insertion_meaning: "",
                         insertion_link: Link::Ground,
                         parameter: "shortening",
                         default: 0.1,

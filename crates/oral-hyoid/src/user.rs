@@ -19,7 +19,7 @@ use crate::model::{
 };
 
 /// Every key a `[linkage]` table may hold.
-pub const DECLARATION_KEYS: [&str; 20] = [
+pub const DECLARATION_KEYS: [&str; 23] = [
     "id",
     "name",
     "description",
@@ -40,6 +40,9 @@ pub const DECLARATION_KEYS: [&str; 20] = [
     "report",
     "report_as",
     "kt_sign",
+    "muscle_origin_meaning",
+    "muscle_insertion_meaning",
+    "point_meanings",
 ];
 
 /// A four-bar declared in a specimen file's `[linkage]` table: named joints (landmarks 1–4
@@ -104,11 +107,11 @@ impl UserFourBar {
     /// so is a parameter its driver does not use.
     fn canonical<'a>(&self, specimen: &'a Specimen) -> Result<Cow<'a, Specimen>, MechanismError> {
         if !self.inapplicable.is_empty() {
-            if let Some(key) = specimen.parameters.keys().find(|k| {
-                self.inapplicable
-                    .iter()
-                    .any(|i| i.as_ref() == k.as_ref() as &str)
-            }) {
+            if let Some(key) = specimen
+                .parameters
+                .keys()
+                .find(|k| self.inapplicable.iter().any(|i| i.as_ref() == *k))
+            {
                 let reason = self.inapplicable(key).unwrap_or_default();
                 return Err(bad_parameter(key, reason).into());
             }
@@ -313,13 +316,25 @@ impl UserFourBar {
                         "the insertion must be on a moving link (the origin is on the fixed link)",
                     ));
                 }
+                let meaning = |key: &str, generated: String| -> Result<String, SpecimenError> {
+                    Ok(match d.text(key)? {
+                        Some(m) if !m.trim().is_empty() => m.to_owned(),
+                        _ => generated,
+                    })
+                };
                 add_landmark(
                     origin,
-                    format!("Origin of the {muscle_name} (on the {})", links[3]),
+                    meaning(
+                        "muscle_origin_meaning",
+                        format!("Origin of the {muscle_name} (on the {})", links[3]),
+                    )?,
                 );
                 add_landmark(
                     insertion,
-                    format!("Insertion of the {muscle_name} (on the {link_name})"),
+                    meaning(
+                        "muscle_insertion_meaning",
+                        format!("Insertion of the {muscle_name} (on the {link_name})"),
+                    )?,
                 );
                 Some(ShorteningDriver {
                     kind: Shortening::Muscle {
@@ -374,10 +389,20 @@ impl UserFourBar {
             }
             Some(_) => d.names("point_links", None, point_names.len())?,
         };
+        let point_meanings = match declaration.get("point_meanings") {
+            None => vec![String::new(); point_names.len()],
+            Some(_) => d.names("point_meanings", None, point_names.len())?,
+        };
         let mut points = Vec::with_capacity(point_names.len());
-        for (name, link_name) in point_names.iter().zip(&point_links) {
+        for ((name, link_name), meaning) in point_names.iter().zip(&point_links).zip(point_meanings)
+        {
             let link = link_of("point_links", link_name)?;
-            add_landmark(name, format!("Point on the {link_name}"));
+            let meaning = if meaning.is_empty() {
+                format!("Point on the {link_name}")
+            } else {
+                meaning
+            };
+            add_landmark(name, meaning);
             points.push(TrackedPoint {
                 name: Cow::Owned(name.clone()),
                 link,

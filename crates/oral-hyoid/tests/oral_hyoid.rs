@@ -1337,6 +1337,23 @@ fn the_guides_coded_preset_is_its_declared_linkage() {
         parameters(&CRANIAL_ELEVATION),
         parameters(declared.as_ref())
     );
+    // Same landmarks; the muscle's meanings as declared (`muscle_*_meaning`), not generated.
+    let landmarks = |m: &dyn Mechanism| {
+        m.landmarks()
+            .iter()
+            .map(|l| (l.number, l.name.to_string()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(landmarks(&CRANIAL_ELEVATION), landmarks(declared.as_ref()));
+    for m in [&CRANIAL_ELEVATION as &dyn Mechanism, declared.as_ref()] {
+        let crest = m.landmark_by_name("supraoccipital_crest").unwrap();
+        assert_eq!(crest.number, 6);
+        assert!(
+            crest.meaning.starts_with("Supraoccipital crest:"),
+            "{}",
+            crest.meaning
+        );
+    }
     // Elevating the neurocranium depresses the hyoid: a KT below 1, as for centrarchids.
     let kt = value(&coded, "hyoid_kt");
     assert!((0.3..1.2).contains(&kt), "{kt}");
