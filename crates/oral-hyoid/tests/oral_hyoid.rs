@@ -142,12 +142,45 @@ fn transform(joints: &[[f64; 2]], f: impl Fn(f64, f64) -> (f64, f64)) -> Vec<[f6
         .collect()
 }
 
-fn presets() -> [(&'static dyn Mechanism, [[f64; 2]; 4]); 3] {
-    [
-        (&ORAL_JAW, fx::SCIAENOPS_ORAL_JOINTS),
-        (&OPERCULAR, fx::SCIAENOPS_OPERCULAR_JOINTS),
-        (&HYOID, fx::SCIAENOPS_HYOID_JOINTS),
-    ]
+/// Every preset of the crate (`presets::PRESETS`) with the four joints of the first specimen
+/// of its first bundled set in `fixtures/specimens` (by file name; sets of link lengths left
+/// out): a new preset is walked by every test below, and one without a fixture fails here.
+fn presets() -> Vec<(&'static dyn Mechanism, [[f64; 2]; 4])> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/specimens");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    let texts: Vec<String> = paths
+        .iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    oral_hyoid::presets::PRESETS
+        .iter()
+        .map(|p| {
+            let names = joint_names(*p);
+            let joints = texts
+                .iter()
+                .filter(|t| {
+                    let doc: toml::Table = t.parse().unwrap();
+                    doc["mechanism"].as_str() == Some(p.spec().id) && !doc.contains_key("linkage")
+                })
+                .find_map(|t| {
+                    let s = load(t).specimens.into_iter().next()?;
+                    let at = |n: &str| s.landmarks.get(n).map(|q| [q.x, q.y]);
+                    Some([at(names[0])?, at(names[1])?, at(names[2])?, at(names[3])?])
+                })
+                .unwrap_or_else(|| {
+                    panic!(
+                        "preset `{}` has no landmark fixture in fixtures/specimens",
+                        p.spec().id
+                    )
+                });
+            (*p as &'static dyn Mechanism, joints)
+        })
+        .collect()
 }
 
 // ---------------------------------------------------------------- snapshots
