@@ -149,13 +149,29 @@ fn check_prints_initial_segments() {
     );
 }
 
+/// The survey of every bundled set as CSV (one row per species, mechanism and key, sorted;
+/// no column widths): a new bundled set adds its own rows and changes no other line. The
+/// table holds the same rows and the decoupling summary.
 #[test]
 fn survey_of_all_bundled_sets() {
-    assert_cmd_snapshot!(
+    let sets = fixtures("fixtures/specimens", ".toml");
+    insta::assert_snapshot!(rounded_output(
         jawlink()
             .arg("survey")
-            .args(fixtures("fixtures/specimens", ".toml"))
+            .args(&sets)
+            .args(["--format", "csv"])
+    ));
+    let (code, table, stderr) = output(jawlink().arg("survey").args(&sets));
+    assert_eq!(code, Some(0), "{stderr}");
+    let (_, csv, _) = output(
+        jawlink()
+            .arg("survey")
+            .args(&sets)
+            .args(["--format", "csv"]),
     );
+    let rows = table.lines().skip(1).take_while(|l| !l.is_empty()).count();
+    assert_eq!(rows, csv.lines().count() - 1, "{table}");
+    assert!(table.contains("functional decoupling"), "{table}");
 }
 
 #[test]
