@@ -9,6 +9,7 @@ use insta_cmd::{assert_cmd_snapshot, get_cargo_bin};
 use jawlink_fixtures::snapshot::sig6;
 use proptest::prelude::*;
 
+mod extending;
 mod grouping;
 mod lab_data;
 mod linkages;
@@ -92,9 +93,25 @@ fn readme_run_command_succeeds_on_all_bundled_sets() {
     assert!(stderr.is_empty(), "{stderr}");
 }
 
+/// `jawlink mechanisms` is every registered mechanism's listing, in registry order; each
+/// listing is its own snapshot (`cli__mechanism@<id>.snap`) and the ids one sorted snapshot,
+/// so a new mechanism adds its own snapshot file and one line.
 #[test]
 fn mechanisms_lists_the_registry() {
-    assert_cmd_snapshot!(jawlink().arg("mechanisms"));
+    use jawlink::commands::mechanisms::describe;
+    use jawlink::registry::MECHANISMS;
+    let (code, stdout, stderr) = output(jawlink().arg("mechanisms"));
+    assert_eq!(code, Some(0), "{stderr}");
+    let each: Vec<String> = MECHANISMS.iter().map(|m| describe(*m)).collect();
+    assert_eq!(stdout, each.join("\n"));
+    for m in MECHANISMS {
+        insta::with_settings!({ snapshot_suffix => m.id() }, {
+            insta::assert_snapshot!("mechanism", describe(*m));
+        });
+    }
+    let mut ids: Vec<&str> = MECHANISMS.iter().map(|m| m.id()).collect();
+    ids.sort_unstable();
+    insta::assert_snapshot!("registered_ids", ids.join("\n"));
 }
 
 #[test]
@@ -135,13 +152,29 @@ fn check_prints_initial_segments() {
     );
 }
 
+/// The survey of every bundled set as CSV (one row per species, mechanism and key, sorted;
+/// no column widths): a new bundled set adds its own rows and changes no other line. The
+/// table holds the same rows and the decoupling summary.
 #[test]
 fn survey_of_all_bundled_sets() {
-    assert_cmd_snapshot!(
+    let sets = fixtures("fixtures/specimens", ".toml");
+    insta::assert_snapshot!(rounded_output(
         jawlink()
             .arg("survey")
-            .args(fixtures("fixtures/specimens", ".toml"))
+            .args(&sets)
+            .args(["--format", "csv"])
+    ));
+    let (code, table, stderr) = output(jawlink().arg("survey").args(&sets));
+    assert_eq!(code, Some(0), "{stderr}");
+    let (_, csv, _) = output(
+        jawlink()
+            .arg("survey")
+            .args(&sets)
+            .args(["--format", "csv"]),
     );
+    let rows = table.lines().skip(1).take_while(|l| !l.is_empty()).count();
+    assert_eq!(rows, csv.lines().count() - 1, "{table}");
+    assert!(table.contains("functional decoupling"), "{table}");
 }
 
 #[test]

@@ -19,7 +19,7 @@ use crate::model::{
 };
 
 /// Every key a `[linkage]` table may hold.
-pub const DECLARATION_KEYS: [&str; 20] = [
+pub const DECLARATION_KEYS: [&str; 23] = [
     "id",
     "name",
     "description",
@@ -40,6 +40,9 @@ pub const DECLARATION_KEYS: [&str; 20] = [
     "report",
     "report_as",
     "kt_sign",
+    "muscle_origin_meaning",
+    "muscle_insertion_meaning",
+    "point_meanings",
 ];
 
 /// A four-bar declared in a specimen file's `[linkage]` table: named joints (landmarks 1–4
@@ -55,6 +58,11 @@ pub struct UserFourBar {
     aliases: Vec<ParameterAlias>,
     /// The headline keys (`kt`, …) and the reported link's keys they repeat.
     summary_aliases: Vec<QuantityAlias>,
+    /// Parameters of a four-bar that this one's driver does not use (the input rotation of a
+    /// muscle-driven one; link lengths where landmarks are needed): an error when given.
+    inapplicable: Vec<Key>,
+    /// Why they do not apply: the driver, in words.
+    driver_words: String,
 }
 
 /// Whether `id` can name a declared linkage: ASCII letters, digits, `-` and `_`, starting
@@ -95,8 +103,19 @@ fn headline_aliases(model: &FourBarModel) -> Vec<QuantityAlias> {
 
 impl UserFourBar {
     /// The specimen with lengths given by anatomical name read under the engine's keys
-    /// (borrowed as it is when it uses none); one length under both names is an error.
+    /// (borrowed as it is when it uses none); one length under both names is an error, and
+    /// so is a parameter its driver does not use.
     fn canonical<'a>(&self, specimen: &'a Specimen) -> Result<Cow<'a, Specimen>, MechanismError> {
+        if !self.inapplicable.is_empty() {
+            if let Some(key) = specimen
+                .parameters
+                .keys()
+                .find(|k| self.inapplicable.iter().any(|i| i.as_ref() == *k))
+            {
+                let reason = self.inapplicable(key).unwrap_or_default();
+                return Err(bad_parameter(key, reason).into());
+            }
+        }
         if !self.uses_an_alias(specimen) {
             return Ok(Cow::Borrowed(specimen));
         }
@@ -297,13 +316,25 @@ impl UserFourBar {
                         "the insertion must be on a moving link (the origin is on the fixed link)",
                     ));
                 }
+                let meaning = |key: &str, generated: String| -> Result<String, SpecimenError> {
+                    Ok(match d.text(key)? {
+                        Some(m) if !m.trim().is_empty() => m.to_owned(),
+                        _ => generated,
+                    })
+                };
                 add_landmark(
                     origin,
-                    format!("Origin of the {muscle_name} (on the {})", links[3]),
+                    meaning(
+                        "muscle_origin_meaning",
+                        format!("Origin of the {muscle_name} (on the {})", links[3]),
+                    )?,
                 );
                 add_landmark(
                     insertion,
-                    format!("Insertion of the {muscle_name} (on the {link_name})"),
+                    meaning(
+                        "muscle_insertion_meaning",
+                        format!("Insertion of the {muscle_name} (on the {link_name})"),
+                    )?,
                 );
                 Some(ShorteningDriver {
                     kind: Shortening::Muscle {
@@ -358,10 +389,20 @@ impl UserFourBar {
             }
             Some(_) => d.names("point_links", None, point_names.len())?,
         };
+        let point_meanings = match declaration.get("point_meanings") {
+            None => vec![String::new(); point_names.len()],
+            Some(_) => d.names("point_meanings", None, point_names.len())?,
+        };
         let mut points = Vec::with_capacity(point_names.len());
-        for (name, link_name) in point_names.iter().zip(&point_links) {
+        for ((name, link_name), meaning) in point_names.iter().zip(&point_links).zip(point_meanings)
+        {
             let link = link_of("point_links", link_name)?;
-            add_landmark(name, format!("Point on the {link_name}"));
+            let meaning = if meaning.is_empty() {
+                format!("Point on the {link_name}")
+            } else {
+                meaning
+            };
+            add_landmark(name, meaning);
             points.push(TrackedPoint {
                 name: Cow::Owned(name.clone()),
                 link,
@@ -403,9 +444,23 @@ impl UserFourBar {
             }
         }
 
-        let mut parameters = FourBarModel::base_parameters(
-            default_rotation,
-            "rotation of the input link from the digitized position, opening positive",
+        // A muscle sets the input rotation; a muscle or tracked points need landmarks.
+        let uses_rotation = driver != "muscle";
+        let uses_lengths = uses_rotation && point_names.is_empty();
+        if !uses_rotation && rotation.is_some() {
+            return Err(bad_parameter(
+                "input_rotation_deg",
+                format!(
+                    "does not apply to driver = \"muscle\": the {muscle_name}'s shortening sets the rotation; set `shortening`"
+                ),
+            ));
+        }
+        let mut parameters = FourBarModel::parameters_for(
+            uses_rotation.then_some((
+                default_rotation,
+                "rotation of the input link from the digitized position, opening positive",
+            )),
+            uses_lengths,
         );
         if let Some(s) = &shortening {
             parameters.push(ParameterDef {
@@ -448,7 +503,25 @@ impl UserFourBar {
                 opening.name(),
             ),
         };
-        let aliases = length_aliases(&links);
+        let mut aliases = length_aliases(&links);
+        let mut inapplicable: Vec<Key> = Vec::new();
+        if !uses_rotation {
+            inapplicable.push(Cow::Borrowed(crate::model::ROTATION_KEY));
+        }
+        if !uses_lengths {
+            inapplicable.extend(crate::construct::LENGTH_INPUT_KEYS.map(Cow::Borrowed));
+            inapplicable.extend(aliases.drain(..).map(|a| a.alias));
+        }
+        let driver_words = if uses_rotation {
+            format!(
+                "its tracked points ({}) are landmarks, so its four-bar is built from landmark coordinates, not link lengths",
+                point_names.join(", ")
+            )
+        } else {
+            format!(
+                "its driver is the {muscle_name} (driver = \"muscle\"), between two landmarks: the muscle's shortening (`{shortening_parameter}`) sets the rotation, and the four-bar is built from landmark coordinates, not link lengths"
+            )
+        };
         let summary_aliases = headline_aliases(&model);
         Ok(Self {
             id,
@@ -456,6 +529,8 @@ impl UserFourBar {
             model,
             aliases,
             summary_aliases,
+            inapplicable,
+            driver_words,
         })
     }
 
@@ -465,8 +540,8 @@ impl UserFourBar {
         id: &'static str,
         description: &'static str,
         declaration: &BTreeMap<String, ParamValue>,
-    ) -> Self {
-        let mut m = Self::declare(declaration).expect("preset declarations are valid");
+    ) -> Result<Self, SpecimenError> {
+        let mut m = Self::declare(declaration)?;
         m.id = id.to_owned();
         m.description = description.to_owned();
         m.model.make_static();
@@ -476,7 +551,7 @@ impl UserFourBar {
                 a.alias = Cow::Borrowed(Box::leak(std::mem::take(s).into_boxed_str()));
             }
         }
-        m
+        Ok(m)
     }
 
     /// The preset with a parameter choosing the frame of one reported link's rotation
@@ -624,12 +699,25 @@ impl Mechanism for UserFourBar {
         &self.summary_aliases
     }
 
+    fn inapplicable(&self, key: &str) -> Option<String> {
+        self.inapplicable
+            .iter()
+            .any(|k| k == key)
+            .then(|| format!("does not apply to `{}`: {}", self.id, self.driver_words))
+    }
+
     fn rest(&self, specimen: &Specimen) -> Result<Report, MechanismError> {
         let mut still = specimen.clone();
-        still.parameters.insert(
-            crate::model::ROTATION_KEY.to_owned(),
-            ParamValue::Number(0.0),
-        );
+        if !self
+            .inapplicable
+            .iter()
+            .any(|k| k == crate::model::ROTATION_KEY)
+        {
+            still.parameters.insert(
+                crate::model::ROTATION_KEY.to_owned(),
+                ParamValue::Number(0.0),
+            );
+        }
         if let Some(s) = &self.model.shortening {
             still
                 .parameters
