@@ -391,4 +391,33 @@ pub struct KinematicsArgs {
     /// Strike windows: windows fewer than N frames apart are joined.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub window_min_gap: usize,
+    /// Figures: also draw these strikes one by one (comma-separated or repeated strike
+    /// names, as in the `strike` column) on top of their group's mean and band.
+    #[arg(long, value_name = "STRIKE", value_delimiter = ',')]
+    pub strikes: Vec<String>,
+    /// Figures: the frame axis of the traces, `normalized` (0 at a strike's first frame, 1
+    /// at its last) or `frames` (frames since its first).
+    #[arg(long, value_enum, default_value_t = FrameAxisArg::Normalized)]
+    pub frame_axis: FrameAxisArg,
+    /// Figure size and font.
+    #[command(flatten)]
+    pub figure: FigureArgs,
+}
+
+/// The frame axis of the kinematics figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FrameAxisArg {
+    /// 0 at a strike's first frame, 1 at its last.
+    Normalized,
+    /// Frames since the strike's first frame.
+    Frames,
+}
+
+impl From<FrameAxisArg> for figures::FrameAxis {
+    fn from(a: FrameAxisArg) -> Self {
+        match a {
+            FrameAxisArg::Normalized => Self::Normalized,
+            FrameAxisArg::Frames => Self::Frames,
+        }
+    }
 }

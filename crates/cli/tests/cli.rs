@@ -12,6 +12,7 @@ use proptest::prelude::*;
 mod grouping;
 mod lab_data;
 mod linkages;
+mod study_figures;
 mod tired_files;
 mod tps_records;
 mod wide_tables;

@@ -35,10 +35,11 @@
 //!   quantity, named `profiles-<set>-<key>.svg` (a name already taken gets `-2`, `-3`).
 //! - [`survey_svg`], [`survey_svg_styled`]: KT by group and mechanism, one row per group
 //!   (2 to 60 of them), with the measurement SD beside the between-specimen SD when given.
-//! - [`trace_svgs`], [`rotation_svg`]: `jawlink kinematics`' series against frame, and the KT
-//!   link's rotation against the input's, one line per strike (at most [`MAX_STRIKES`],
-//!   spread across groups by [`evenly_across_groups`], which also picks the specimens a run
-//!   draws).
+//! - [`trace_svgs`], [`rotation_svg`]: `jawlink kinematics`' series against a frame axis
+//!   ([`FrameAxis`]: normalized time or frames since the first), and the KT link's rotation
+//!   against the input's: per group the mean and ± 1 SD across all its strikes (one panel up
+//!   to [`OVERLAY_GROUPS`] groups, a panel each beyond), strikes asked for by name one by one.
+//!   [`evenly_across_groups`] picks the specimens a run draws one by one.
 //!
 //! Every figure file name follows one rule, [`file_slug`]: lower case, ASCII letters, digits
 //! and `_`, every other run of characters one `-`.
@@ -55,6 +56,7 @@
 //! mechanism gets its figures without change here. Odd data (empty reports, absent cells, a
 //! single specimen) gives a smaller figure, never a panic.
 
+mod bands;
 mod chart;
 mod decoupling;
 mod kinematics;
@@ -69,11 +71,12 @@ mod survey;
 mod svg;
 mod ticks;
 
+pub use bands::FrameAxis;
 pub use chart::file_slug;
 pub use decoupling::{
     DifferencePoint, FittedLine, LeftOut, SpeciesMeans, difference_svg, species_means_svg,
 };
-pub use kinematics::{Groups, MAX_STRIKES, rotation_svg, trace_svgs};
+pub use kinematics::{KinematicsFigure, OVERLAY_GROUPS, rotation_svg, trace_svgs};
 pub use linkage::linkage_svg;
 pub use profiles::profile_svgs;
 pub use style::{

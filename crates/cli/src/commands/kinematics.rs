@@ -512,6 +512,10 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
             );
         }
     }
+    if let Err(f) = check_strikes(&measured, &args.strikes) {
+        ctx.fail(&f);
+        return ctx.status;
+    }
     let by = (!args.by.is_empty()).then(|| out::by_groups(&measured, &args.by));
     let doc = || {
         out::json_document(
@@ -539,7 +543,7 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
         let groups = by
             .as_ref()
             .map(|rows| out::groups_csv(&args.by, rows, units));
-        let written = write_out(dir, &measured, scheme, units, &doc())
+        let written = write_out(dir, &measured, scheme, units, &doc(), args)
             .and_then(|()| match &windows {
                 Some(w) => crate::atomic::write(dir.join("windows.csv"), w),
                 None => Ok(()),
@@ -562,6 +566,7 @@ fn write_out(
     scheme: &kinematics::scheme::Scheme,
     units: &str,
     json: &[u8],
+    args: &KinematicsArgs,
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("frames.csv"), &out::frames_csv(measured, units))?;
@@ -572,15 +577,73 @@ fn write_out(
     std::fs::create_dir_all(&figures)?;
     let strikes: Vec<&kinematics::StrikeKinematics> =
         measured.iter().map(|m| &m.kinematics).collect();
-    let files: Vec<&str> = measured.iter().map(|m| m.file.as_str()).collect();
-    let groups = figures::Groups {
-        labels: &files,
-        plural: "input files",
+    // A strike's group: its values of the --by groups, joined.
+    let labels: Vec<String> = measured
+        .iter()
+        .map(|m| {
+            let parts: Vec<&str> = args.by.iter().map(|b| m.group(b).unwrap_or("")).collect();
+            if parts.iter().all(|p| p.is_empty()) {
+                String::new()
+            } else {
+                parts.join(" / ")
+            }
+        })
+        .collect();
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+    let title = args.by.join(" / ");
+    let drawn = drawn_strikes(measured, &args.strikes);
+    let fig = figures::KinematicsFigure {
+        groups: if args.by.is_empty() { &[] } else { &labels },
+        group_title: &title,
+        strikes: &drawn,
+        axis: args.frame_axis.into(),
+        units,
     };
-    let mut svgs = figures::trace_svgs(&strikes, &groups, units);
-    svgs.extend(figures::rotation_svg(&strikes, &groups));
+    let style = args.figure.style();
+    let mut svgs = figures::trace_svgs(&strikes, &fig, &style);
+    svgs.extend(figures::rotation_svg(&strikes, &fig, &style));
     for (name, svg) in svgs {
         crate::atomic::write(figures.join(name), svg.as_bytes())?;
     }
     Ok(())
+}
+
+/// Indices of the strikes `--strikes` names (checked by [`check_strikes`]).
+fn drawn_strikes(measured: &[Measured], names: &[String]) -> Vec<usize> {
+    names
+        .iter()
+        .filter_map(|n| measured.iter().position(|m| m.kinematics.id == *n))
+        .collect()
+}
+
+/// `--strikes` names only measured strikes: an unknown name is a usage error listing the
+/// closest strike names (up to five), else how many strikes there are and a few of them.
+fn check_strikes(measured: &[Measured], names: &[String]) -> Result<(), Failure> {
+    let known: Vec<&str> = measured.iter().map(|m| m.kinematics.id.as_str()).collect();
+    let Some(unknown) = names.iter().find(|n| !known.contains(&n.as_str())) else {
+        return Ok(());
+    };
+    let mut close: Vec<(f64, &str)> = known
+        .iter()
+        .map(|k| (strsim::jaro_winkler(unknown, k), *k))
+        .filter(|(s, _)| *s > 0.7)
+        .collect();
+    close.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(b.1)));
+    let help = if close.is_empty() {
+        let few: Vec<&str> = known.iter().take(5).copied().collect();
+        format!(
+            "{} strikes were measured, such as {}",
+            known.len(),
+            few.join(", ")
+        )
+    } else {
+        let names: Vec<&str> = close.iter().take(5).map(|c| c.1).collect();
+        format!("close names: {}", names.join(", "))
+    };
+    Err(Failure::fatal(
+        &SourceFile::streamed("--strikes"),
+        Loc::Unknown,
+        format!("no strike `{unknown}` was measured"),
+    )
+    .with_help(help))
 }
