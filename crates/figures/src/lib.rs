@@ -77,7 +77,7 @@ pub use decoupling::{
     DifferencePoint, FittedLine, LeftOut, SpeciesMeans, difference_svg, species_means_svg,
 };
 pub use kinematics::{KinematicsFigure, OVERLAY_GROUPS, rotation_svg, trace_svgs};
-pub use linkage::linkage_svg;
+pub use linkage::{linkage_svg, linkage_svg_mapped};
 pub use profiles::profile_svgs;
 pub use style::{
     DEFAULT_FONT_PT, FigureStyle, Length, lower_first, parse_length, quantity_axis_label,

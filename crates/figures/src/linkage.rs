@@ -44,10 +44,60 @@ pub fn linkage_svg(
     units: &str,
     style: &FigureStyle,
 ) -> Option<String> {
-    report
-        .drawing
-        .as_ref()
-        .map(|d| draw(d, (title, species), units, style))
+    linkage_svg_mapped(report, (title, species), units, style, &[])
+}
+
+/// [`linkage_svg`] of a specimen read through a landmark map: `file_landmarks` pairs each
+/// mechanism landmark (its name, or its number in the mechanism's table, as the map writes
+/// it) with the file's landmark (its number, or its own name). Each mapped point is labelled
+/// by the file's landmark with jawlink's role beside it ("12 (quadrate_articular)",
+/// "LJtip (lower_jaw_tip)"), so the drawing reads against the lab's own scheme; where the
+/// labels fall back to short ones, the file's numbers ("12", "12'"), keyed to the same text.
+pub fn linkage_svg_mapped(
+    report: &Report,
+    (title, species): (&str, Option<&str>),
+    units: &str,
+    style: &FigureStyle,
+    file_landmarks: &[(String, String)],
+) -> Option<String> {
+    let drawing = report.drawing.as_ref()?;
+    if file_landmarks.is_empty() {
+        return Some(draw(drawing, (title, species), units, style));
+    }
+    let mut mapped = drawing.clone();
+    for p in mapped
+        .initial
+        .points
+        .iter_mut()
+        .chain(mapped.last.points.iter_mut())
+    {
+        relabel(p, file_landmarks);
+    }
+    Some(draw(&mapped, (title, species), units, style))
+}
+
+/// A point labelled by the file's landmark: a number becomes the point's number and the
+/// role its name in parentheses; a name goes first, the role after it.
+fn relabel(p: &mut DrawnPoint, file_landmarks: &[(String, String)]) {
+    let own = p.number.map(|n| n.to_string());
+    let Some((_, file)) = file_landmarks.iter().find(|(mechanism, _)| {
+        let m = mechanism.trim();
+        m == p.name.as_ref() || own.as_deref() == Some(m)
+    }) else {
+        return;
+    };
+    let file = file.trim();
+    let role = p.name.to_string();
+    match file.parse::<u32>() {
+        Ok(n) => {
+            p.number = Some(n);
+            p.name = format!("({role})").into();
+        }
+        Err(_) => {
+            p.number = None;
+            p.name = format!("{file} ({role})").into();
+        }
+    }
 }
 
 /// One link or muscle as the legend and the lines draw it.
@@ -550,7 +600,11 @@ fn draw_axes(doc: &mut SvgDoc, layout: &Layout, units: &str) {
             );
         }
     }
-    doc.rect((fx, fy), (fw, fh), &[("fill", "none"), ("stroke", "#222")]);
+    doc.rect(
+        (fx, fy),
+        (fw, fh),
+        &[("fill", "none"), ("stroke", "#222"), ("class", "frame")],
+    );
     let unit = units.trim();
     let (x_label, y_label) = if unit.is_empty() {
         ("x".to_owned(), "y".to_owned())
@@ -943,6 +997,59 @@ mod tests {
                 last: frame(0.8),
             }),
             ..Report::default()
+        }
+    }
+
+    /// Issue 23 item 5: through a landmark map, points carry the file's numbers or names with
+    /// jawlink's role beside them; unmapped points keep jawlink's; at 85 mm the legend keeps
+    /// off the drawing's frame.
+    #[test]
+    fn mapped_points_are_labelled_by_the_files_landmarks() {
+        let map = [
+            ("a".to_owned(), "12".to_owned()),
+            ("2".to_owned(), "7".to_owned()),
+            ("c".to_owned(), "LJtip".to_owned()),
+        ];
+        for width in [None, Some("175mm"), Some("85mm")] {
+            let style = FigureStyle {
+                width: width.map(|w| crate::parse_length(w).unwrap()),
+                ..FigureStyle::default()
+            };
+            let svg =
+                linkage_svg_mapped(&report(), ("Four-bar", None), "mm", &style, &map).unwrap();
+            let doc = parse(&svg);
+            let t: Vec<String> = texts(&doc)
+                .iter()
+                .map(|s| s.split_whitespace().collect::<Vec<_>>().join(" "))
+                .collect();
+            let has = |want: &str| t.iter().any(|s| s == want);
+            // Full labels, or numbers keyed in the legend to the same text.
+            assert!(
+                has("12 (a)") || (has("12") && t.iter().any(|s| s.contains("12 (a)"))),
+                "{t:?}"
+            );
+            assert!(t.iter().any(|s| s.contains("7 (b)")), "{t:?}");
+            assert!(t.iter().any(|s| s.contains("LJtip (c)")), "{t:?}");
+            assert!(t.iter().any(|s| s.contains("4 d")) || has("4"), "{t:?}");
+            assert!(!t.iter().any(|s| s == "1 a"), "{t:?}");
+            let frame = elements(&doc, "rect", |n| n.attribute("class") == Some("frame"));
+            if let (Some(frame), Some(_)) = (frame.first(), width) {
+                let (l, top) = (attr(frame, "x"), attr(frame, "y"));
+                let r = (
+                    l,
+                    top,
+                    l + attr(frame, "width"),
+                    top + attr(frame, "height"),
+                );
+                for (text, b) in crate::test_support::text_boxes(&doc) {
+                    let legend = elements(&doc, "text", |n| {
+                        n.attribute("class") == Some("legend-entry")
+                    });
+                    if legend.iter().any(|n| n.text() == Some(text.as_str())) {
+                        assert_eq!(crate::labels::overlap(b, r), 0.0, "{text} on the frame");
+                    }
+                }
+            }
         }
     }
 

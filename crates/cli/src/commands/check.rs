@@ -94,7 +94,13 @@ fn write_svg(
     let units = set.header.units.as_deref().unwrap_or("");
     let title = format!("specimen {id} (initial), set {stem}");
     let species = set.header.species.as_deref();
-    let figure = figures::linkage_svg(&initial_only(report), &title, species, units, style);
+    let figure = figures::linkage_svg_mapped(
+        &initial_only(report),
+        (&title, species),
+        units,
+        style,
+        &super::run::file_landmarks(set),
+    );
     if let Some(svg) = figure {
         let name = figures::file_slug(&format!("check-{stem}-{id}"), "check");
         let name = names.claim(&name, ".svg");

@@ -205,7 +205,13 @@ pub fn write_figures(
         let drawn = figures::evenly_across_groups(&fig.groups, FIGURE_SPECIMENS);
         for (id, report) in drawn.iter().filter_map(|&i| fig.reports.get(i)) {
             let title = format!("specimen {id}, set {stem} ({})", set.mechanism().id());
-            let figure = figures::linkage_svg(report, &title, species, units, style);
+            let figure = figures::linkage_svg_mapped(
+                report,
+                (&title, species),
+                units,
+                style,
+                &file_landmarks(set),
+            );
             if let Some(svg) = figure {
                 let name = figures::file_slug(&format!("linkage-{stem}-{id}"), "linkage");
                 let name = names.claim(&name, ".svg");
@@ -214,6 +220,27 @@ pub fn write_figures(
         }
     }
     Ok(())
+}
+
+/// The file's landmark of each mapped landmark of the set's mechanism (`(mechanism landmark,
+/// file landmark)`, as the map writes them), for the linkage drawings; empty without a map.
+pub fn file_landmarks(set: &PreparedSet) -> Vec<(String, String)> {
+    let Some(map) = &set.header.map else {
+        return Vec::new();
+    };
+    let id = set.mechanism().id();
+    map.mechanisms
+        .iter()
+        .filter(|m| m.mechanism.value == id)
+        .flat_map(|m| &m.entries)
+        .map(|e| {
+            let file = match &e.file.value {
+                formats::set::FileLandmark::Number(n) => n.to_string(),
+                formats::set::FileLandmark::Name(name) => name.clone(),
+            };
+            (e.landmark.value.clone(), file)
+        })
+        .collect()
 }
 
 /// The width of the terminal stdout writes to, `None` when it is not a terminal.
