@@ -189,8 +189,8 @@ pub struct SurveyArgs {
     /// Also write survey.csv, decoupling.csv and survey.svg into this directory.
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Survey this summary key instead of every KT-like one (repeatable; the figure plots
-    /// the first), such as `--key closing_ma`.
+    /// Survey this summary key instead of every KT-like one (repeatable; the figure has
+    /// a panel per key), such as `--key closing_ma`.
     #[arg(long = "key", short = 'k', value_name = "KEY")]
     pub keys: Vec<String>,
     /// Group by this column of the inputs instead of species (repeatable: lake, site,
@@ -198,6 +198,10 @@ pub struct SurveyArgs {
     /// column's own name.
     #[arg(long = "by", value_name = "COLUMN")]
     pub by: Vec<String>,
+    /// The figure's order of groups: `mean` (the largest mean on top) or `first` (as they
+    /// first appear in the inputs); species always before groups that are not species.
+    #[arg(long, value_enum, default_value_t = SurveyOrderArg::Mean)]
+    pub order: SurveyOrderArg,
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,
@@ -402,6 +406,15 @@ pub struct KinematicsArgs {
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,
+}
+
+/// The order of the survey figure's groups.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SurveyOrderArg {
+    /// The largest mean on top.
+    Mean,
+    /// As the groups first appear in the inputs.
+    First,
 }
 
 /// The frame axis of the kinematics figures.

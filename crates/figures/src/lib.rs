@@ -84,7 +84,7 @@ pub use style::{
     text_width,
 };
 pub use subset::evenly_across_groups;
-pub use survey::{SurveyPoint, survey_svg, survey_svg_styled};
+pub use survey::{SurveyOrder, SurveyPoint, survey_svg, survey_svg_faceted, survey_svg_styled};
 
 #[cfg(test)]
 mod test_support;

@@ -103,7 +103,96 @@ pub fn survey_svg_styled(rows: &[SurveyPoint], group_title: &str, style: &Figure
     if rows.is_empty() {
         return message_svg(&title(&[], group_title), "no values to plot");
     }
-    render(&rows, group_title, style)
+    render(&rows, group_title, style, SurveyOrder::Mean)
+}
+
+/// How the survey orders its groups (species always before groups that are not species).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SurveyOrder {
+    /// The largest mean (of the first mechanism a group has) on top.
+    #[default]
+    Mean,
+    /// In the order the groups first appear in the rows (the `--by` column's order in the
+    /// files).
+    FirstAppearance,
+}
+
+/// The survey with one panel per quantity key (facets), stacked in the order the keys first
+/// appear, each with its own value axis, title and legend, the groups ordered by `order` in
+/// every panel. A single key gives exactly [`survey_svg_styled`]'s figure (with `order`).
+/// Panels take the style's width; a height asked for is ignored (each panel is as tall as
+/// its groups need).
+pub fn survey_svg_faceted(
+    rows: &[SurveyPoint],
+    group_title: &str,
+    style: &FigureStyle,
+    order: SurveyOrder,
+) -> String {
+    let rows: Vec<&SurveyPoint> = rows
+        .iter()
+        .filter(|r| r.values.iter().any(|v| drawable(*v)))
+        .collect();
+    if rows.is_empty() {
+        return message_svg(&title(&[], group_title), "no values to plot");
+    }
+    let keys = first_seen(rows.iter().map(|r| r.key.as_str()));
+    if keys.len() == 1 {
+        return render(&rows, group_title, style, order);
+    }
+    let panel_style = FigureStyle {
+        height: None,
+        ..style.clone()
+    };
+    let panels: Vec<String> = keys
+        .iter()
+        .map(|k| {
+            let of_key: Vec<&SurveyPoint> = rows.iter().copied().filter(|r| r.key == *k).collect();
+            render(&of_key, group_title, &panel_style, order)
+        })
+        .collect();
+    stack(&panels, style)
+}
+
+/// SVG documents stacked top to bottom in one, each moved down by the heights above it
+/// (`<g class="facet" transform="translate(0 y)">`).
+fn stack(panels: &[String], style: &FigureStyle) -> String {
+    let size = |svg: &str| -> (f64, f64) {
+        let view = svg
+            .split_once("viewBox=\"")
+            .and_then(|(_, rest)| rest.split_once('"'))
+            .map(|(v, _)| {
+                v.split_whitespace()
+                    .filter_map(|x| x.parse().ok())
+                    .collect::<Vec<f64>>()
+            })
+            .unwrap_or_default();
+        match view.as_slice() {
+            [_, _, w, h] => (*w, *h),
+            _ => (0.0, 0.0),
+        }
+    };
+    let width = panels.iter().map(|p| size(p).0).fold(0.0, f64::max);
+    let height: f64 = panels.iter().map(|p| size(p).1).sum();
+    let (sw, sh) = style.size_attrs(width, height);
+    let mut doc = SvgDoc::sized(width, height, (&sw, &sh));
+    let mut y = 0.0;
+    for (i, p) in panels.iter().enumerate() {
+        let body = p
+            .split_once('>')
+            .map(|(_, rest)| rest)
+            .and_then(|rest| rest.rsplit_once("</svg>"))
+            .map_or("", |(body, _)| body);
+        let at = format!("translate(0 {})", num(y));
+        doc.open_group(&[
+            ("class", "facet"),
+            ("data-facet", &i.to_string()),
+            ("transform", &at),
+        ]);
+        doc.raw(body);
+        doc.close_group();
+        y += size(p).1;
+    }
+    doc.finish()
 }
 
 fn first_seen<T: PartialEq>(items: impl IntoIterator<Item = T>) -> Vec<T> {
@@ -209,7 +298,12 @@ fn order_key(rows: &[&SurveyPoint], g: &Group, series: &[Series]) -> f64 {
         .map_or(f64::NEG_INFINITY, |m| m.mean)
 }
 
-fn render(rows: &[&SurveyPoint], group_title: &str, style: &FigureStyle) -> String {
+fn render(
+    rows: &[&SurveyPoint],
+    group_title: &str,
+    style: &FigureStyle,
+    by: SurveyOrder,
+) -> String {
     let f = style.font_px();
     let mut groups = groups(rows);
     let series = first_seen(rows.iter().map(|r| Series {
@@ -219,11 +313,14 @@ fn render(rows: &[&SurveyPoint], group_title: &str, style: &FigureStyle) -> Stri
     // Species first, then the other groups; within each, the largest mean on top.
     let keys: Vec<f64> = groups.iter().map(|g| order_key(rows, g, &series)).collect();
     let mut order: Vec<usize> = (0..groups.len()).collect();
-    order.sort_by(|&a, &b| {
-        (!groups[a].taxon)
-            .cmp(&!groups[b].taxon)
-            .then(keys[b].total_cmp(&keys[a]))
-    });
+    // (First appearance: `groups` is already in that order, species first.)
+    if by == SurveyOrder::Mean {
+        order.sort_by(|&a, &b| {
+            (!groups[a].taxon)
+                .cmp(&!groups[b].taxon)
+                .then(keys[b].total_cmp(&keys[a]))
+        });
+    }
     groups = order.iter().map(|&i| groups[i].clone()).collect();
     let value_keys = first_seen(series.iter().map(|s| s.key.as_str()));
     let x_label = match value_keys.as_slice() {
@@ -865,6 +962,74 @@ mod tests {
         // Without measurement SDs, no band and no legend entry for one.
         let svg = survey_svg(&rows());
         assert!(!svg.contains("measurement-sd") && !svg.contains("measurement SD"));
+    }
+
+    /// Issue 23 item 2: several keys give one panel per key, stacked, each with its own
+    /// axis; groups in order of first appearance when asked, else by mean; texts of the
+    /// stacked panels never overlap or leave the canvas.
+    #[test]
+    fn one_panel_per_key_and_groups_in_first_appearance_order() {
+        use crate::labels::overlap;
+        use crate::test_support::{outside_canvas, text_boxes};
+        let rows = vec![
+            row("Lake b", "oral", "kt", &[0.5, 0.6]),
+            row("Lake a", "oral", "kt", &[0.9, 1.0]),
+            row("Lake b", "oral", "closing_ma", &[0.2, 0.25]),
+            row("Lake a", "oral", "closing_ma", &[0.3]),
+        ];
+        for width in [None, Some("85mm"), Some("175mm")] {
+            let style = FigureStyle {
+                width: width.map(|w| crate::parse_length(w).unwrap()),
+                ..FigureStyle::default()
+            };
+            for (order, first) in [
+                (SurveyOrder::FirstAppearance, "Lake b"),
+                (SurveyOrder::Mean, "Lake a"),
+            ] {
+                let svg = survey_svg_faceted(&rows, "lake", &style, order);
+                let doc = parse(&svg);
+                let facets = elements(&doc, "g", |n| n.attribute("class") == Some("facet"));
+                assert_eq!(facets.len(), 2);
+                let labels: Vec<&str> = elements(&doc, "text", |n| {
+                    n.attribute("class") == Some("group-label")
+                })
+                .iter()
+                .filter_map(|n| n.text())
+                .collect();
+                assert_eq!(labels.len(), 4);
+                assert!(labels[0].starts_with(first), "{order:?} {labels:?}");
+                assert!(labels[2].starts_with(first), "{order:?} {labels:?}");
+                let t = texts(&doc);
+                assert!(
+                    t.contains(&"kt".to_owned()) && t.contains(&"closing_ma".to_owned()),
+                    "{t:?}"
+                );
+                let boxes = text_boxes(&doc);
+                for (i, (ta, a)) in boxes.iter().enumerate() {
+                    for (tb, b) in &boxes[i + 1..] {
+                        assert_eq!(overlap(*a, *b), 0.0, "{ta:?} on {tb:?}");
+                    }
+                }
+                assert!(
+                    outside_canvas(&doc).is_empty(),
+                    "{:?}",
+                    outside_canvas(&doc)
+                );
+                if let Some(w) = width {
+                    assert_eq!(doc.root_element().attribute("width"), Some(w));
+                }
+            }
+        }
+        // One key: the plain figure.
+        assert_eq!(
+            survey_svg_faceted(
+                &rows[..2],
+                "lake",
+                &FigureStyle::default(),
+                SurveyOrder::Mean
+            ),
+            survey_svg_styled(&rows[..2], "lake", &FigureStyle::default())
+        );
     }
 
     #[test]

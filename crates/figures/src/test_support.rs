@@ -111,7 +111,8 @@ pub(crate) fn text_boxes(doc: &Document) -> Vec<(String, super::labels::Rect)> {
                 .collect();
             let anchor = n.attribute("text-anchor").unwrap_or("start");
             let w = super::style::text_width(&text, font);
-            let (x, y) = (attr(n, "x"), attr(n, "y"));
+            let (dx, dy) = translation(n);
+            let (x, y) = (attr(n, "x") + dx, attr(n, "y") + dy);
             let b = if n
                 .attribute("transform")
                 .is_some_and(|t| t.contains("rotate(-90"))
@@ -128,6 +129,27 @@ pub(crate) fn text_boxes(doc: &Document) -> Vec<(String, super::labels::Rect)> {
             (text, b)
         })
         .collect()
+}
+
+/// The sum of the `translate(x y)` transforms of a node's ancestor groups (the stacked
+/// panels of a faceted figure).
+pub(crate) fn translation(n: &Node) -> (f64, f64) {
+    n.ancestors()
+        .skip(1)
+        .filter_map(|a| a.attribute("transform"))
+        .filter_map(|t| {
+            t.strip_prefix("translate(")?
+                .strip_suffix(')')
+                .map(str::to_owned)
+        })
+        .map(|t| {
+            let v: Vec<f64> = t.split([' ', ',']).filter_map(|x| x.parse().ok()).collect();
+            (
+                v.first().copied().unwrap_or(0.0),
+                v.get(1).copied().unwrap_or(0.0),
+            )
+        })
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y))
 }
 
 /// Texts whose box leaves the canvas (the viewBox), with their boxes.

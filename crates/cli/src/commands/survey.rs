@@ -19,7 +19,7 @@ use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
 use crate::writers::table::format_value;
 use crate::writers::{OutputFormat, csv_field, number};
-use figures::{FigureStyle, SurveyPoint, survey_svg_styled};
+use figures::{FigureStyle, SurveyOrder, SurveyPoint, survey_svg_faceted};
 use formats::Failure;
 use formats::SpecimenStream;
 
@@ -95,6 +95,10 @@ pub struct Survey {
     parts: BTreeMap<String, Vec<String>>,
     /// Each mechanism's headline aliases ([`Survey::note_aliases`]): key → alias.
     aliases: BTreeMap<String, BTreeMap<String, String>>,
+    /// Group labels in the order they first appear in the inputs.
+    seen: Vec<String>,
+    /// Index of each label in `seen`.
+    seen_at: BTreeMap<String, usize>,
 }
 
 /// Joins the values of several `--by` columns into one group label (`Lake A / female`).
@@ -259,6 +263,20 @@ impl Survey {
         self.keys.first().map_or("kt", String::as_str)
     }
 
+    /// The keys the figure plots, one panel each: every key asked for, else `kt`.
+    pub fn plotted_keys(&self) -> Vec<&str> {
+        if self.keys.is_empty() {
+            vec!["kt"]
+        } else {
+            self.keys.iter().map(String::as_str).collect()
+        }
+    }
+
+    /// Where group `label` first appeared among the inputs (`usize::MAX` for none).
+    pub fn first_appearance(&self, label: &str) -> usize {
+        self.seen_at.get(label).copied().unwrap_or(usize::MAX)
+    }
+
     /// Adds one specimen's surveyed values.
     pub fn add(
         &mut self,
@@ -266,6 +284,10 @@ impl Survey {
         mechanism: &str,
         summary: &[(linkage_core::mechanism::Key, f64)],
     ) {
+        if !self.seen_at.contains_key(species) {
+            self.seen_at.insert(species.to_owned(), self.seen.len());
+            self.seen.push(species.to_owned());
+        }
         let wanted: Vec<_> = summary
             .iter()
             .filter(|(k, _)| self.takes(mechanism, k))
@@ -539,33 +561,41 @@ pub fn axis_label(q: &Quantity) -> String {
 fn write_out(
     dir: &std::path::Path,
     survey: &Survey,
-    axis: Option<String>,
+    axes: &[(String, Option<String>)],
     measured: Option<&super::measurement_error::MeasurementErrors>,
-    style: &FigureStyle,
+    (style, order): (&FigureStyle, SurveyOrder),
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("survey.csv"), &groups_csv(survey))?;
     crate::atomic::write(dir.join("decoupling.csv"), &decoupling_csv(survey))?;
-    let points: Vec<SurveyPoint> = survey
-        .groups()
-        .into_iter()
-        .filter(|g| survey.is_of(g, survey.plotted_key()))
-        .map(|g| SurveyPoint {
-            species: g.species.clone(),
-            mechanism: g.mechanism.clone(),
-            key: survey.plotted_key().to_owned(),
-            axis_label: axis.clone(),
-            values: g.values.clone(),
-            // A `--by` group is its column's value; species groups name their sets.
-            sets: if survey.is_by_species() {
-                survey.sets_of(&g.species).to_vec()
-            } else {
-                Vec::new()
-            },
-            measurement_sd: measured.and_then(|m| m.of(g)).map(|(sd, _)| sd),
+    // Groups in the order they first appear (the figure orders them by mean unless asked
+    // for that order), one panel per plotted key.
+    let mut groups = survey.groups();
+    groups.sort_by_key(|g| survey.first_appearance(&g.species));
+    let points: Vec<SurveyPoint> = axes
+        .iter()
+        .flat_map(|(key, axis)| {
+            groups
+                .iter()
+                .filter(|g| survey.is_of(g, key))
+                .map(|g| SurveyPoint {
+                    species: g.species.clone(),
+                    mechanism: g.mechanism.clone(),
+                    key: key.clone(),
+                    axis_label: axis.clone(),
+                    values: g.values.clone(),
+                    // A `--by` group is its column's value; species groups name their sets.
+                    sets: if survey.is_by_species() {
+                        survey.sets_of(&g.species).to_vec()
+                    } else {
+                        Vec::new()
+                    },
+                    measurement_sd: measured.and_then(|m| m.of(g)).map(|(sd, _)| sd),
+                })
+                .collect::<Vec<_>>()
         })
         .collect();
-    let svg = survey_svg_styled(&points, &survey.column_label(), style);
+    let svg = survey_svg_faceted(&points, &survey.column_label(), style, order);
     crate::atomic::write(dir.join("survey.svg"), svg.as_bytes())
 }
 
@@ -720,21 +750,28 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         }
     }
     let mut survey = Survey::of_keys(args.keys.clone()).grouped_by(names);
-    // The plotted key's quantity: the first that has a table label, else the first.
-    let quantities: Vec<&Quantity> = loaded
-        .iter()
-        .filter_map(|(set, _)| {
-            set.mechanism()
-                .summary_quantities()
+    // Each plotted key's quantity: the first that has a table label, else the first.
+    let axes: Vec<(String, Option<String>)> = survey
+        .plotted_keys()
+        .into_iter()
+        .map(|key| {
+            let quantities: Vec<&Quantity> = loaded
                 .iter()
-                .find(|q| q.key == survey.plotted_key())
+                .filter_map(|(set, _)| {
+                    set.mechanism()
+                        .summary_quantities()
+                        .iter()
+                        .find(|q| q.key == key)
+                })
+                .collect();
+            let axis = quantities
+                .iter()
+                .find(|q| q.paper_label.is_some())
+                .or(quantities.first())
+                .map(|q| axis_label(q));
+            (key.to_owned(), axis)
         })
         .collect();
-    let axis = quantities
-        .iter()
-        .find(|q| q.paper_label.is_some())
-        .or(quantities.first())
-        .map(|q| axis_label(q));
     let extras = pipeline::Extras {
         errors: propagation.as_ref(),
         summary_only: true,
@@ -794,7 +831,12 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     }
     if let Some(dir) = &args.out {
         let errors = on.then_some(&measured);
-        if let Err(e) = write_out(dir, &survey, axis, errors, &args.figure.style()) {
+        let order = match args.order {
+            crate::cli::SurveyOrderArg::Mean => SurveyOrder::Mean,
+            crate::cli::SurveyOrderArg::First => SurveyOrder::FirstAppearance,
+        };
+        let style = args.figure.style();
+        if let Err(e) = write_out(dir, &survey, &axes, errors, (&style, order)) {
             ctx.output_error("writing the output directory", &e);
         }
         if on {

@@ -77,3 +77,65 @@ fn an_unknown_strike_lists_close_names() {
         "{err}"
     );
 }
+
+/// `survey --key a --key b` draws one panel per key; `--order first` is accepted.
+#[test]
+fn survey_figure_has_a_panel_per_key() {
+    let dir = tempfile::tempdir().unwrap();
+    // The Table 3 landmarks with a `specimen` header, fish 1-3 and 4-6 in two lakes.
+    let text = std::fs::read_to_string(
+        super::root().join("fixtures/reference/grubich-westneat-2006-landmarks.csv"),
+    )
+    .unwrap();
+    let mut csv = String::from("specimen,Lake,landmark,x,y\n");
+    for line in text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
+        let (fish, rest) = line.split_once(',').unwrap();
+        let lake = if fish.parse::<u32>().unwrap() <= 3 {
+            "b"
+        } else {
+            "a"
+        };
+        csv += &format!("{fish},{lake},{rest}\n");
+    }
+    let path = dir.path().join("lakes.csv");
+    std::fs::write(&path, csv).unwrap();
+    let out = dir.path().join("out");
+    let (code, _, err) = output(jawlink().args([
+        "survey",
+        path.to_str().unwrap(),
+        "--by",
+        "Lake",
+        "-m",
+        "pharyngeal",
+        "--key",
+        "kt",
+        "--key",
+        "eb4_rotation_deg",
+        "--order",
+        "first",
+        "--figure-width",
+        "85",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(code, Some(0), "{err}");
+    let svg = std::fs::read_to_string(out.join("survey.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let facets = doc
+        .descendants()
+        .filter(|n| n.attribute("class") == Some("facet"))
+        .count();
+    assert_eq!(facets, 2, "{svg}");
+    assert_eq!(doc.root_element().attribute("width"), Some("85mm"));
+    // First appearance: lake b (fish 1-3) before lake a in both panels.
+    let labels: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.attribute("class") == Some("group-label"))
+        .filter_map(|n| n.text())
+        .collect();
+    assert_eq!(labels, ["b", "a", "b", "a"]);
+}
