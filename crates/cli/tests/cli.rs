@@ -1626,6 +1626,8 @@ output_pivot = [4.000, 0.000]
                 let name = p.file_name().unwrap().to_string_lossy().into_owned();
                 (name, std::fs::read_to_string(&p).unwrap())
             })
+            // The species figures (the fit diagnostics name no species by rule).
+            .filter(|(name, _)| name != "contrasts.svg" && name != "residuals.svg")
             .collect();
         svgs.sort();
         (svgs, String::from_utf8_lossy(&out.stderr).into_owned())

@@ -46,7 +46,9 @@
 //! - [`species_means_svg`] and [`difference_svg`]: the decoupling figures of `jawlink decouple`
 //!   (species means of two quantities; the species difference against a covariate), for 6 to
 //!   1,000 species: the extremes, largest residuals and species asked for are named, placed
-//!   against a grid of obstacles (`labels::Obstacles`) in n log n.
+//!   against a grid of obstacles (`labels::Obstacles`) in n log n; [`contrasts_svg`] (the
+//!   independent contrasts' |standardized contrast| against its SD, Garland, Harvey & Ives
+//!   1992) and [`residuals_svg`] (residual against fitted value of each OLS and PGLS fit).
 //!
 //! Every figure is hand-written SVG: text goes into the SVG as `<text>` elements for the viewer
 //! to render, so nothing here reads a font. Colours are the Okabe-Ito palette with a dash
@@ -59,6 +61,7 @@
 mod bands;
 mod chart;
 mod decoupling;
+mod diagnostics;
 mod kinematics;
 mod labels;
 mod linkage;
@@ -76,6 +79,7 @@ pub use chart::file_slug;
 pub use decoupling::{
     DifferencePoint, FittedLine, LeftOut, SpeciesMeans, difference_svg, species_means_svg,
 };
+pub use diagnostics::{ContrastTrait, ResidualFit, contrasts_svg, residuals_svg};
 pub use kinematics::{KinematicsFigure, OVERLAY_GROUPS, rotation_svg, trace_svgs};
 pub use linkage::{linkage_svg, linkage_svg_mapped};
 pub use profiles::profile_svgs;

@@ -1077,6 +1077,9 @@ fn write_out(
     for (name, svg) in figures(d, labels, named, style) {
         crate::atomic::write(dir.join(name), svg.as_bytes())?;
     }
+    for (name, svg) in super::fit_figures::fit_figures(d, named, style) {
+        crate::atomic::write(dir.join(name), svg.as_bytes())?;
+    }
     Ok(())
 }
 

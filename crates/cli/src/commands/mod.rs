@@ -3,6 +3,7 @@
 pub mod check;
 pub mod decouple;
 pub mod digitizations;
+pub mod fit_figures;
 pub mod import;
 pub mod kinematics;
 pub mod measurement_error;

@@ -139,3 +139,50 @@ fn survey_figure_has_a_panel_per_key() {
         .collect();
     assert_eq!(labels, ["b", "a", "b", "a"]);
 }
+
+/// `decouple --out` with a tree adds the contrasts diagnostic and the residuals plot, one
+/// point per contrast and per species.
+#[test]
+fn decouple_writes_the_contrast_diagnostic_and_the_residuals() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets: Vec<String> = std::fs::read_dir(super::root().join("fixtures/decoupling"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| p.to_str().unwrap().to_owned())
+        .collect();
+    let (code, _, err) = output(jawlink().arg("decouple").args(&sets).args([
+        "--covariates",
+        "fixtures/decoupling/covariates.csv",
+        "--tree",
+        "fixtures/decoupling/tree.nwk",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]));
+    assert_eq!(code, Some(0), "{err}");
+    let points = |name: &str| {
+        let svg = std::fs::read_to_string(dir.path().join(name)).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let panels = doc
+            .descendants()
+            .filter(|n| n.attribute("class") == Some("panel"))
+            .count();
+        let points = doc
+            .descendants()
+            .filter(|n| n.attribute("class") == Some("point"))
+            .count();
+        (panels, points)
+    };
+    // Six species: five contrasts per trait; residuals of at most six species per fit (a
+    // species without a covariate value is left out of its fits).
+    let (panels, n) = points("contrasts.svg");
+    assert!(
+        panels >= 2 && n <= 5 * panels && n >= 3 * panels,
+        "{panels} {n}"
+    );
+    let (panels, n) = points("residuals.svg");
+    assert!(
+        panels >= 2 && n <= 6 * panels && n >= 4 * panels,
+        "{panels} {n}"
+    );
+}
