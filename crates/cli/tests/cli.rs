@@ -1421,12 +1421,19 @@ output_pivot = [4.000, 0.000]
         assert_eq!(
             names,
             [
+                "contrasts.svg",
                 "difference-vs-body_length_cm.svg",
                 "difference-vs-diet_breadth.svg",
+                "residuals.svg",
                 "species-means.svg"
             ]
         );
-        for (name, svg) in &svgs {
+        // The species figures (the fit diagnostics are tested in `study_figures`).
+        let svgs: Vec<&(String, String)> = svgs
+            .iter()
+            .filter(|(n, _)| n != "contrasts.svg" && n != "residuals.svg")
+            .collect();
+        for (name, svg) in svgs.iter().copied() {
             let doc = Document::parse(svg).unwrap();
             species_labels_keep_clear(name, &doc);
             let class_text = |class: &str| -> Vec<String> {

@@ -304,6 +304,7 @@ fn draw_panel(doc: &mut SvgDoc, p: &Panel, (l, t, w, h): (f64, f64, f64, f64), f
     }
     let font = f * 0.85;
     let mut obstacles = Obstacles::new(boxes, lines);
+    let mut placed: Vec<Rect> = Vec::new();
     doc.open_group(&[
         ("class", "names"),
         ("font-size", &num(font)),
@@ -320,9 +321,12 @@ fn draw_panel(doc: &mut SvgDoc, p: &Panel, (l, t, w, h): (f64, f64, f64, f64), f
             let (at, bx, _) = place(anchor, size, frame, &obstacles);
             (at, bx)
         });
-        if bx.0 < frame.0 || bx.2 > frame.2 || bx.1 < frame.1 || bx.3 > frame.3 {
+        // Never on another name, never outside the frame.
+        let off = bx.0 < frame.0 || bx.2 > frame.2 || bx.1 < frame.1 || bx.3 > frame.3;
+        if off || placed.iter().any(|b| crate::labels::overlap(*b, bx) > 0.0) {
             continue;
         }
+        placed.push(bx);
         obstacles.push_box(bx);
         doc.text(
             (at.x, at.y),

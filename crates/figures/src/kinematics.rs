@@ -568,7 +568,7 @@ fn render(chart: &Chart, style: &FigureStyle) -> String {
         .collect();
     let title_rows = titles.iter().map(Vec::len).max().unwrap_or(0);
     let title_h = if titled {
-        title_rows as f64 * title_font * 1.25 + f * 0.35
+        title_rows as f64 * title_font * 1.3 + f * 0.35
     } else {
         0.0
     };
@@ -737,7 +737,7 @@ fn panel_title(
 ) {
     let k = lines.len();
     for (i, line) in lines.iter().enumerate() {
-        let y = bottom - (k - 1 - i) as f64 * font * 1.25;
+        let y = bottom - (k - 1 - i) as f64 * font * 1.3;
         let runs: Vec<(&str, bool)> = line.iter().map(|(t, it)| (t.as_str(), *it)).collect();
         doc.text_runs(
             (x, y),

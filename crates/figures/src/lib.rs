@@ -91,4 +91,6 @@ pub use subset::evenly_across_groups;
 pub use survey::{SurveyOrder, SurveyPoint, survey_svg, survey_svg_faceted, survey_svg_styled};
 
 #[cfg(test)]
+mod legibility;
+#[cfg(test)]
 mod test_support;

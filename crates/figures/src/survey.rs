@@ -433,7 +433,12 @@ fn render(
                 colour: MEASUREMENT_INK,
                 opacity: 0.55,
             },
-            "mean ± measurement SD (digitization error)".to_owned(),
+            // The long wording where it fits on the legend's row.
+            if text_width("mean ± measurement SD (digitization error)", f) + f * 2.2 <= inner {
+                "mean ± measurement SD (digitization error)".to_owned()
+            } else {
+                "mean ± measurement SD".to_owned()
+            },
         ));
     }
     let title_text = title(rows, group_title);

@@ -1,0 +1,240 @@
+//! Issue 23 item 6 for the figure kinds added with it (kinematics traces and rotations per
+//! group, the faceted survey, the contrasts diagnostic and the residuals): at 85 mm, 175 mm
+//! and the default width, with 1, 6 and 60 groups, every figure parses, no two text boxes
+//! (from the font size and string length) overlap, none leaves the canvas, none crosses a
+//! plotted line (means, strikes, model and fit lines, whiskers), and nothing is NaN.
+
+use crate::labels::{Rect, crosses, overlap};
+use crate::test_support::{outside_canvas, parse, text_boxes, translation};
+use crate::{
+    ContrastTrait, FigureStyle, FrameAxis, KinematicsFigure, ResidualFit, SurveyOrder, SurveyPoint,
+    contrasts_svg, residuals_svg, rotation_svg, survey_svg_faceted, trace_svgs,
+};
+use kinematics::StrikeKinematics;
+use kinematics::in_vivo::{InVivoFourBar, LinkRigidity};
+use kinematics::measure::Series;
+use kinematics::scheme::{KtLink, Unit};
+use linkage_core::fourbar::Link;
+
+/// Classes of the plotted lines text must not cross.
+const PLOTTED: &[&str] = &[
+    "mean",
+    "strike",
+    "reference",
+    "model",
+    "fit-line",
+    "zero-line",
+    "whisker",
+    "mean-bar",
+];
+
+/// Every legibility rule on one figure; `what` names it in failures.
+fn check(svg: &str, what: &str) {
+    assert!(!svg.contains("NaN") && !svg.contains("inf"), "{what}: NaN");
+    let doc = parse(svg);
+    let boxes = text_boxes(&doc);
+    for (i, (ta, a)) in boxes.iter().enumerate() {
+        for (tb, b) in &boxes[i + 1..] {
+            assert_eq!(overlap(*a, *b), 0.0, "{what}: {ta:?} {a:?} on {tb:?} {b:?}");
+        }
+    }
+    let out = outside_canvas(&doc);
+    assert!(out.is_empty(), "{what}: outside the canvas: {out:?}");
+    // Plotted lines as segments, in the canvas' coordinates.
+    let mut segments: Vec<((f64, f64), (f64, f64))> = Vec::new();
+    for n in doc
+        .descendants()
+        .filter(|n| n.attribute("class").is_some_and(|c| PLOTTED.contains(&c)))
+    {
+        let (dx, dy) = translation(&n);
+        let shift = |(x, y): (f64, f64)| (x + dx, y + dy);
+        if n.has_tag_name("polyline") {
+            let p = crate::test_support::points(&n);
+            segments.extend(p.windows(2).map(|w| (shift(w[0]), shift(w[1]))));
+        } else if n.has_tag_name("line") {
+            let v = |k: &str| crate::test_support::attr(&n, k);
+            segments.push((shift((v("x1"), v("y1"))), shift((v("x2"), v("y2")))));
+        }
+    }
+    for (text, b) in &boxes {
+        // The box shrunk a little: a line that grazes a descender's allowance is no crossing.
+        let inner: Rect = (b.0 + 0.5, b.1 + 0.5, b.2 - 0.5, b.3 - 0.5);
+        if let Some(s) = segments.iter().find(|s| crosses(**s, inner)) {
+            panic!("{what}: {text:?} {b:?} crosses a plotted line {s:?}");
+        }
+    }
+}
+
+fn styles() -> Vec<(&'static str, FigureStyle)> {
+    let at = |w: &str| FigureStyle {
+        width: Some(crate::parse_length(w).unwrap()),
+        ..FigureStyle::default()
+    };
+    vec![
+        ("default", FigureStyle::default()),
+        ("175mm", at("175mm")),
+        ("85mm", at("85mm")),
+    ]
+}
+
+/// A strike of `frames` frames with a gape and both rotations of a four-bar.
+fn strike(id: &str, k: usize, frames: i64) -> StrikeKinematics {
+    let f: Vec<i64> = (0..frames).collect();
+    let phase = |i: i64| (i as f64 / (frames - 1) as f64 * std::f64::consts::PI).sin();
+    let scale = 1.0 + (k % 9) as f64 * 0.05;
+    let gape: Vec<Option<f64>> = f
+        .iter()
+        .map(|&i| Some(20.0 + 40.0 * scale * phase(i)))
+        .collect();
+    let input: Vec<Option<f64>> = f.iter().map(|&i| Some(0.4 * scale * phase(i))).collect();
+    let output: Vec<Option<f64>> = input.iter().map(|v| v.map(|v| -0.8 * v)).collect();
+    let rigid = |link| LinkRigidity {
+        link,
+        mean: Some(1.0),
+        cv: Some(0.01),
+        frames: frames as usize,
+    };
+    StrikeKinematics {
+        id: id.to_owned(),
+        series: vec![
+            Series::new("gape", Unit::Length, gape, &f),
+            Series::new("input_rotation", Unit::Angle, input, &f),
+            Series::new("coupler_rotation", Unit::Angle, output, &f),
+        ],
+        frames: f,
+        ratios: Vec::new(),
+        four_bar: Some(InVivoFourBar {
+            mode: None,
+            kt_link: KtLink::Coupler,
+            rigidity: [Link::Ground, Link::Input, Link::Coupler, Link::Output].map(rigid),
+            kt_range: Some(0.8),
+            kt_slope: Some(0.8),
+            opening_end_frame: Some(frames / 2),
+            opening_frames: (frames / 2) as usize,
+            opening_input_rotation: Some(0.4 * scale),
+            model_output_rotation: Some(-0.3 * scale),
+            model_kt: Some(0.75),
+        }),
+        warnings: Vec::new(),
+    }
+}
+
+#[test]
+fn kinematics_figures_read_at_every_width_and_group_count() {
+    for groups in [1usize, 6, 60] {
+        let per = 3;
+        let owned: Vec<StrikeKinematics> = (0..groups * per)
+            .map(|i| strike(&format!("strike_{i}"), i, 8 + (i % 4) as i64))
+            .collect();
+        let strikes: Vec<&StrikeKinematics> = owned.iter().collect();
+        let names: Vec<String> = (0..groups)
+            .map(|g| {
+                [
+                    "Lepomis gibbosus",
+                    "Oxycheilinus digramma",
+                    "Lake Little Quarry site 4",
+                ][g % 3]
+                    .to_owned()
+                    + &format!(" {g}")
+            })
+            .collect();
+        let labels: Vec<&str> = (0..groups * per).map(|i| names[i / per].as_str()).collect();
+        let drawn = [0, groups * per - 1];
+        for axis in [FrameAxis::Normalized, FrameAxis::Frames] {
+            let fig = KinematicsFigure {
+                groups: &labels,
+                group_title: "species",
+                strikes: &drawn,
+                axis,
+                units: "mm",
+            };
+            for (w, style) in styles() {
+                let what = format!("{groups} groups, {axis:?}, {w}");
+                for (name, svg) in trace_svgs(&strikes, &fig, &style) {
+                    check(&svg, &format!("{name}: {what}"));
+                }
+                let (name, svg) = rotation_svg(&strikes, &fig, &style).expect("rotations");
+                check(&svg, &format!("{name}: {what}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn faceted_surveys_read_at_every_width_and_group_count() {
+    for groups in [1usize, 6, 60] {
+        let rows: Vec<SurveyPoint> = (0..groups)
+            .flat_map(|g| {
+                ["kt", "closing_ma"].map(|key| SurveyPoint {
+                    species: format!("Lake {g} {}", ["north", "Loch Ness basin", "x"][g % 3]),
+                    mechanism: "oral".into(),
+                    key: key.into(),
+                    axis_label: None,
+                    values: vec![0.5 + 0.01 * g as f64, 0.55, 0.6],
+                    sets: Vec::new(),
+                    measurement_sd: Some(0.01),
+                })
+            })
+            .collect();
+        for (w, style) in styles() {
+            for order in [SurveyOrder::Mean, SurveyOrder::FirstAppearance] {
+                let svg = survey_svg_faceted(&rows, "lake", &style, order);
+                check(&svg, &format!("survey: {groups} groups, {w}, {order:?}"));
+            }
+        }
+    }
+}
+
+/// The fit diagnostics at 6, 150 and 1,000 species (species play the groups' part).
+#[test]
+fn fit_diagnostics_read_at_every_width_and_size() {
+    for n in [6usize, 150, 1000] {
+        let contrasts: Vec<(f64, f64)> = (0..n - 1)
+            .map(|i| ((i as f64 * 0.37).sin(), 0.2 + (i % 11) as f64 * 0.13))
+            .collect();
+        let traits = vec![
+            ContrastTrait {
+                label: "oral:kt".into(),
+                fit: "pharyngeal:kt ~ oral:kt".into(),
+                contrasts: contrasts.clone(),
+                check: Some((-0.2, -0.1, 0.01)),
+            },
+            ContrastTrait {
+                label: "difference".into(),
+                fit: "difference ~ body_length".into(),
+                contrasts,
+                check: None,
+            },
+        ];
+        let points: Vec<(String, f64, f64)> = (0..n)
+            .map(|i| {
+                (
+                    format!("Genus{:03} species{i:04}", i % 97),
+                    0.3 + i as f64 * 1e-4,
+                    ((i * 7919) % 101) as f64 / 100.0 - 0.5,
+                )
+            })
+            .collect();
+        let fits = vec![
+            ResidualFit {
+                fit: "difference ~ body_length, OLS".into(),
+                points: points.clone(),
+            },
+            ResidualFit {
+                fit: "difference ~ body_length, PGLS (Brownian motion)".into(),
+                points,
+            },
+        ];
+        let asked = ["Genus005 species0005".to_owned()];
+        for (w, style) in styles() {
+            check(
+                &contrasts_svg(&traits, &style),
+                &format!("contrasts: {n}, {w}"),
+            );
+            check(
+                &residuals_svg(&fits, &asked, &style),
+                &format!("residuals: {n}, {w}"),
+            );
+        }
+    }
+}
