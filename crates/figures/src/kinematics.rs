@@ -556,13 +556,22 @@ fn render(chart: &Chart, style: &FigureStyle) -> String {
     let rows = count.div_ceil(cols);
     let panel_w = (room - gap * (cols - 1) as f64) / cols as f64;
     let title_font = f * 0.85;
+    let names: Vec<&str> = chart
+        .panels
+        .iter()
+        .filter_map(|p| p.title.as_ref().map(|(n, _)| n.as_str()))
+        .collect();
     let titles: Vec<Vec<Vec<(String, bool)>>> = chart
         .panels
         .iter()
         .map(|p| {
             p.title
                 .as_ref()
-                .map(|(name, n)| title_lines(name, *n, panel_w, title_font))
+                .map(|(name, n)| {
+                    // "L. insidiator" unless another group abbreviates alike.
+                    let short = distinct_short(name, &names);
+                    title_lines(name, &short, *n, panel_w, title_font)
+                })
                 .unwrap_or_default()
         })
         .collect();
@@ -696,29 +705,39 @@ fn padded_or_unit(e: Option<(f64, f64)>) -> (f64, f64) {
     e.map_or((0.0, 1.0), |(a, b)| padded(a, b))
 }
 
-/// A group's name shortened for a panel: a species' genus to its initial ("T. bergylta").
-fn short_name(name: &str) -> String {
+/// A group's name shortened for a panel: a species' genus to its first `k` letters
+/// ("T. bergylta", "Th. digramma").
+fn short_name(name: &str, k: usize) -> String {
     match name.split_once(' ') {
-        Some((genus, rest)) if is_taxon(name) && !genus.is_empty() => {
-            let initial: String = genus.chars().take(1).collect();
+        Some((genus, rest)) if is_taxon(name) && genus.chars().count() > k => {
+            let initial: String = genus.chars().take(k).collect();
             format!("{initial}. {rest}")
         }
         _ => name.to_owned(),
     }
 }
 
+/// `name` shortened as little as keeps it apart from every other of `names`: the genus's
+/// initial, else its first two, three ... letters, else the whole name.
+fn distinct_short(name: &str, names: &[&str]) -> String {
+    (1..=name.chars().count())
+        .map(|k| (k, short_name(name, k)))
+        .find(|(k, s)| !names.iter().any(|o| *o != name && short_name(o, *k) == *s))
+        .map_or_else(|| name.to_owned(), |(_, s)| s)
+}
+
 /// The lines of a panel's title at `font` in `w`: "name (n = k)" on one line when it fits
-/// (the species' genus abbreviated if needed), else the name (cut at a word) over "n = k".
+/// (else as `short`, the genus abbreviated), else the name (cut at a word) over "n = k".
 /// Each line is runs of `(text, italic)`.
-fn title_lines(name: &str, n: usize, w: f64, font: f64) -> Vec<Vec<(String, bool)>> {
+fn title_lines(name: &str, short: &str, n: usize, w: f64, font: f64) -> Vec<Vec<(String, bool)>> {
     let italic = is_taxon(name);
     let count = format!("n = {n}");
-    for candidate in [name.to_owned(), short_name(name)] {
+    let short = short.to_owned();
+    for candidate in [name.to_owned(), short.clone()] {
         if text_width(&format!("{candidate} ({count})"), font) <= w {
             return vec![vec![(candidate, italic), (format!(" ({count})"), false)]];
         }
     }
-    let short = short_name(name);
     let named = if text_width(&short, font) <= w {
         short
     } else {
@@ -1016,6 +1035,20 @@ mod tests {
             )
             .is_none()
         );
+    }
+
+    #[test]
+    fn species_are_abbreviated_only_as_far_as_they_stay_apart() {
+        let names = [
+            "Thalassoma digramma",
+            "Tautoga digramma",
+            "Lepomis gibbosus",
+            "lake 1",
+        ];
+        assert_eq!(distinct_short(names[0], &names), "Th. digramma");
+        assert_eq!(distinct_short(names[1], &names), "Ta. digramma");
+        assert_eq!(distinct_short(names[2], &names), "L. gibbosus");
+        assert_eq!(distinct_short(names[3], &names), "lake 1");
     }
 
     /// The figures are as wide as asked (they ignored `--figure-width` before).
