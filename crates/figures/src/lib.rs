@@ -34,7 +34,9 @@
 //! - [`profile_svgs`]: mean ± SD motion profiles of a specimen set, one file per step
 //!   quantity, named `profiles-<set>-<key>.svg` (a name already taken gets `-2`, `-3`).
 //! - [`survey_svg`], [`survey_svg_styled`]: KT by group and mechanism, one row per group
-//!   (2 to 60 of them), with the measurement SD beside the between-specimen SD when given.
+//!   (2 to 60 of them), with the measurement SD beside the between-specimen SD when given;
+//!   [`survey_svg_faceted`]: one such panel per key, groups by mean or first appearance
+//!   ([`SurveyOrder`]).
 //! - [`trace_svgs`], [`rotation_svg`]: `jawlink kinematics`' series against a frame axis
 //!   ([`FrameAxis`]: normalized time or frames since the first), and the KT link's rotation
 //!   against the input's: per group the mean and ± 1 SD across all its strikes (one panel up
