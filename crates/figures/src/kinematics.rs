@@ -481,13 +481,7 @@ pub fn rotation_svg(
         .any(|c| c.role == Role::Model);
     let chart = Chart {
         title: format!("{link} against input rotation"),
-        subtitle: subtitle(
-            with,
-            groups.len(),
-            fig,
-            &drawn,
-            &format!(" of both rotations"),
-        ),
+        subtitle: subtitle(with, groups.len(), fig, &drawn, " of both rotations"),
         x_label: "input rotation (deg)".to_owned(),
         y_label: format!("{link} rotation (deg)"),
         legend: legend(&panels, has_model),
