@@ -189,8 +189,8 @@ pub struct SurveyArgs {
     /// Also write survey.csv, decoupling.csv and survey.svg into this directory.
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Survey this summary key instead of every KT-like one (repeatable; the figure plots
-    /// the first), such as `--key closing_ma`.
+    /// Survey this summary key instead of every KT-like one (repeatable; the figure has
+    /// a panel per key), such as `--key closing_ma`.
     #[arg(long = "key", short = 'k', value_name = "KEY")]
     pub keys: Vec<String>,
     /// Group by this column of the inputs instead of species (repeatable: lake, site,
@@ -198,6 +198,10 @@ pub struct SurveyArgs {
     /// column's own name.
     #[arg(long = "by", value_name = "COLUMN")]
     pub by: Vec<String>,
+    /// The figure's order of groups: `mean` (the largest mean on top) or `first` (as they
+    /// first appear in the inputs); species always before groups that are not species.
+    #[arg(long, value_enum, default_value_t = SurveyOrderArg::Mean)]
+    pub order: SurveyOrderArg,
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,
@@ -391,4 +395,42 @@ pub struct KinematicsArgs {
     /// Strike windows: windows fewer than N frames apart are joined.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub window_min_gap: usize,
+    /// Figures: also draw these strikes one by one (comma-separated or repeated strike
+    /// names, as in the `strike` column) on top of their group's mean and band.
+    #[arg(long, value_name = "STRIKE", value_delimiter = ',')]
+    pub strikes: Vec<String>,
+    /// Figures: the frame axis of the traces, `normalized` (0 at a strike's first frame, 1
+    /// at its last) or `frames` (frames since its first).
+    #[arg(long, value_enum, default_value_t = FrameAxisArg::Normalized)]
+    pub frame_axis: FrameAxisArg,
+    /// Figure size and font.
+    #[command(flatten)]
+    pub figure: FigureArgs,
+}
+
+/// The order of the survey figure's groups.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SurveyOrderArg {
+    /// The largest mean on top.
+    Mean,
+    /// As the groups first appear in the inputs.
+    First,
+}
+
+/// The frame axis of the kinematics figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FrameAxisArg {
+    /// 0 at a strike's first frame, 1 at its last.
+    Normalized,
+    /// Frames since the strike's first frame.
+    Frames,
+}
+
+impl From<FrameAxisArg> for figures::FrameAxis {
+    fn from(a: FrameAxisArg) -> Self {
+        match a {
+            FrameAxisArg::Normalized => Self::Normalized,
+            FrameAxisArg::Frames => Self::Frames,
+        }
+    }
 }

@@ -16,6 +16,7 @@ mod linkages;
 mod mechanism_tables;
 mod paper_tables;
 mod set_input;
+mod study_figures;
 mod tired_files;
 mod tps_records;
 mod wide_tables;
@@ -1456,12 +1457,19 @@ output_pivot = [4.000, 0.000]
         assert_eq!(
             names,
             [
+                "contrasts.svg",
                 "difference-vs-body_length_cm.svg",
                 "difference-vs-diet_breadth.svg",
+                "residuals.svg",
                 "species-means.svg"
             ]
         );
-        for (name, svg) in &svgs {
+        // The species figures (the fit diagnostics are tested in `study_figures`).
+        let svgs: Vec<&(String, String)> = svgs
+            .iter()
+            .filter(|(n, _)| n != "contrasts.svg" && n != "residuals.svg")
+            .collect();
+        for (name, svg) in svgs.iter().copied() {
             let doc = Document::parse(svg).unwrap();
             species_labels_keep_clear(name, &doc);
             let class_text = |class: &str| -> Vec<String> {
@@ -1661,6 +1669,8 @@ output_pivot = [4.000, 0.000]
                 let name = p.file_name().unwrap().to_string_lossy().into_owned();
                 (name, std::fs::read_to_string(&p).unwrap())
             })
+            // The species figures (the fit diagnostics name no species by rule).
+            .filter(|(name, _)| name != "contrasts.svg" && name != "residuals.svg")
             .collect();
         svgs.sort();
         (svgs, String::from_utf8_lossy(&out.stderr).into_owned())
