@@ -69,6 +69,28 @@ fn output(cmd: &mut Command) -> (Option<i32>, String, String) {
     )
 }
 
+/// A CSV (a summary table) as one map per row, column name to cell (shared by the test
+/// modules).
+fn csv_rows(csv: &str) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_reader(csv.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    reader
+        .records()
+        .map(|r| {
+            header
+                .iter()
+                .cloned()
+                .zip(r.unwrap().iter().map(str::to_owned))
+                .collect()
+        })
+        .collect()
+}
+
 /// Files of a fixtures directory with this extension, sorted, relative to the root.
 fn fixtures(dir: &str, ext: &str) -> Vec<String> {
     let mut out: Vec<String> = std::fs::read_dir(root().join(dir))

@@ -494,7 +494,7 @@ impl UserFourBar {
         let description = match d.text("description")? {
             Some(text) => format!("{name}: {text}"),
             None => format!(
-                "{name}: joints {} in loop order; input {}, coupler {}, output {}, fixed link {}; opening {}; driver {driver}. Declared in the set's [linkage] table (docs/oral-hyoid.md).",
+                "{name}: joints {} in loop order; input {}, coupler {}, output {}, fixed link {}; opening {}; driver {driver}. Declared in a [linkage] table, a set's or a --linkage file's (docs/oral-hyoid.md).",
                 joints.join(", "),
                 links[0],
                 links[1],

@@ -65,23 +65,9 @@ fn mixed() -> String {
 
 /// A CSV as rows of column name to cell, keyed by (mechanism, specimen).
 fn by_specimen(csv: &str) -> BTreeMap<(String, String), BTreeMap<String, String>> {
-    let mut reader = csv::Reader::from_reader(csv.as_bytes());
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    reader
-        .records()
-        .map(|r| {
-            let row: BTreeMap<String, String> = header
-                .iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(str::to_owned))
-                .collect();
-            ((row["mechanism"].clone(), row["specimen"].clone()), row)
-        })
+    super::csv_rows(csv)
+        .into_iter()
+        .map(|row| ((row["mechanism"].clone(), row["specimen"].clone()), row))
         .collect()
 }
 

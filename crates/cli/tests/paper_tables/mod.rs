@@ -13,24 +13,14 @@ const WIDE_MAP: &str = "fixtures/maps/stickleback-lateral-25.toml";
 
 /// A CSV's header and its rows as column → cell maps.
 fn rows(csv: &str) -> (Vec<String>, Vec<BTreeMap<String, String>>) {
-    let mut reader = csv::Reader::from_reader(csv.as_bytes());
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
+    let header = csv
+        .lines()
+        .next()
+        .unwrap_or("")
+        .split(',')
         .map(str::to_owned)
         .collect();
-    let rows = reader
-        .records()
-        .map(|r| {
-            header
-                .iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(str::to_owned))
-                .collect()
-        })
-        .collect();
-    (header, rows)
+    (header, super::csv_rows(csv))
 }
 
 /// The caliper table's own rows, `FishEc` → (Fixed, Input, Coupler, Output, Diagonal).

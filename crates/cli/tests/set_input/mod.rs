@@ -3,28 +3,8 @@
 
 use std::collections::BTreeMap;
 
+use super::csv_rows as table;
 use super::{jawlink, output, root};
-
-/// A summary CSV as one map per row, column name to cell.
-fn table(csv: &str) -> Vec<BTreeMap<String, String>> {
-    let mut reader = csv::Reader::from_reader(csv.as_bytes());
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    reader
-        .records()
-        .map(|r| {
-            header
-                .iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(str::to_owned))
-                .collect()
-        })
-        .collect()
-}
 
 /// `run -f csv` of `args`, which must succeed.
 fn summary(args: &[&str]) -> Vec<BTreeMap<String, String>> {

@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 
+use super::csv_rows as table;
 use super::{jawlink, root};
 
 const WIDE: &str = "fixtures/csv/stickleback-lateral-25.csv";
@@ -22,27 +23,6 @@ fn run(cmd: &mut std::process::Command) -> (Option<i32>, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         joined.split_whitespace().collect::<Vec<_>>().join(" "),
     )
-}
-
-/// A summary CSV as one map per row, column name to cell.
-fn table(csv: &str) -> Vec<BTreeMap<String, String>> {
-    let mut reader = csv::Reader::from_reader(csv.as_bytes());
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    reader
-        .records()
-        .map(|r| {
-            header
-                .iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(str::to_owned))
-                .collect()
-        })
-        .collect()
 }
 
 /// The row of `specimen` and `mechanism`.
