@@ -2336,13 +2336,22 @@ mod decouple {
             "log L at λ = 0",
         );
         assert!((num(l, "aic") - num(o, "aic") - 2.0).abs() < 1e-3);
+        // Its profile interval spans [0, 1]: ℓ(1), PGLS-BM's, is within χ²₁(0.95)/2 of the top.
+        assert!(2.0 * (num(l, "log_likelihood") - num(g, "log_likelihood")) < 3.8415);
+        let interval = &l["lambda_interval"];
+        assert_eq!(
+            (interval["low"].as_f64(), interval["high"].as_f64()),
+            (Some(0.0), Some(1.0))
+        );
+        assert_eq!(interval["low_clipped"], true);
+        assert_eq!(interval["high_clipped"], true);
         // The files: the earlier columns in their places, the new ones after `note`.
         let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
         let regressions = read("regressions.csv");
         assert!(regressions.starts_with(
-            "response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note,intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p\n"
+            "response,predictor,method,n,slope,slope_se,t,df,p,intercept,lambda,log_likelihood,note,intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p,lambda_ci_low,lambda_ci_high\n"
         ));
-        let width = 23;
+        let width = 25;
         assert!(
             regressions.lines().all(|l| l.split(',').count() == width),
             "{regressions}"
@@ -2372,12 +2381,17 @@ mod decouple {
     ///   n <- length(y); a <- sum(iC %*% y) / sum(iC); r <- y - a
     ///   rss <- as.numeric(t(r) %*% iC %*% r)
     ///   -0.5 * (n * log(2 * pi * rss / n) + n + as.numeric(determinant(Cl)$modulus)) }
-    /// optimize(ll, c(0, 1), y = d, maximum = TRUE)  # λ 1 (the bound), ℓ 2.9197637283058
-    /// ll(0, d)                                      # 2.65546778567426
-    /// pchisq(2 * (2.9197637283058 - 2.65546778567426), 1, lower.tail = FALSE)  # 0.467199462438171
+    /// # the tree is ultrametric: λ runs to max(C) / max(C[upper.tri(C)]) = 80 / 60 = 4/3
+    /// maxl <- max(C) / max(C[upper.tri(C)])
+    /// o <- optimize(ll, c(0, maxl), y = d, maximum = TRUE)  # λ 1.26503445465604,
+    ///                                                       # ℓ 3.14882850731083
+    /// phylosig(t6, d, method = "lambda", test = TRUE)  # the same λ and ℓ, P 0.320545004739056
+    /// ll(0, d); ll(1, d)                        # 2.65546778567426, 2.9197637283058
+    /// pchisq(2 * (o$objective - ll(1, d)), 1, lower.tail = FALSE)  # 0.49849942647228
+    /// # the 95 % profile interval: ℓ(0) is within χ²₁(0.95)/2 of the top (clipped at 0); above
+    /// f <- function(l) 2 * (o$objective - ll(l, d)) - qchisq(0.95, 1)
+    /// uniroot(f, c(o$maximum, maxl * (1 - 1e-9)), tol = 1e-12)$root  # 1.32846066294943
     /// ```
-    ///
-    /// (phytools' own λ search runs to max(C)/max(C[upper.tri(C)]) > 1; jawlink's stops at 1.)
     #[test]
     fn signal_on_the_fixture_matches_r() {
         let dir = tempfile::tempdir().unwrap();
@@ -2420,26 +2434,32 @@ mod decouple {
             (p * 200.0 - (p * 200.0).round()).abs() < 1e-9 && p >= 0.005,
             "{p}"
         );
-        close(&d["lambda"]["lambda"], 1.0);
-        close(&d["lambda"]["log_likelihood"], 2.919_763_728_305_8);
+        close(&d["lambda"]["lambda"], 1.265_034_454_656_04);
+        close(&d["lambda"]["log_likelihood"], 3.148_828_507_310_83);
         close(
             &d["lambda"]["log_likelihood_lambda_0"],
             2.655_467_785_674_26,
         );
         close(&d["lambda"]["log_likelihood_lambda_1"], 2.919_763_728_305_8);
-        close(&d["lambda"]["p_lambda_0"], 0.467_199_462_438_171);
-        close(&d["lambda"]["p_lambda_1"], 1.0);
+        close(&d["lambda"]["p_lambda_0"], 0.320_545_004_739_056);
+        close(&d["lambda"]["p_lambda_1"], 0.498_499_426_472_28);
+        let interval = &d["lambda"]["interval"];
+        assert_eq!(interval["low"], 0.0);
+        assert_eq!(interval["low_clipped"], true);
+        close(&interval["high"], 1.328_460_662_949_43);
+        assert_eq!(interval["high_clipped"], false);
+        close(&interval["upper_bound"], 4.0 / 3.0);
         // Another seed, other permutations: K is the same.
         let other = tempfile::tempdir().unwrap();
         let w = run("2", other.path());
         assert_eq!(w["signal"][2]["k"]["k"], d["k"]["k"]);
         let csv = std::fs::read_to_string(dir.path().join("signal.csv")).unwrap();
-        assert!(csv.starts_with("quantity,n,k,k_p,permutations,lambda,log_likelihood,log_likelihood_lambda_0,log_likelihood_lambda_1,p_lambda_0,p_lambda_1,note\n"));
+        assert!(csv.starts_with("quantity,n,k,k_p,permutations,lambda,log_likelihood,log_likelihood_lambda_0,log_likelihood_lambda_1,p_lambda_0,p_lambda_1,note,lambda_ci_low,lambda_ci_high,lambda_max\n"));
         assert_eq!(csv.lines().count(), 4);
         assert!(
             csv.lines()
                 .skip(1)
-                .all(|l| l.split(',').count() == 12 && l.contains(",199,"))
+                .all(|l| l.split(',').count() == 15 && l.contains(",199,"))
         );
         // Without a tree there is no signal (and no signal.csv).
         let none = tempfile::tempdir().unwrap();

@@ -1,7 +1,12 @@
 //! PGLS under Brownian motion for 1,000 species (goal ≤ 0.5 s): the covariance matrix of a
-//! pseudo-random binary tree (not ultrametric), then the Cholesky solve.
+//! pseudo-random binary tree (not ultrametric), then the Cholesky solve. PGLS with Pagel's λ
+//! by maximum likelihood on the tree itself, every likelihood in linear time by the
+//! three-point algorithm (issue 22: 1,000 species ≤ 0.1 s, 10,000 ≤ 2 s), its profile
+//! interval included; and Pagel's λ of one trait (the signal) the same way.
 
-use comparative::regression::pgls;
+use comparative::regression::{pgls, pgls_lambda_tree};
+use comparative::signal::pagel_lambda_tree;
+use comparative::three_point::PhyloCovariance;
 use comparative::tree::Tree;
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -26,6 +31,41 @@ fn tree_text(n: usize) -> String {
     format!("{};", clades[0])
 }
 
+/// (tree, tips, x, y) of `n` species.
+fn data(n: usize) -> (Tree, Vec<usize>, Vec<f64>, Vec<f64>) {
+    let tree = Tree::parse(&tree_text(n)).unwrap();
+    let names: Vec<String> = (0..n).map(|i| format!("s{i}")).collect();
+    let tips = tree.match_species(&names).unwrap();
+    let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+    let y: Vec<f64> = x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| 0.5 * v + (i as f64).cos())
+        .collect();
+    (tree, tips, x, y)
+}
+
+fn lambda(c: &mut Criterion) {
+    for n in [1000, 10_000] {
+        let (tree, tips, x, y) = data(n);
+        c.bench_function(&format!("pgls_lambda_ml_{n}_species_three_point"), |b| {
+            b.iter(|| {
+                let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+                pgls_lambda_tree(&pc, &x, &y).unwrap()
+            })
+        });
+        c.bench_function(
+            &format!("pagel_lambda_signal_{n}_species_three_point"),
+            |b| {
+                b.iter(|| {
+                    let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+                    pagel_lambda_tree(&pc, &y).unwrap()
+                })
+            },
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let n = 1000;
     let tree = Tree::parse(&tree_text(n)).unwrap();
@@ -45,5 +85,5 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, lambda);
 criterion_main!(benches);

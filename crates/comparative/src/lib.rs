@@ -9,6 +9,7 @@ pub mod regression;
 pub mod repeatability;
 pub mod sensitivity;
 pub mod signal;
+pub mod three_point;
 pub mod tree;
 pub mod ttest;
 pub mod uncertainty;

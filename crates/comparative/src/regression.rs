@@ -6,10 +6,10 @@
 //! log-likelihood and AIC, and the ML residual variance (under PGLS the Brownian rate σ²).
 //! Formulas: `docs/decoupling.md`.
 
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Mat, Par, Side};
-use statrs::distribution::{ContinuousCDF, StudentsT};
+use faer::Mat;
+use statrs::distribution::{ChiSquared, ContinuousCDF, StudentsT};
 
+use crate::three_point::{Gram, PhyloCovariance, dense_gram};
 use crate::tree::Tree;
 
 /// Why a regression cannot be fitted.
@@ -123,6 +123,25 @@ pub struct Fit {
     /// the λ-transformed tree for PGLS-λ); for OLS the residual variance; absent for
     /// contrasts.
     pub sigma2: Option<f64>,
+    /// For [`Method::PglsLambda`], the 95 % profile-likelihood interval of λ.
+    pub lambda_interval: Option<ProfileInterval>,
+}
+
+/// A 95 % profile-likelihood interval of λ: the λ on each side of λ̂ where
+/// 2(ℓ(λ̂) − ℓ(λ)) reaches χ²₁(0.95) = 3.8415, or the end of the search range where the
+/// likelihood does not fall that far inside it (`*_clipped`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileInterval {
+    /// Lower end.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+    /// The lower end is the search range's lower end (0), not a crossing.
+    pub low_clipped: bool,
+    /// The upper end is the search range's upper end, not a crossing.
+    pub high_clipped: bool,
+    /// The search range's upper end.
+    pub upper_bound: f64,
 }
 
 impl Fit {
@@ -204,6 +223,7 @@ pub fn ols(x: &[f64], y: &[f64]) -> Result<Fit, RegressionError> {
         intercept_se: Some((s2 * (1.0 / nf + mx * mx / sxx)).sqrt()),
         r_squared: r_squared(rss, tss),
         sigma2: Some(rss / nf),
+        lambda_interval: None,
     })
 }
 
@@ -341,6 +361,7 @@ pub fn pic(tree: &Tree, tips: &[usize], x: &[f64], y: &[f64]) -> Result<Fit, Reg
         intercept_se: None,
         r_squared: r_squared(rss, syy),
         sigma2: None,
+        lambda_interval: None,
     })
 }
 
@@ -399,27 +420,29 @@ fn gls(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Gls, RegressionError> {
             want: n,
         });
     }
-    let llt = v
-        .llt(Side::Lower)
-        .map_err(|_| RegressionError::NotPositiveDefinite)?;
-    let l = llt.L();
-    let mut rhs = Mat::<f64>::from_fn(n, 3, |i, j| match j {
-        0 => 1.0,
-        1 => x[i],
-        _ => y[i],
-    });
-    solve_lower_triangular_in_place(l, rhs.as_mut(), Par::Seq);
-    // Whitened OLS on the columns (1, x, y) -> (u, w, z).
-    let (mut uu, mut uw, mut ww, mut uz, mut wz, mut zz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..n {
-        let (u, w, z) = (rhs[(i, 0)], rhs[(i, 1)], rhs[(i, 2)]);
-        uu += u * u;
-        uw += u * w;
-        ww += w * w;
-        uz += u * z;
-        wz += w * z;
-        zz += z * z;
-    }
+    let one = vec![1.0; n];
+    gls_from_gram(n, &dense_gram(v, &[&one, x, y])?)
+}
+
+/// [`gls`] with the covariance of a tree, after Pagel's λ transform and with known tip
+/// variances `extra`, in linear time (the three-point algorithm).
+fn tree_gls(
+    pc: &PhyloCovariance,
+    lambda: f64,
+    extra: Option<&[f64]>,
+    x: &[f64],
+    y: &[f64],
+) -> Result<Gls, RegressionError> {
+    let n = check(x, y)?;
+    let one = vec![1.0; n];
+    gls_from_gram(n, &pc.gram(lambda, extra, &[&one, x, y])?)
+}
+
+/// The GLS numbers from the Gram matrix of the whitened columns (1, x, y) -> (u, w, z) and
+/// ln det V.
+fn gls_from_gram(n: usize, g: &Gram) -> Result<Gls, RegressionError> {
+    let (uu, uw, ww) = (g.at(0, 0), g.at(0, 1), g.at(1, 1));
+    let (uz, wz, zz) = (g.at(0, 2), g.at(1, 2), g.at(2, 2));
     let det = uu * ww - uw * uw;
     if det <= f64::EPSILON * uu * ww || !det.is_finite() {
         return Err(RegressionError::ConstantPredictor);
@@ -427,8 +450,7 @@ fn gls(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Gls, RegressionError> {
     let intercept = (ww * uz - uw * wz) / det;
     let slope = (uu * wz - uw * uz) / det;
     let rss = (zz - intercept * uz - slope * wz).max(0.0);
-    let log_det: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
-    let log_likelihood = normal_log_likelihood(n as f64, rss, log_det).unwrap_or(f64::INFINITY);
+    let log_likelihood = normal_log_likelihood(n as f64, rss, g.log_det).unwrap_or(f64::INFINITY);
     let df = n - 2;
     let s2 = rss / df as f64;
     // The intercept-only model's RSS about the GLS mean uz/uu.
@@ -473,6 +495,7 @@ impl Gls {
             intercept_se: Some(self.intercept_se),
             r_squared: self.r_squared,
             sigma2: Some(self.sigma2),
+            lambda_interval: None,
         }
     }
 }
@@ -504,11 +527,94 @@ pub fn pgls_lambda(v: &Mat<f64>, x: &[f64], y: &[f64]) -> Result<Fit, Regression
     Ok(gls(&lambda_transform(v, lambda), x, y)?.fit(Method::PglsLambda, x.len(), lambda))
 }
 
+/// [`pgls`] on the covariance of a tree (pruned to the species, `pc`), in linear time by the
+/// three-point algorithm ([`crate::three_point`]); equal to the dense fit.
+pub fn pgls_tree(pc: &PhyloCovariance, x: &[f64], y: &[f64]) -> Result<Fit, RegressionError> {
+    Ok(tree_gls(pc, 1.0, None, x, y)?.fit(Method::PglsBrownian, x.len(), 1.0))
+}
+
+/// [`pgls_lambda`] on the covariance of a tree, each likelihood in linear time by the
+/// three-point algorithm, with λ in [0, 1] (the range of `caper::pgls` and `phylolm`) and
+/// its 95 % profile-likelihood interval ([`ProfileInterval`]); the same λ̂ and fit as the
+/// dense search.
+pub fn pgls_lambda_tree(
+    pc: &PhyloCovariance,
+    x: &[f64],
+    y: &[f64],
+) -> Result<Fit, RegressionError> {
+    check(x, y)?;
+    let eval = |lambda: f64| -> Result<f64, RegressionError> {
+        Ok(tree_gls(pc, lambda, None, x, y)?.log_likelihood)
+    };
+    let (lambda, top) = maximize_on_unit(eval)?;
+    let mut fit = tree_gls(pc, lambda, None, x, y)?.fit(Method::PglsLambda, x.len(), lambda);
+    fit.lambda_interval = Some(profile_interval(eval, lambda, top, 1.0)?);
+    Ok(fit)
+}
+
+/// χ²₁(0.95) / 2: how far the log-likelihood falls at the ends of a 95 % profile interval.
+pub(crate) fn half_chi2_95() -> f64 {
+    ChiSquared::new(1.0).map_or(1.920_729_410_347_062, |c| c.inverse_cdf(0.95) / 2.0)
+}
+
+/// The 95 % profile-likelihood interval of a parameter in [0, `hi`] with maximum `top` at
+/// `best`: on each side, the end of the range if ℓ stays above `top` − χ²₁(0.95)/2 there,
+/// else the crossing nearest the end found by bisection to 10⁻¹⁰ between `best` and it.
+pub(crate) fn profile_interval<E>(
+    eval: impl Fn(f64) -> Result<f64, E>,
+    best: f64,
+    top: f64,
+    hi: f64,
+) -> Result<ProfileInterval, E> {
+    let target = top - half_chi2_95();
+    let side = |end: f64| -> Result<(f64, bool), E> {
+        let at_end = eval(end)?;
+        // A bound where the covariance is singular (λ_max above 1) has no likelihood of its
+        // own (−∞): the likelihood just inside it decides.
+        let at_end = if at_end == f64::NEG_INFINITY && end > 1.0 {
+            eval(end * (1.0 - 1e-9))?
+        } else {
+            at_end
+        };
+        if at_end >= target {
+            return Ok((end, true));
+        }
+        // ℓ(inside) ≥ target > ℓ(outside).
+        let (mut inside, mut outside) = (best, end);
+        while (outside - inside).abs() > 1e-10 {
+            let mid = 0.5 * (inside + outside);
+            if eval(mid)? >= target {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        Ok((0.5 * (inside + outside), false))
+    };
+    let (low, low_clipped) = side(0.0)?;
+    let (high, high_clipped) = side(hi)?;
+    Ok(ProfileInterval {
+        low,
+        high,
+        low_clipped,
+        high_clipped,
+        upper_bound: hi,
+    })
+}
+
 /// The maximum of `eval` over [0, 1] as (argument, value): a grid of 21 values, then
 /// golden-section search to 10⁻⁵ around the best of them (the grid value if the search ends
 /// lower). Used for Pagel's λ.
 pub(crate) fn maximize_on_unit<E>(eval: impl Fn(f64) -> Result<f64, E>) -> Result<(f64, f64), E> {
-    let grid: Vec<f64> = (0..=20).map(|i| i as f64 / 20.0).collect();
+    maximize_on(eval, 1.0)
+}
+
+/// [`maximize_on_unit`] over [0, `hi`]: the grid of 21 values spans [0, `hi`].
+pub(crate) fn maximize_on<E>(
+    eval: impl Fn(f64) -> Result<f64, E>,
+    hi: f64,
+) -> Result<(f64, f64), E> {
+    let grid: Vec<f64> = (0..=20).map(|i| hi * i as f64 / 20.0).collect();
     let mut best = (0usize, f64::NEG_INFINITY);
     for (i, &l) in grid.iter().enumerate() {
         let ll = eval(l)?;

@@ -9,7 +9,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
-use crate::regression::{RegressionError, lambda_transform, maximize_on_unit};
+use crate::regression::{
+    ProfileInterval, RegressionError, lambda_transform, maximize_on, profile_interval,
+};
+use crate::three_point::{Gram, PhyloCovariance, dense_gram};
 
 /// Blomberg's K of a trait with its permutation test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,7 +30,7 @@ pub struct BlombergK {
 /// Pagel's λ of a trait with its likelihood-ratio tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PagelLambda {
-    /// λ̂ in [0, 1] by maximum likelihood (intercept-only GLS with V_λ).
+    /// λ̂ in [0, λ_max] by maximum likelihood (intercept-only GLS with V_λ).
     pub lambda: f64,
     /// The maximized log-likelihood ℓ(λ̂).
     pub log_likelihood: f64,
@@ -39,6 +42,9 @@ pub struct PagelLambda {
     pub p_0: f64,
     /// p of 2(ℓ(λ̂) − ℓ(1)) against χ² with 1 df.
     pub p_1: f64,
+    /// The 95 % profile-likelihood interval of λ, within the search range [0,
+    /// [`ProfileInterval::upper_bound`]].
+    pub interval: ProfileInterval,
 }
 
 /// The whitened intercept column u = L⁻¹1 and the Cholesky factor of `v`.
@@ -148,23 +154,64 @@ pub fn blomberg_k(
 /// −½[n(ln(2π·RSS/n) + 1) + ln det V], RSS about the GLS mean.
 pub fn intercept_log_likelihood(v: &Mat<f64>, y: &[f64]) -> Result<f64, RegressionError> {
     let n = check(y)?;
-    let (l, u) = whiten(v, n)?;
-    let mut z = Mat::<f64>::from_fn(n, 1, |i, _| y[i]);
-    solve_lower_triangular_in_place(l.as_ref(), z.as_mut(), Par::Seq);
-    let uu: f64 = u.iter().map(|a| a * a).sum();
-    let uz: f64 = (0..n).map(|i| u[i] * z[(i, 0)]).sum();
-    let zz: f64 = (0..n).map(|i| z[(i, 0)].powi(2)).sum();
+    if v.nrows() != n || v.ncols() != n {
+        return Err(RegressionError::Mismatch {
+            what: "covariance rows",
+            got: v.nrows(),
+            want: n,
+        });
+    }
+    let one = vec![1.0; n];
+    intercept_from_gram(n, &dense_gram(v, &[&one, y])?)
+}
+
+/// [`intercept_log_likelihood`] on a tree's covariance after Pagel's `lambda` transform, in
+/// linear time ([`crate::three_point`]).
+pub fn intercept_log_likelihood_tree(
+    pc: &PhyloCovariance,
+    lambda: f64,
+    y: &[f64],
+) -> Result<f64, RegressionError> {
+    let n = check(y)?;
+    let one = vec![1.0; n];
+    intercept_from_gram(n, &pc.gram(lambda, None, &[&one, y])?)
+}
+
+/// The intercept-only log-likelihood from the Gram matrix of (1, y).
+fn intercept_from_gram(n: usize, g: &Gram) -> Result<f64, RegressionError> {
+    let (uu, uz, zz) = (g.at(0, 0), g.at(0, 1), g.at(1, 1));
     let rss = zz - uz * uz / uu;
     let nf = n as f64;
-    let log_det: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
     if rss <= 0.0 {
         return Err(RegressionError::ConstantPredictor);
     }
-    Ok(-0.5 * (nf * ((2.0 * std::f64::consts::PI * rss / nf).ln() + 1.0) + log_det))
+    Ok(-0.5 * (nf * ((2.0 * std::f64::consts::PI * rss / nf).ln() + 1.0) + g.log_det))
 }
 
-/// Pagel's λ of `y` on the tree covariance `v` by maximum likelihood over [0, 1], with the
-/// likelihood-ratio tests against 0 and 1 (χ² with 1 df; `phytools::phylosig(method =
+/// The largest admissible λ for the covariance `v`, as `phytools::phylosig` bounds it: on an
+/// ultrametric tree (equal variances within √ε) the largest variance over the largest
+/// covariance (beyond it a tip branch would be negative), else 1.
+pub fn lambda_max(v: &Mat<f64>) -> f64 {
+    let n = v.nrows();
+    let diag = (0..n).map(|i| v[(i, i)]);
+    let (lo, hi) = diag.fold((f64::INFINITY, 0.0f64), |(lo, hi), d| {
+        (lo.min(d), hi.max(d))
+    });
+    if !(hi > 0.0 && (hi - lo) / hi < 1.49e-8) {
+        return 1.0;
+    }
+    let mut off = 0.0f64;
+    for j in 0..n {
+        for i in j + 1..n {
+            off = off.max(v[(i, j)]);
+        }
+    }
+    if off > 0.0 { (hi / off).max(1.0) } else { 1.0 }
+}
+
+/// Pagel's λ of `y` on the tree covariance `v` by maximum likelihood over [0, λ_max]
+/// ([`lambda_max`]: 1, or more on an ultrametric tree, as `phytools::phylosig`), with the
+/// likelihood-ratio tests against 0 and 1 and the 95 % profile-likelihood interval (χ² with 1 df; `phytools::phylosig(method =
 /// "lambda", test = TRUE)` gives the one against 0).
 ///
 /// ```
@@ -173,12 +220,37 @@ pub fn intercept_log_likelihood(v: &Mat<f64>, y: &[f64]) -> Result<f64, Regressi
 /// let t = Tree::parse("(((a:1,b:1):2,c:3):1,(d:2,e:2):2);").unwrap();
 /// let v = t.covariance(&t.match_species(&["a", "b", "c", "d", "e"]).unwrap());
 /// let l = pagel_lambda(&v, &[1.0, 1.2, 2.0, 5.0, 5.5]).unwrap();
-/// assert!((0.0..=1.0).contains(&l.lambda));
+/// // Ultrametric (every tip at depth 4), the deepest internal node at depth 3: λ ≤ 4/3.
+/// assert!((l.interval.upper_bound - 4.0 / 3.0).abs() < 1e-12);
+/// assert!((0.0..=4.0 / 3.0).contains(&l.lambda));
 /// assert!(l.log_likelihood >= l.log_likelihood_0 && l.log_likelihood >= l.log_likelihood_1);
+/// assert!(l.interval.low <= l.lambda && l.lambda <= l.interval.high);
 /// ```
 pub fn pagel_lambda(v: &Mat<f64>, y: &[f64]) -> Result<PagelLambda, RegressionError> {
     let eval = |lambda: f64| intercept_log_likelihood(&lambda_transform(v, lambda), y);
-    let (found, best) = maximize_on_unit(eval)?;
+    pagel_search(eval, lambda_max(v))
+}
+
+/// [`pagel_lambda`] on the covariance of a tree (pruned to the species), each likelihood in
+/// linear time ([`crate::three_point`]); λ up to [`PhyloCovariance::lambda_max`].
+pub fn pagel_lambda_tree(pc: &PhyloCovariance, y: &[f64]) -> Result<PagelLambda, RegressionError> {
+    check(y)?;
+    let eval = |lambda: f64| intercept_log_likelihood_tree(pc, lambda, y);
+    pagel_search(eval, pc.lambda_max())
+}
+
+/// λ̂ over [0, `hi`] with its tests and profile interval, from the log-likelihood `eval`.
+/// Beyond 1 a covariance that is no longer positive definite (λ at `hi`, where the deepest
+/// tips meet) has likelihood 0.
+fn pagel_search(
+    eval: impl Fn(f64) -> Result<f64, RegressionError>,
+    hi: f64,
+) -> Result<PagelLambda, RegressionError> {
+    let eval = |lambda: f64| match eval(lambda) {
+        Err(RegressionError::NotPositiveDefinite) if lambda > 1.0 => Ok(f64::NEG_INFINITY),
+        other => other,
+    };
+    let (found, best) = maximize_on(eval, hi)?;
     let (l0, l1) = (eval(0.0)?, eval(1.0)?);
     // The search is to 10⁻⁵: an end can be a hair higher than the optimum found.
     let (lambda, top) = [(found, best), (0.0, l0), (1.0, l1)]
@@ -189,6 +261,7 @@ pub fn pagel_lambda(v: &Mat<f64>, y: &[f64]) -> Result<PagelLambda, RegressionEr
         let lr = (2.0 * (top - ll)).max(0.0);
         (1.0 - chi.cdf(lr)).clamp(0.0, 1.0)
     };
+    let interval = profile_interval(eval, lambda, top, hi)?;
     Ok(PagelLambda {
         lambda,
         log_likelihood: top,
@@ -196,5 +269,6 @@ pub fn pagel_lambda(v: &Mat<f64>, y: &[f64]) -> Result<PagelLambda, RegressionEr
         log_likelihood_1: l1,
         p_0: p(l0),
         p_1: p(l1),
+        interval,
     })
 }

@@ -570,3 +570,194 @@ mod signal {
         assert_relative_eq!(l.p_1, 1.0, epsilon = 1e-9);
     }
 }
+
+/// Issue 22, speed: the three-point algorithm gives the dense Cholesky fit's numbers.
+mod three_point {
+    use comparative::regression::{
+        lambda_transform, pgls, pgls_lambda, pgls_lambda_tree, pgls_tree,
+    };
+    use comparative::signal::{
+        intercept_log_likelihood, lambda_max, pagel_lambda, pagel_lambda_tree,
+    };
+    use comparative::three_point::{PhyloCovariance, dense_gram};
+    use comparative::tree::Tree;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A random rooted tree of `n` tips `t0…`: clades joined two at a time (three at a time
+    /// one join in five when `polytomies`), ultrametric (heights) or with random lengths.
+    pub fn random_tree(
+        n: usize,
+        ultrametric: bool,
+        polytomies: bool,
+        rng: &mut ChaCha8Rng,
+    ) -> String {
+        let mut clades: Vec<(String, f64)> = (0..n).map(|i| (format!("t{i}"), 0.0)).collect();
+        while clades.len() > 1 {
+            let k = if polytomies && clades.len() > 2 && rng.random_range(0..5) == 0 {
+                3
+            } else {
+                2
+            };
+            let mut picked = Vec::new();
+            for _ in 0..k {
+                let i = rng.random_range(0..clades.len());
+                picked.push(clades.swap_remove(i));
+            }
+            let h = picked.iter().map(|c| c.1).fold(0.0, f64::max) + rng.random_range(0.05..2.0);
+            let parts: Vec<String> = picked
+                .iter()
+                .map(|(s, ch)| {
+                    let len = if ultrametric {
+                        h - ch
+                    } else {
+                        rng.random_range(0.05..3.0)
+                    };
+                    format!("{s}:{len}")
+                })
+                .collect();
+            clades.push((format!("({})", parts.join(",")), h));
+        }
+        format!("{};", clades[0].0)
+    }
+
+    fn setup(seed: u64, ultrametric: bool) -> (Tree, Vec<usize>, Vec<f64>, Vec<f64>, ChaCha8Rng) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = rng.random_range(3..40);
+        let tree = Tree::parse(&random_tree(n, ultrametric, seed % 3 == 0, &mut rng)).unwrap();
+        let names: Vec<String> = (0..n).map(|i| format!("t{i}")).collect();
+        let tips = tree.match_species(&names).unwrap();
+        let x: Vec<f64> = (0..n).map(|_| rng.random_range(-5.0..5.0)).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| 0.3 * v + rng.random_range(-2.0..2.0))
+            .collect();
+        (tree, tips, x, y, rng)
+    }
+
+    fn close(a: f64, b: f64, what: &str) {
+        assert!(
+            (a - b).abs() <= 1e-9 * a.abs().max(1.0),
+            "{what}: {a} vs {b}"
+        );
+    }
+
+    #[test]
+    fn gram_and_log_det_equal_the_cholesky_ones() {
+        for seed in 0..60 {
+            let (tree, tips, x, y, mut rng) = setup(seed, seed % 2 == 0);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            let n = x.len();
+            let one = vec![1.0; n];
+            let lambda = rng.random_range(0.0..1.0);
+            let extra: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
+            for extra in [None, Some(extra.as_slice())] {
+                let g = pc.gram(lambda, extra, &[&one, &x, &y]).unwrap();
+                let d = dense_gram(&pc.dense(lambda, extra), &[&one, &x, &y]).unwrap();
+                close(g.log_det, d.log_det, "log det");
+                for (a, b) in g.m.iter().zip(&d.m) {
+                    close(*a, *b, "gram");
+                }
+            }
+            // The dense λ transform of the matrix is the tree's.
+            let v = lambda_transform(&tree.covariance(&tips), lambda);
+            let w = pc.dense(lambda, None);
+            for i in 0..n {
+                for j in 0..n {
+                    close(v[(i, j)], w[(i, j)], "transform");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pgls_fits_equal_the_dense_ones() {
+        for seed in 0..40 {
+            let (tree, tips, x, y, _) = setup(seed, seed % 2 == 1);
+            let v = tree.covariance(&tips);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            let (a, b) = (pgls_tree(&pc, &x, &y).unwrap(), pgls(&v, &x, &y).unwrap());
+            close(a.slope, b.slope, "slope");
+            close(a.se, b.se, "se");
+            close(
+                a.log_likelihood.unwrap(),
+                b.log_likelihood.unwrap(),
+                "logLik",
+            );
+            let (a, b) = (
+                pgls_lambda_tree(&pc, &x, &y).unwrap(),
+                pgls_lambda(&v, &x, &y).unwrap(),
+            );
+            close(a.lambda.unwrap(), b.lambda.unwrap(), "lambda");
+            for (p, q) in [
+                (a.slope, b.slope),
+                (a.se, b.se),
+                (a.intercept.unwrap(), b.intercept.unwrap()),
+                (a.log_likelihood.unwrap(), b.log_likelihood.unwrap()),
+                (a.sigma2.unwrap(), b.sigma2.unwrap()),
+            ] {
+                close(p, q, "lambda fit");
+            }
+        }
+    }
+
+    #[test]
+    fn pagel_lambda_equals_the_dense_search_and_may_pass_1_on_ultrametric_trees() {
+        let mut above_one = 0;
+        for seed in 0..40 {
+            let (tree, tips, _, y, _) = setup(seed, seed % 2 == 0);
+            let v = tree.covariance(&tips);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            close(pc.lambda_max(), lambda_max(&v), "lambda max");
+            assert_eq!(pc.lambda_max() > 1.0, seed % 2 == 0 && pc.is_ultrametric());
+            let (a, b) = (
+                pagel_lambda_tree(&pc, &y).unwrap(),
+                pagel_lambda(&v, &y).unwrap(),
+            );
+            close(a.lambda, b.lambda, "lambda");
+            close(a.log_likelihood, b.log_likelihood, "logLik");
+            close(a.log_likelihood_0, b.log_likelihood_0, "logLik 0");
+            close(a.log_likelihood_1, b.log_likelihood_1, "logLik 1");
+            close(a.interval.low, b.interval.low, "low");
+            close(a.interval.high, b.interval.high, "high");
+            assert!(a.lambda <= a.interval.upper_bound);
+            above_one += usize::from(a.interval.high > 1.0);
+        }
+        assert!(above_one > 0, "no interval passes 1");
+    }
+
+    /// The ends of the profile interval, checked with the dense likelihood: where the
+    /// interval does not stop at a bound, 2(ℓ(λ̂) − ℓ(end)) = χ²₁(0.95) = 3.841459.
+    #[test]
+    fn profile_interval_ends_are_where_the_likelihood_falls_by_the_chi_square_quantile() {
+        let mut crossings = 0;
+        for seed in 0..30 {
+            let (tree, tips, _, y, _) = setup(seed, false);
+            let v = tree.covariance(&tips);
+            let l = pagel_lambda(&v, &y).unwrap();
+            let ll =
+                |lambda: f64| intercept_log_likelihood(&lambda_transform(&v, lambda), &y).unwrap();
+            let i = l.interval;
+            assert!(
+                i.low <= l.lambda && l.lambda <= i.high,
+                "{i:?} {}",
+                l.lambda
+            );
+            for (end, clipped, bound) in [
+                (i.low, i.low_clipped, 0.0),
+                (i.high, i.high_clipped, i.upper_bound),
+            ] {
+                if clipped {
+                    assert_eq!(end, bound);
+                    assert!(2.0 * (l.log_likelihood - ll(end)) <= 3.841_458_820_694_124 + 1e-9);
+                } else {
+                    crossings += 1;
+                    assert!(
+                        (2.0 * (l.log_likelihood - ll(end)) - 3.841_458_820_694_124).abs() < 1e-6
+                    );
+                }
+            }
+        }
+        assert!(crossings > 5, "{crossings}");
+    }
+}

@@ -15,6 +15,7 @@ use comparative::decoupling::{
     Bootstrap, Comparison, IntervalMethod, Test, adjust_across_species, compare,
 };
 use comparative::regression::{self, Fit, Method};
+use comparative::three_point::PhyloCovariance;
 use comparative::tree::{Tree, TreeError, match_name};
 use serde_json::json;
 
@@ -426,15 +427,20 @@ fn fit_all(
                         .map_err(|e| e.to_string()),
                 ));
             }
-            let v = pruned.covariance(&tips);
+            // The covariance kept as the tree: every likelihood in linear time.
+            let pc = PhyloCovariance::new(&pruned, &tips);
             out.push(row(
                 Method::PglsBrownian,
-                regression::pgls(&v, &x, &y).map_err(|e| e.to_string()),
+                pc.as_ref()
+                    .map_err(|e| e.to_string())
+                    .and_then(|pc| regression::pgls_tree(pc, &x, &y).map_err(|e| e.to_string())),
             ));
             if lambda {
                 out.push(row(
                     Method::PglsLambda,
-                    regression::pgls_lambda(&v, &x, &y).map_err(|e| e.to_string()),
+                    pc.as_ref().map_err(|e| e.to_string()).and_then(|pc| {
+                        regression::pgls_lambda_tree(pc, &x, &y).map_err(|e| e.to_string())
+                    }),
                 ));
             }
         }
@@ -713,6 +719,7 @@ pub fn table(d: &Decoupling) -> String {
             }
         }
     }
+    s.push_str(&model_output::lambda_block(d));
     s.push_str(&model_output::contrast_block(d));
     s.push_str(&signal_output::signal_block(d));
     if !d.excluded.is_empty() {

@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 
 use comparative::contrast_check::{self, ContrastCheck};
-use comparative::regression::{self, Fit, RegressionError};
+use comparative::regression::{self, Fit, ProfileInterval, RegressionError};
 use comparative::tree::Tree;
 use serde_json::{Value, json};
 
@@ -138,7 +138,7 @@ fn cell(out: &mut Vec<u8>, v: Option<f64>) {
 }
 
 /// The columns `regressions.csv` gained (after `note`).
-pub const REGRESSION_COLUMNS: &str = "intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p";
+pub const REGRESSION_COLUMNS: &str = "intercept_se,r_squared,aic,sigma2,contrast_x_r,contrast_x_slope,contrast_x_p,contrast_y_r,contrast_y_slope,contrast_y_p,lambda_ci_low,lambda_ci_high";
 
 /// The cells of [`REGRESSION_COLUMNS`] for one row (each led by a comma; empty where absent).
 pub fn regression_cells(out: &mut Vec<u8>, r: &RegressionRow) {
@@ -153,9 +153,13 @@ pub fn regression_cells(out: &mut Vec<u8>, r: &RegressionRow) {
         cell(out, check.map(|c| c.slope));
         cell(out, check.map(|c| c.p));
     }
+    let interval = f.and_then(|f| f.lambda_interval);
+    cell(out, interval.map(|i| i.low));
+    cell(out, interval.map(|i| i.high));
 }
 
 /// The JSON keys a regression object gained: `intercept_se`, `r_squared`, `aic`, `sigma2`,
+/// `lambda_interval` (PGLS-λ: [`interval_json`]),
 /// `fitted` (per species: `species, x, y, fitted, residual`) and, for contrasts,
 /// `contrasts` (per node: `between, x, y, sd`) and `contrast_check` (`x`, `y`: `n, r, slope,
 /// p`). Nulls are stripped by the caller.
@@ -166,6 +170,9 @@ pub fn regression_json(r: &RegressionRow) -> serde_json::Map<String, Value> {
         o.insert("r_squared".into(), json!(f.r_squared));
         o.insert("aic".into(), json!(f.aic()));
         o.insert("sigma2".into(), json!(f.sigma2));
+        if let Some(i) = f.lambda_interval {
+            o.insert("lambda_interval".into(), interval_json(&i));
+        }
     }
     let fitted: Vec<Value> = fitted(r)
         .into_iter()
@@ -192,6 +199,26 @@ pub fn regression_json(r: &RegressionRow) -> serde_json::Map<String, Value> {
     o
 }
 
+/// A λ profile interval as JSON: `low, high, low_clipped, high_clipped, upper_bound`.
+pub fn interval_json(i: &ProfileInterval) -> Value {
+    json!({
+        "low": i.low, "high": i.high, "low_clipped": i.low_clipped,
+        "high_clipped": i.high_clipped, "upper_bound": i.upper_bound,
+    })
+}
+
+/// A λ profile interval in the table: `[low, high]`, an end at the search bound marked `|`
+/// (`[0|, 0.84]`: the likelihood never fell far enough before λ = 0).
+pub fn interval_text(i: &ProfileInterval) -> String {
+    format!(
+        "[{:.2}{}, {:.2}{}]",
+        i.low,
+        if i.low_clipped { "|" } else { "" },
+        i.high,
+        if i.high_clipped { "|" } else { "" }
+    )
+}
+
 fn opt(v: Option<f64>) -> String {
     v.filter(|v| v.is_finite())
         .map_or_else(|| "-".to_owned(), format_value)
@@ -208,6 +235,40 @@ pub fn fit_cells(f: &Fit) -> [String; 6] {
         opt(f.aic()),
         opt(f.sigma2),
     ]
+}
+
+/// The readable table's lines of the λ profile intervals: one per PGLS-λ fit (none without
+/// `--lambda`).
+pub fn lambda_block(d: &Decoupling) -> String {
+    let mut s = String::new();
+    let rows: Vec<(&RegressionRow, ProfileInterval)> = d
+        .regressions
+        .iter()
+        .filter_map(|r| Some((r, r.fit.as_ref().ok()?.lambda_interval?)))
+        .collect();
+    if rows.is_empty() {
+        return s;
+    }
+    let _ = writeln!(
+        s,
+        "
+PGLS-λ: 95% profile-likelihood interval of λ (where 2·(logLik max − logLik) = 3.84; an end marked | is the search bound, λ in [0, 1], not a crossing)"
+    );
+    for (r, i) in rows {
+        let _ = writeln!(
+            s,
+            "  {} ~ {}: λ = {:.3} {}",
+            r.response,
+            r.predictor,
+            r.fit
+                .as_ref()
+                .ok()
+                .and_then(|f| f.lambda)
+                .unwrap_or(f64::NAN),
+            interval_text(&i)
+        );
+    }
+    s
 }
 
 /// The diagnostic block of the readable table: one line per independent-contrasts fit.

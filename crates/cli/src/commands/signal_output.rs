@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 
 use comparative::signal::{self, BlombergK, PagelLambda};
+use comparative::three_point::PhyloCovariance;
 use comparative::tree::Tree;
 use serde_json::{Value, json};
 
@@ -68,16 +69,22 @@ pub fn signal_of(
 ) -> SignalRow {
     let names: Vec<&str> = points.iter().map(|p| p.0).collect();
     let y: Vec<f64> = points.iter().map(|p| p.1).collect();
-    let v = tree
+    let pruned = tree
         .match_species(&names)
         .and_then(|tips| tree.pruned(&tips))
-        .and_then(|p| p.match_species(&names).map(|t| p.covariance(&t)))
+        .and_then(|p| p.match_species(&names).map(|t| (p, t)))
         .map_err(|e| e.to_string());
-    let k = v
-        .clone()
-        .and_then(|v| signal::blomberg_k(&v, &y, permutations, seed).map_err(|e| e.to_string()));
-    let lambda =
-        lambda.then(|| v.and_then(|v| signal::pagel_lambda(&v, &y).map_err(|e| e.to_string())));
+    let k = pruned.as_ref().map_err(Clone::clone).and_then(|(p, t)| {
+        signal::blomberg_k(&p.covariance(t), &y, permutations, seed).map_err(|e| e.to_string())
+    });
+    // λ's likelihoods in linear time on the tree itself.
+    let lambda = lambda.then(|| {
+        pruned.and_then(|(p, t)| {
+            PhyloCovariance::new(&p, &t)
+                .and_then(|pc| signal::pagel_lambda_tree(&pc, &y))
+                .map_err(|e| e.to_string())
+        })
+    });
     SignalRow {
         quantity: quantity.to_owned(),
         n: points.len(),
@@ -87,7 +94,7 @@ pub fn signal_of(
 }
 
 /// Columns of `signal.csv`.
-pub const SIGNAL_HEADER: &str = "quantity,n,k,k_p,permutations,lambda,log_likelihood,log_likelihood_lambda_0,log_likelihood_lambda_1,p_lambda_0,p_lambda_1,note\n";
+pub const SIGNAL_HEADER: &str = "quantity,n,k,k_p,permutations,lambda,log_likelihood,log_likelihood_lambda_0,log_likelihood_lambda_1,p_lambda_0,p_lambda_1,note,lambda_ci_low,lambda_ci_high,lambda_max\n";
 
 fn cell(out: &mut Vec<u8>, v: Option<f64>) {
     out.push(b',');
@@ -118,6 +125,10 @@ pub fn signal_csv(d: &Decoupling) -> Vec<u8> {
         cell(&mut out, l.map(|l| l.p_1));
         out.push(b',');
         csv_field(&mut out, &note(r));
+        // Added with the profile interval (issue 22): after `note`.
+        cell(&mut out, l.map(|l| l.interval.low));
+        cell(&mut out, l.map(|l| l.interval.high));
+        cell(&mut out, l.map(|l| l.interval.upper_bound));
         out.push(b'\n');
     }
     out
@@ -137,7 +148,8 @@ fn note(r: &SignalRow) -> String {
 
 /// The JSON `signal` array: per quantity `quantity, n`, `k` (`k, p, permutations`),
 /// `lambda` (`lambda, log_likelihood, log_likelihood_lambda_0, log_likelihood_lambda_1,
-/// p_lambda_0, p_lambda_1`) and `note` where something is missing.
+/// p_lambda_0, p_lambda_1, interval`: the 95 % profile-likelihood interval, `low, high,
+/// low_clipped, high_clipped, upper_bound`) and `note` where something is missing.
 pub fn signal_json(d: &Decoupling) -> Value {
     let rows: Vec<Value> = d
         .signal
@@ -153,6 +165,7 @@ pub fn signal_json(d: &Decoupling) -> Value {
                     "log_likelihood_lambda_0": l.log_likelihood_0,
                     "log_likelihood_lambda_1": l.log_likelihood_1,
                     "p_lambda_0": l.p_0, "p_lambda_1": l.p_1,
+                    "interval": super::model_output::interval_json(&l.interval),
                 })
             });
             let note = note(r);
@@ -186,7 +199,7 @@ pub fn signal_block(d: &Decoupling) -> String {
         s,
         "\nphylogenetic signal of the species means: Blomberg's K (1 under Brownian motion) with its permutation p ({permutations} shuffles of the tips){}",
         if with_lambda {
-            "; Pagel's λ with likelihood-ratio p against λ = 0 (no signal) and λ = 1 (Brownian motion)"
+            "; Pagel's λ with likelihood-ratio p against λ = 0 (no signal) and λ = 1 (Brownian motion) and its 95% profile-likelihood interval (an end marked | is the search bound: 0, or λ_max = 1, above 1 on an ultrametric tree)"
         } else {
             "; --lambda adds Pagel's λ"
         }
@@ -206,8 +219,8 @@ pub fn signal_block(d: &Decoupling) -> String {
     if with_lambda {
         let _ = write!(
             s,
-            "  {:>6}  {:>9}  {:>9}",
-            "lambda", "p_lambda0", "p_lambda1"
+            "  {:>6}  {:>9}  {:>9}  {:>16}",
+            "lambda", "p_lambda0", "p_lambda1", "lambda_95ci"
         );
     }
     s.push('\n');
@@ -225,10 +238,14 @@ pub fn signal_block(d: &Decoupling) -> String {
             let l = l.as_ref().ok();
             let _ = write!(
                 s,
-                "  {:>6}  {:>9}  {:>9}",
+                "  {:>6}  {:>9}  {:>9}  {:>16}",
                 l.map_or_else(|| "-".to_owned(), |l| format!("{:.3}", l.lambda)),
                 opt(l.map(|l| l.p_0)),
                 opt(l.map(|l| l.p_1)),
+                l.map_or_else(
+                    || "-".to_owned(),
+                    |l| super::model_output::interval_text(&l.interval)
+                ),
             );
         }
         let note = note(r);
