@@ -14,6 +14,7 @@ mod lab_data;
 mod linkages;
 mod tired_files;
 mod tps_records;
+mod tree_files;
 mod wide_tables;
 
 /// The workspace root (fixture paths in outputs are relative to it).

@@ -316,12 +316,19 @@ pub fn contrasts(
                     out.y.push((ay - cy) / s);
                     out.variance.push(var);
                     out.between.push((first_tip[i], first_tip[c]));
-                    let (wa, wc) = (1.0 / av, 1.0 / v);
-                    (
-                        (ax * wa + cx * wc) / (wa + wc),
-                        (ay * wa + cy * wc) / (wa + wc),
-                        av * v / var,
-                    )
+                    if av == 0.0 || v == 0.0 {
+                        // A zero-length tip: the node's value is the tip's (the limit of the
+                        // weighted mean), with no length added.
+                        let (zx, zy) = if av == 0.0 { (ax, ay) } else { (cx, cy) };
+                        (zx, zy, 0.0)
+                    } else {
+                        let (wa, wc) = (1.0 / av, 1.0 / v);
+                        (
+                            (ax * wa + cx * wc) / (wa + wc),
+                            (ay * wa + cy * wc) / (wa + wc),
+                            av * v / var,
+                        )
+                    }
                 }
             });
         }

@@ -8,6 +8,8 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use faer::Mat;
 
+mod nexus;
+
 /// Why a tree cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TreeError {
@@ -30,9 +32,9 @@ pub enum TreeError {
         /// One of them, described by its node.
         example: String,
     },
-    /// A branch length is zero or negative: Brownian-motion variances must be positive
-    /// (collapse a zero-length internal branch into a polytomy instead).
-    #[error("the branch above {node} has length {length}: branch lengths must be positive")]
+    /// A branch length is negative (zero-length internal branches are read as polytomies,
+    /// zero-length tips are kept).
+    #[error("the branch above {node} has length {length}: branch lengths must not be negative")]
     NonPositiveBranch {
         /// The node below the branch.
         node: String,
@@ -57,6 +59,16 @@ pub enum TreeError {
         /// Every unmatched species.
         names: Vec<String>,
     },
+    /// Zero-length tips that make the covariance singular: two or more at one node (the
+    /// species are identical under Brownian motion), or one at the root (variance 0).
+    #[error("zero-length tip branch(es) make the covariance singular: {}; give them a length (or keep one of each set)", names.join(", "))]
+    SingularTips {
+        /// The tips, by label.
+        names: Vec<String>,
+    },
+    /// A Nexus file without a `TREES` block holding a `TREE` statement.
+    #[error("a Nexus file without a TREES block and TREE statement")]
+    NoNexusTrees,
     /// Fewer than three tips remain: a comparative regression needs three species at least.
     #[error("the tree has {tips} tip(s) for the species analysed; at least three are needed")]
     TooFewTips {
@@ -78,11 +90,13 @@ pub struct Node {
     pub label: Option<String>,
 }
 
-/// A rooted phylogeny with positive branch lengths and unique tip labels. Node 0 is the root
-/// and every parent comes before its children.
+/// A rooted phylogeny with positive internal branch lengths (zero-length internal branches
+/// are collapsed into polytomies), tip branches of length ≥ 0 and unique tip labels. Node 0
+/// is the root and every parent comes before its children.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tree {
     nodes: Vec<Node>,
+    collapsed: usize,
 }
 
 /// The form of a name used for matching: trimmed, `_` read as a space, runs of white space
@@ -201,10 +215,26 @@ impl Parser<'_> {
     }
 }
 
+impl TreeError {
+    /// The error with a syntax offset moved by `by` (a tree read from inside a longer text).
+    fn shifted(self, by: usize) -> TreeError {
+        match self {
+            TreeError::Syntax { offset, message } => TreeError::Syntax {
+                offset: offset + by,
+                message,
+            },
+            e => e,
+        }
+    }
+}
+
 impl Tree {
-    /// Parses one Newick tree (ending with `;`), checking that every branch has a positive
-    /// length, every tip a label, and that no two tips share a label under [`match_name`].
-    /// A root branch length is read and ignored; polytomies are kept.
+    /// Parses one Newick tree (ending with `;`), checking that every branch has a length
+    /// (not negative), every tip a label, and that no two tips share a label under
+    /// [`match_name`]. A root branch length is read and ignored; polytomies are kept;
+    /// zero-length internal branches are collapsed into polytomies
+    /// ([`Tree::collapsed_branches`]); zero-length tips are kept (see
+    /// [`Tree::singular_tips`]).
     pub fn parse(text: &str) -> Result<Self, TreeError> {
         let mut p = Parser {
             text: text.as_bytes(),
@@ -279,9 +309,119 @@ impl Tree {
         if p.peek().is_some() {
             return Err(p.err("text after the tree's `;` (one tree per file)"));
         }
-        let mut tree = Tree { nodes };
+        let mut tree = Tree {
+            nodes,
+            collapsed: 0,
+        };
         tree.check(&lengths)?;
-        Ok(tree)
+        Ok(tree.collapse_zero_internal())
+    }
+
+    /// Every tree of a file: one or more Newick trees, each ended by `;`, or a Nexus file
+    /// (`#NEXUS`) whose `TREES` block holds `TREE name = newick;` statements, the tip labels
+    /// translated by its `TRANSLATE` table. A syntax error's offset is into the whole text.
+    pub fn parse_all(text: &str) -> Result<Vec<Tree>, TreeError> {
+        let start = text.trim_start();
+        if start.len() >= 6 && start[..6].eq_ignore_ascii_case("#nexus") {
+            return nexus::parse(text);
+        }
+        let mut out = Vec::new();
+        for (offset, piece) in nexus::statements(text) {
+            if piece.trim().is_empty() || nexus::only_comments(piece) {
+                continue;
+            }
+            let with_end = format!("{piece};");
+            out.push(Tree::parse(&with_end).map_err(|e| e.shifted(offset))?);
+        }
+        if out.is_empty() {
+            return Err(TreeError::Syntax {
+                offset: 0,
+                message: "empty tree".into(),
+            });
+        }
+        Ok(out)
+    }
+
+    /// Zero-length internal branches collapsed into polytomies while parsing.
+    pub fn collapsed_branches(&self) -> usize {
+        self.collapsed
+    }
+
+    /// Each internal node whose branch is 0 is removed and its children given to its parent
+    /// in its place (the covariance is unchanged: the node added no shared path).
+    fn collapse_zero_internal(self) -> Tree {
+        let old = self.nodes;
+        let zero = |i: usize| i != 0 && !old[i].children.is_empty() && old[i].length == 0.0;
+        let collapsed = (0..old.len()).filter(|&i| zero(i)).count();
+        if collapsed == 0 {
+            return Tree {
+                nodes: old,
+                collapsed: 0,
+            };
+        }
+        // The children of `i` once its zero-length internal children are dissolved.
+        let expand = |i: usize| -> Vec<usize> {
+            let mut out = Vec::new();
+            let mut stack: Vec<usize> = old[i].children.iter().rev().copied().collect();
+            while let Some(c) = stack.pop() {
+                if zero(c) {
+                    stack.extend(old[c].children.iter().rev().copied());
+                } else {
+                    out.push(c);
+                }
+            }
+            out
+        };
+        let mut nodes = vec![Node {
+            parent: None,
+            children: Vec::new(),
+            length: old[0].length,
+            label: old[0].label.clone(),
+        }];
+        let mut stack: Vec<(usize, usize)> = expand(0).into_iter().rev().map(|c| (c, 0)).collect();
+        while let Some((o, parent)) = stack.pop() {
+            nodes.push(Node {
+                parent: Some(parent),
+                children: Vec::new(),
+                length: old[o].length,
+                label: old[o].label.clone(),
+            });
+            let id = nodes.len() - 1;
+            nodes[parent].children.push(id);
+            for c in expand(o).into_iter().rev() {
+                stack.push((c, id));
+            }
+        }
+        Tree { nodes, collapsed }
+    }
+
+    /// Renames tips by `map` (a Nexus `TRANSLATE` table), then checks the labels again.
+    fn translated(mut self, map: &BTreeMap<String, String>) -> Result<Tree, TreeError> {
+        for n in self.nodes.iter_mut().filter(|n| n.children.is_empty()) {
+            if let Some(to) = n.label.as_ref().and_then(|l| map.get(l)) {
+                n.label = Some(to.clone());
+            }
+        }
+        self.check_duplicates()?;
+        Ok(self)
+    }
+
+    /// The zero-length tips that make the covariance singular: two or more under one node,
+    /// or any under the root.
+    pub fn singular_tips(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, n) in self.nodes.iter().enumerate() {
+            let zero: Vec<usize> = n
+                .children
+                .iter()
+                .copied()
+                .filter(|&c| self.nodes[c].children.is_empty() && self.nodes[c].length == 0.0)
+                .collect();
+            if zero.len() >= 2 || (i == 0 && !zero.is_empty()) {
+                out.extend(zero.into_iter().map(|t| self.tip_name(t)));
+            }
+        }
+        out
     }
 
     fn check(&mut self, lengths: &[Option<f64>]) -> Result<(), TreeError> {
@@ -305,7 +445,7 @@ impl Tree {
         }
         for (i, l) in lengths.iter().enumerate().skip(1) {
             let l = l.unwrap_or(f64::NAN);
-            if l <= 0.0 || l.is_nan() {
+            if l < 0.0 || l.is_nan() {
                 return Err(TreeError::NonPositiveBranch {
                     node: self.describe(i),
                     length: l,
@@ -314,6 +454,10 @@ impl Tree {
             self.nodes[i].length = l;
         }
         self.nodes[0].length = 0.0;
+        self.check_duplicates()
+    }
+
+    fn check_duplicates(&self) -> Result<(), TreeError> {
         let mut seen: BTreeMap<String, usize> = BTreeMap::new();
         for t in self.tips() {
             *seen.entry(self.tip_name(t)).or_default() += 1;
@@ -482,7 +626,15 @@ impl Tree {
                 }
             }
         }
-        Ok(Tree { nodes })
+        let tree = Tree {
+            nodes,
+            collapsed: self.collapsed,
+        };
+        let singular = tree.singular_tips();
+        if !singular.is_empty() {
+            return Err(TreeError::SingularTips { names: singular });
+        }
+        Ok(tree)
     }
 
     /// Distance from the root to every node.
@@ -572,10 +724,10 @@ mod tests {
             TreeError::NoBranchLengths { count: 4, .. }
         ));
         assert_eq!(
-            e("((A:1,B:0):1,C:1);"),
+            e("((A:1,B:-1):1,C:1);"),
             TreeError::NonPositiveBranch {
                 node: "tip `B`".into(),
-                length: 0.0
+                length: -1.0
             }
         );
         assert!(matches!(
@@ -603,6 +755,70 @@ mod tests {
                 names: vec!["D d".into(), "E".into()]
             }
         );
+    }
+
+    /// Issue 22, capability 10: trees as published.
+    #[test]
+    fn zero_length_branches() {
+        // A zero-length internal branch is a polytomy: (A, B, C) under one node, same V.
+        let t = Tree::parse("(((A:1,B:1):0,C:1):2,D:3);").unwrap();
+        assert_eq!(t.collapsed_branches(), 1);
+        assert!(t.has_polytomies());
+        let p = Tree::parse("((A:1,B:1,C:1):2,D:3);").unwrap();
+        let names = ["A", "B", "C", "D"];
+        let (v, w) = (
+            t.covariance(&t.match_species(&names).unwrap()),
+            p.covariance(&p.match_species(&names).unwrap()),
+        );
+        assert_eq!(v, w);
+        // One zero-length tip beside a sister is fine (V stays positive definite) ...
+        let ok = Tree::parse("((A:1,B:0):1,C:2);").unwrap();
+        let all = ok.match_species(&["A", "B", "C"]).unwrap();
+        assert!(ok.pruned(&all).is_ok());
+        assert!(ok.covariance(&all).llt(faer::Side::Lower).is_ok());
+        // ... two at one node, or one at the root, are identical or invariant: named.
+        let bad = Tree::parse("((A:1,B:0,C:0):1,D:0,E:1);").unwrap();
+        let tips = bad.match_species(&["A", "B", "C", "D", "E"]).unwrap();
+        assert_eq!(
+            bad.pruned(&tips).unwrap_err(),
+            TreeError::SingularTips {
+                names: vec!["D".into(), "B".into(), "C".into()]
+            }
+        );
+        // Pruned away from its zero-length sister, a zero-length tip is harmless.
+        let some = bad.match_species(&["A", "B", "E"]).unwrap();
+        assert!(bad.pruned(&some).is_ok());
+    }
+
+    #[test]
+    fn several_trees_in_newick_and_nexus() {
+        let newick = "((A:1,B:1):1,C:2);\n[second]\n((A:1,C:1):1,B:2);\n";
+        let trees = Tree::parse_all(newick).unwrap();
+        assert_eq!(trees.len(), 2);
+        assert_eq!(trees[1].tip_name(trees[1].tips()[1]), "C");
+        let nexus = "#NEXUS\n[written by hand]\nBEGIN TAXA;\n  DIMENSIONS NTAX=3;\nEND;\nBEGIN TREES;\n  TRANSLATE\n    1 Cichla_ocellaris,\n    2 'Haemulon sciurus',\n    3 Lutjanus_griseus;\n  TREE tree_1 = [&R] ((1:1,2:1):1,3:2);\n  TREE tree_2 = [&R] ((1:1,3:1):1,2:2);\nEND;\n";
+        let trees = Tree::parse_all(nexus).unwrap();
+        assert_eq!(trees.len(), 2);
+        let names: Vec<String> = trees[0]
+            .tips()
+            .into_iter()
+            .map(|t| trees[0].tip_name(t))
+            .collect();
+        assert_eq!(
+            names,
+            ["Cichla ocellaris", "Haemulon sciurus", "Lutjanus griseus"]
+        );
+        // Without a TREES block, an error; a syntax error points into the whole text.
+        assert_eq!(
+            Tree::parse_all("#NEXUS\nBEGIN DATA;\nEND;\n"),
+            Err(TreeError::NoNexusTrees)
+        );
+        let text = "((A:1,B:1):1,C:2);\n((A:1,B:x):1,C:2);";
+        match Tree::parse_all(text).unwrap_err() {
+            TreeError::Syntax { offset, .. } => assert_eq!(&text[offset..offset + 1], "x"),
+            e => panic!("{e:?}"),
+        }
+        assert_eq!(Tree::parse_all("((A:1,B:1):1,C:2);").unwrap().len(), 1);
     }
 
     #[test]

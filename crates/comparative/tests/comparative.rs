@@ -726,6 +726,38 @@ mod three_point {
         assert!(above_one > 0, "no interval passes 1");
     }
 
+    /// A zero-length tip beside a sister (capability 10): the contrasts, the tree algorithm
+    /// (dense where the tip's branch is 0) and the dense fit agree.
+    #[test]
+    fn a_zero_length_tip_fits_as_the_dense_covariance() {
+        let tree = Tree::parse("((A:1,B:0):1,(C:1,D:2):0.5,E:2,F:1.5);").unwrap();
+        let names = ["A", "B", "C", "D", "E", "F"];
+        let tips = tree.match_species(&names).unwrap();
+        let tree = tree.pruned(&tips).unwrap();
+        let tips = tree.match_species(&names).unwrap();
+        let x = [1.0, 2.0, 0.5, 3.0, 2.5, 1.5];
+        let y = [0.8, 2.9, 1.0, 2.0, 3.5, 1.0];
+        let v = tree.covariance(&tips);
+        let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+        let dense = pgls(&v, &x, &y).unwrap();
+        let fast = pgls_tree(&pc, &x, &y).unwrap();
+        let pic = comparative::regression::pic(&tree, &tips, &x, &y).unwrap();
+        for (a, b) in [
+            (fast.slope, dense.slope),
+            (fast.se, dense.se),
+            (pic.slope, dense.slope),
+            (pic.se, dense.se),
+        ] {
+            close(a, b, "zero tip");
+        }
+        let (a, b) = (
+            pgls_lambda_tree(&pc, &x, &y).unwrap(),
+            pgls_lambda(&v, &x, &y).unwrap(),
+        );
+        close(a.lambda.unwrap(), b.lambda.unwrap(), "lambda");
+        close(a.slope, b.slope, "lambda slope");
+    }
+
     /// The ends of the profile interval, checked with the dense likelihood: where the
     /// interval does not stop at a bound, 2(ℓ(λ̂) − ℓ(end)) = χ²₁(0.95) = 3.841459.
     #[test]

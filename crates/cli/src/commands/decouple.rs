@@ -22,6 +22,7 @@ use serde_json::json;
 use super::model_output::{self, ContrastTable};
 use super::signal_output::{self, SignalRow};
 use super::survey::{simulate_each, species_of, strip_nulls};
+use super::tree_sample::{self, TreeEstimate};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
 use crate::writers::table::format_value;
@@ -267,9 +268,10 @@ pub fn parse_covariates(source: &Arc<SourceFile>, text: &str) -> Result<Covariat
     Ok(Covariates { names, rows })
 }
 
-/// Parses a Newick tree file, turning [`TreeError`]s into failures pointing into the file.
-pub fn parse_tree(source: &Arc<SourceFile>, text: &str) -> Result<Tree, Failure> {
-    Tree::parse(text).map_err(|e| {
+/// Parses a tree file (one or more Newick trees, or Nexus), turning [`TreeError`]s into
+/// failures pointing into the file.
+pub fn parse_tree(source: &Arc<SourceFile>, text: &str) -> Result<Vec<Tree>, Failure> {
+    Tree::parse_all(text).map_err(|e| {
         let loc = match &e {
             TreeError::Syntax { offset, .. } => Loc::Span(*offset..(*offset + 1).min(text.len())),
             _ => Loc::Unknown,
@@ -372,10 +374,12 @@ pub struct Decoupling {
     pub has_tree: bool,
     /// Phylogenetic signal of a, b and the difference (with a tree).
     pub signal: Vec<SignalRow>,
+    /// Each estimate's distribution over the trees of a file with several.
+    pub across_trees: Vec<TreeEstimate>,
 }
 
 /// Fits OLS (and with a tree PIC, PGLS-BM and optionally PGLS-λ) of `y` on `x`.
-fn fit_all(
+pub(super) fn fit_all(
     response: &str,
     predictor: &str,
     points: &[(String, f64, f64)],
@@ -545,6 +549,7 @@ fn analyse(
         covariates: names,
         has_tree: tree.is_some(),
         signal: Vec::new(),
+        across_trees: Vec::new(),
     }
 }
 
@@ -722,6 +727,7 @@ pub fn table(d: &Decoupling) -> String {
     s.push_str(&model_output::lambda_block(d));
     s.push_str(&model_output::contrast_block(d));
     s.push_str(&signal_output::signal_block(d));
+    s.push_str(&tree_sample::trees_block(&d.across_trees));
     if !d.excluded.is_empty() {
         let _ = writeln!(s, "\nleft out:");
         for e in &d.excluded {
@@ -944,6 +950,7 @@ pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Valu
         "pruned_tips": d.pruned_tips,
         "errors": errors,
         "signal": signal_output::signal_json(d),
+        "trees": (!d.across_trees.is_empty()).then(|| tree_sample::trees_json(&d.across_trees)),
     });
     strip_nulls(&mut v);
     v
@@ -1080,6 +1087,12 @@ fn write_out(
     if d.has_tree {
         crate::atomic::write(dir.join("signal.csv"), &signal_output::signal_csv(d))?;
     }
+    if !d.across_trees.is_empty() {
+        crate::atomic::write(
+            dir.join("trees.csv"),
+            &tree_sample::trees_csv(&d.across_trees),
+        )?;
+    }
     crate::atomic::write(dir.join("decouple.json"), json)?;
     for (name, svg) in figures(d, labels, named, style) {
         crate::atomic::write(dir.join(name), svg.as_bytes())?;
@@ -1166,6 +1179,26 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         Some(Err(f)) => {
             ctx.fail(&f);
             return ctx.status;
+        }
+    };
+    // The tables are on the first tree; the others give each estimate's distribution.
+    let (tree, other_trees) = match tree {
+        None => (None, Vec::new()),
+        Some((src, mut trees)) => {
+            let first = trees.remove(0);
+            let collapsed = first.collapsed_branches();
+            if collapsed > 0 {
+                say!(
+                    "note: tree: {collapsed} zero-length internal branch(es) read as polytomies (their nodes merged into their parents)"
+                );
+            }
+            if !trees.is_empty() {
+                say!(
+                    "note: tree: the file holds {} trees; the tables are on the first, trees.csv has each estimate's distribution over all of them",
+                    trees.len() + 1
+                );
+            }
+            (Some((src, first)), trees)
         }
     };
 
@@ -1284,6 +1317,16 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     if unmatched_species {
         return ctx.status;
     }
+    // Zero-length tips that leave the covariance of the species analysed singular.
+    if let Some((src, t)) = &tree {
+        let names: Vec<&str> = data.values().map(|d| d.name.as_str()).collect();
+        if let Err(e @ TreeError::SingularTips { .. }) =
+            t.match_species(&names).and_then(|tips| t.pruned(&tips))
+        {
+            ctx.fail(&fatal(src, Loc::Unknown, format!("tree: {e}")));
+            return ctx.status;
+        }
+    }
 
     let labels = (
         quantity_label(ctx.registry, &a),
@@ -1309,6 +1352,11 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     if let Some((_, t)) = &tree {
         result.signal =
             signal_output::signal_all(&result, t, args.permutations, args.seed, args.lambda);
+        if !other_trees.is_empty() {
+            let mut all = vec![t.clone()];
+            all.extend(other_trees);
+            result.across_trees = tree_sample::across_trees(&result, &all, args.lambda);
+        }
     }
     let errs: Vec<_> = errors
         .iter()

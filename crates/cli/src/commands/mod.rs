@@ -12,6 +12,7 @@ pub mod repeatability;
 pub mod run;
 pub mod signal_output;
 pub mod survey;
+pub mod tree_sample;
 
 use std::io;
 use std::process::ExitCode;
