@@ -273,12 +273,19 @@ pub struct DecoupleArgs {
     /// Species covariates: a CSV with a `species` column, then numeric columns.
     #[arg(long, value_name = "FILE.csv")]
     pub covariates: Option<PathBuf>,
-    /// Phylogeny in Newick with branch lengths (tips named as the species).
-    #[arg(long, value_name = "FILE.nwk")]
+    /// Phylogeny with branch lengths (tips named as the species): Newick, one or several
+    /// trees (each fitted; their distribution in trees.csv), or Nexus with a TREES block.
+    #[arg(long, value_name = "FILE")]
     pub tree: Option<PathBuf>,
     /// Also fit PGLS with Pagel's λ by maximum likelihood (needs --tree).
     #[arg(long)]
     pub lambda: bool,
+    /// A linear model of several predictors, `RESPONSE ~ X1 + X2` (names: difference, the
+    /// two quantities, covariate columns; `~ 1` for the mean alone), fitted by OLS and with
+    /// --tree by PIC, PGLS-BM and PGLS-λ (with --lambda); repeatable. `difference ~ 1` is
+    /// always fitted.
+    #[arg(long, value_name = "FORMULA")]
+    pub model: Vec<String>,
     /// Per-species intervals: `t` (Welch t of the difference, paired t of the paired
     /// difference; nominal coverage at any n) or `bootstrap` (percentile bootstrap, which
     /// covers too little at the 3-10 specimens of a survey; for comparison).
@@ -298,7 +305,8 @@ pub struct DecoupleArgs {
     #[arg(long, short, value_enum, default_value_t = OutputFormat::Table)]
     pub format: OutputFormat,
     /// Also write species.csv, regressions.csv, excluded.csv, fitted.csv, contrasts.csv,
-    /// signal.csv (with --tree), decouple.json and SVG figures into this directory.
+    /// models.csv, signal.csv (with --tree), trees.csv (several trees), decouple.json and SVG
+    /// figures into this directory.
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Name these species in the figures, beside the ones named anyway (the extremes and

@@ -12,6 +12,7 @@ use proptest::prelude::*;
 mod grouping;
 mod lab_data;
 mod linkages;
+mod models;
 mod tired_files;
 mod tps_records;
 mod tree_files;
@@ -2697,13 +2698,14 @@ mod decouple {
         };
         for (tree, message) in [
             (format!("({all});"), "no branch lengths"),
+            // A star of zero-length tips: every species at the root, variance 0.
             (
                 lengths("0"),
-                "has length 0: branch lengths must be positive",
+                "zero-length tip branch(es) make the covariance singular: Sciaenops ocellatus, Micropogonias undulatus,",
             ),
             (
                 lengths("-1"),
-                "has length -1: branch lengths must be positive",
+                "has length -1: branch lengths must not be negative",
             ),
             (
                 format!("({}:1,Lutjanus_griseus:2);", all.replace(',', ":1,")),

@@ -4,6 +4,7 @@
 pub mod contrast_check;
 pub mod decoupling;
 pub mod mean_error;
+pub mod model;
 pub mod multiple;
 pub mod regression;
 pub mod repeatability;

@@ -793,3 +793,171 @@ mod three_point {
         assert!(crossings > 5, "{crossings}");
     }
 }
+
+/// Issue 22, capability 8: models of several predictors, and the intercept-only test.
+mod model {
+    use approx::assert_relative_eq;
+    use comparative::model;
+    use comparative::regression;
+    use comparative::three_point::PhyloCovariance;
+    use comparative::tree::Tree;
+
+    const T8: &str = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);";
+    const X1: [f64; 8] = [1.2, 3.4, 2.2, 2.9, 5.1, 4.0, 7.5, 3.3];
+    const X2: [f64; 8] = [0.5, 0.1, 0.9, 0.3, 0.8, 0.2, 0.6, 0.7];
+    const Y: [f64; 8] = [0.4, 1.9, 1.0, 1.7, 2.2, 2.6, 3.9, 1.1];
+
+    fn tree() -> (Tree, Vec<usize>, PhyloCovariance) {
+        let t = Tree::parse(T8).unwrap();
+        let tips = t
+            .match_species(&["a", "b", "c", "d", "e", "f", "g", "h"])
+            .unwrap();
+        let pc = PhyloCovariance::new(&t, &tips).unwrap();
+        (t, tips, pc)
+    }
+
+    /// R 4.2.2, ape 5.7:
+    ///
+    /// ```r
+    /// t8 <- read.tree(text = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);")
+    /// x1 <- c(a = 1.2, b = 3.4, c = 2.2, d = 2.9, e = 5.1, f = 4.0, g = 7.5, h = 3.3)
+    /// x2 <- c(a = 0.5, b = 0.1, c = 0.9, d = 0.3, e = 0.8, f = 0.2, g = 0.6, h = 0.7)
+    /// y <- c(a = 0.4, b = 1.9, c = 1.0, d = 1.7, e = 2.2, f = 2.6, g = 3.9, h = 1.1)
+    /// s <- summary(lm(y ~ x1 + x2)); coef(s); s$r.squared; AIC(lm(y ~ x1 + x2))
+    /// #   0.324099532717996 (0.2846736971953387), 0.545091062199693 (0.0553485747956125),
+    /// #  -0.957924805574360 (0.3669637104343375); p(x2) 0.047646334619238645;
+    /// #   R² 0.952540706889112, AIC 6.61446493622324
+    /// coef(summary(lm(y ~ 1)))  # 1.85 (0.384986085091768), p 0.00195414156543612
+    /// V <- vcv(t8)[names(y), names(y)]
+    /// gls_fit <- function(X, y, V) { Vi <- solve(V); b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% y)
+    ///   r <- y - X %*% b; rss <- as.numeric(t(r) %*% Vi %*% r); n <- length(y); df <- n - ncol(X)
+    ///   se <- sqrt(diag(rss / df * solve(t(X) %*% Vi %*% X)))
+    ///   ll <- -0.5 * (n * log(2 * pi * rss / n) + n + as.numeric(determinant(V)$modulus))
+    ///   list(b = as.numeric(b), se = se, ll = ll) }
+    /// gls_fit(cbind(1, x1, x2), y, V)
+    /// #   b 0.308224372659708 0.577962441673563 -0.938013599463888
+    /// #   se 0.4095260304244873 0.0809241838987677 0.3430886699709613; ll -1.61109237067648
+    /// gls_fit(matrix(1, 8, 1), y, V)  # 1.48147370430467 (0.742619516512193), ll -12.4900751344943
+    /// summary(lm(pic(y, t8) ~ pic(x1, t8) + pic(x2, t8) - 1))$coefficients
+    /// #   0.577962441673563 (0.0809241838987678), -0.938013599463887 (0.3430886699709614)
+    /// ```
+    #[test]
+    fn two_predictors_and_the_mean_match_r() {
+        let (t, tips, pc) = tree();
+        let xs: [&[f64]; 2] = [&X1, &X2];
+        let o = model::ols(&xs, &Y).unwrap();
+        let i = o.intercept.unwrap();
+        assert_relative_eq!(i.estimate, 0.324_099_532_717_996, epsilon = 1e-12);
+        assert_relative_eq!(i.se, 0.284_673_697_195_338_7, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[0].estimate, 0.545_091_062_199_693, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[0].se, 0.055_348_574_795_612_5, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[1].estimate, -0.957_924_805_574_36, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[1].se, 0.366_963_710_434_337_5, epsilon = 1e-12);
+        assert_relative_eq!(
+            o.slopes[1].p(o.df).unwrap(),
+            0.047_646_334_619_238_645,
+            epsilon = 1e-10
+        );
+        assert_relative_eq!(o.r_squared.unwrap(), 0.952_540_706_889_112, epsilon = 1e-12);
+        assert_relative_eq!(o.aic().unwrap(), 6.614_464_936_223_24, epsilon = 1e-10);
+        let mean = model::ols(&[], &Y).unwrap();
+        let m = mean.intercept.unwrap();
+        assert_relative_eq!(m.estimate, 1.85, epsilon = 1e-12);
+        assert_relative_eq!(m.se, 0.384_986_085_091_768, epsilon = 1e-12);
+        assert_relative_eq!(
+            m.p(mean.df).unwrap(),
+            0.001_954_141_565_436_12,
+            epsilon = 1e-10
+        );
+        assert_eq!((mean.df, mean.r_squared), (7, None));
+        let g = model::pgls(&pc, &xs, &Y).unwrap();
+        let want = [
+            (0.308_224_372_659_708, 0.409_526_030_424_487_3),
+            (0.577_962_441_673_563, 0.080_924_183_898_767_7),
+            (-0.938_013_599_463_888, 0.343_088_669_970_961_3),
+        ];
+        let got: Vec<_> = std::iter::once(g.intercept.unwrap())
+            .chain(g.slopes.iter().copied())
+            .collect();
+        for (c, (b, se)) in got.iter().zip(want) {
+            assert_relative_eq!(c.estimate, b, epsilon = 1e-12);
+            assert_relative_eq!(c.se, se, epsilon = 1e-12);
+        }
+        assert_relative_eq!(
+            g.log_likelihood.unwrap(),
+            -1.611_092_370_676_48,
+            epsilon = 1e-10
+        );
+        let gm = model::pgls(&pc, &[], &Y).unwrap();
+        assert_relative_eq!(
+            gm.intercept.unwrap().estimate,
+            1.481_473_704_304_67,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            gm.intercept.unwrap().se,
+            0.742_619_516_512_193,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            gm.log_likelihood.unwrap(),
+            -12.490_075_134_494_3,
+            epsilon = 1e-10
+        );
+        let p = model::pic(&t, &tips, &xs, &Y).unwrap();
+        assert_relative_eq!(p.slopes[0].estimate, 0.577_962_441_673_563, epsilon = 1e-12);
+        assert_relative_eq!(p.slopes[0].se, 0.080_924_183_898_767_8, epsilon = 1e-12);
+        assert_relative_eq!(
+            p.slopes[1].estimate,
+            -0.938_013_599_463_887,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(p.slopes[1].se, 0.343_088_669_970_961_4, epsilon = 1e-12);
+        assert_eq!(p.df, 5);
+        // Collinear predictors have no separate slopes.
+        let twice: Vec<f64> = X1.iter().map(|v| 2.0 * v).collect();
+        assert!(model::ols(&[&X1, &twice], &Y).is_err());
+    }
+
+    /// With one predictor the models are the single-slope fits.
+    #[test]
+    fn one_predictor_is_the_simple_regression() {
+        let (t, tips, pc) = tree();
+        let pairs = [
+            (
+                model::ols(&[&X1], &Y).unwrap(),
+                regression::ols(&X1, &Y).unwrap(),
+            ),
+            (
+                model::pgls(&pc, &[&X1], &Y).unwrap(),
+                regression::pgls_tree(&pc, &X1, &Y).unwrap(),
+            ),
+            (
+                model::pgls_lambda(&pc, &[&X1], &Y).unwrap(),
+                regression::pgls_lambda_tree(&pc, &X1, &Y).unwrap(),
+            ),
+            (
+                model::pic(&t, &tips, &[&X1], &Y).unwrap(),
+                regression::pic(&t, &tips, &X1, &Y).unwrap(),
+            ),
+        ];
+        for (m, f) in pairs {
+            assert_relative_eq!(m.slopes[0].estimate, f.slope, epsilon = 1e-10);
+            assert_relative_eq!(m.slopes[0].se, f.se, epsilon = 1e-10);
+            assert_eq!(m.df, f.df);
+            assert_eq!(
+                m.intercept.map(|c| c.estimate).is_some(),
+                f.intercept.is_some()
+            );
+            if let (Some(a), Some(b)) = (m.log_likelihood, f.log_likelihood) {
+                assert_relative_eq!(a, b, epsilon = 1e-10);
+                assert_relative_eq!(m.aic().unwrap(), f.aic().unwrap(), epsilon = 1e-10);
+            }
+            assert_eq!(
+                m.lambda,
+                f.lambda.filter(|_| f.method != regression::Method::Ols)
+            );
+            assert_relative_eq!(m.r_squared.unwrap(), f.r_squared.unwrap(), epsilon = 1e-10);
+        }
+    }
+}

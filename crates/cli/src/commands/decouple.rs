@@ -20,6 +20,7 @@ use comparative::tree::{Tree, TreeError, match_name};
 use serde_json::json;
 
 use super::model_output::{self, ContrastTable};
+use super::models::{self, ModelRow};
 use super::signal_output::{self, SignalRow};
 use super::survey::{simulate_each, species_of, strip_nulls};
 use super::tree_sample::{self, TreeEstimate};
@@ -376,6 +377,8 @@ pub struct Decoupling {
     pub signal: Vec<SignalRow>,
     /// Each estimate's distribution over the trees of a file with several.
     pub across_trees: Vec<TreeEstimate>,
+    /// The linear models (`--model`, and `difference ~ 1`).
+    pub models: Vec<ModelRow>,
 }
 
 /// Fits OLS (and with a tree PIC, PGLS-BM and optionally PGLS-λ) of `y` on `x`.
@@ -550,6 +553,7 @@ fn analyse(
         has_tree: tree.is_some(),
         signal: Vec::new(),
         across_trees: Vec::new(),
+        models: Vec::new(),
     }
 }
 
@@ -725,6 +729,7 @@ pub fn table(d: &Decoupling) -> String {
         }
     }
     s.push_str(&model_output::lambda_block(d));
+    s.push_str(&models::models_block(&d.models));
     s.push_str(&model_output::contrast_block(d));
     s.push_str(&signal_output::signal_block(d));
     s.push_str(&tree_sample::trees_block(&d.across_trees));
@@ -951,6 +956,7 @@ pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Valu
         "errors": errors,
         "signal": signal_output::signal_json(d),
         "trees": (!d.across_trees.is_empty()).then(|| tree_sample::trees_json(&d.across_trees)),
+        "models": models::models_json(&d.models),
     });
     strip_nulls(&mut v);
     v
@@ -1087,6 +1093,7 @@ fn write_out(
     if d.has_tree {
         crate::atomic::write(dir.join("signal.csv"), &signal_output::signal_csv(d))?;
     }
+    crate::atomic::write(dir.join("models.csv"), &models::models_csv(&d.models))?;
     if !d.across_trees.is_empty() {
         crate::atomic::write(
             dir.join("trees.csv"),
@@ -1349,6 +1356,32 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
             },
         ),
     );
+    // The models: `difference ~ 1` first, then those asked for (names checked).
+    let mut known = vec![
+        DIFFERENCE.to_owned(),
+        result.a.to_string(),
+        result.b.to_string(),
+    ];
+    known.extend(result.covariates.iter().cloned());
+    let mut formulas = vec![models::Formula {
+        response: DIFFERENCE.to_owned(),
+        terms: Vec::new(),
+    }];
+    for text in &args.model {
+        match models::parse(text, &known) {
+            Ok(f) if formulas.contains(&f) => {}
+            Ok(f) => formulas.push(f),
+            Err(e) => return usage(ctx, e),
+        }
+    }
+    let (fitted_models, left_out) = models::fit_models(
+        &result,
+        &formulas,
+        tree.as_ref().map(|(_, t)| t),
+        args.lambda,
+    );
+    result.models = fitted_models;
+    result.excluded.extend(left_out);
     if let Some((_, t)) = &tree {
         result.signal =
             signal_output::signal_all(&result, t, args.permutations, args.seed, args.lambda);

@@ -8,6 +8,7 @@ pub mod kinematics;
 pub mod measurement_error;
 pub mod mechanisms;
 pub mod model_output;
+pub mod models;
 pub mod repeatability;
 pub mod run;
 pub mod signal_output;
