@@ -2360,8 +2360,9 @@ mod decouple {
         );
         let fitted = read("fitted.csv");
         assert!(fitted.starts_with("response,predictor,method,species,x,y,fitted,residual\n"));
-        // 7 analyses × (OLS, PGLS-BM, PGLS-λ); six species, five with a body length.
-        assert_eq!(fitted.lines().count(), 1 + 3 * (4 * 6 + 3 * 5));
+        // 7 analyses × (OLS, PGLS-BM, PGLS-BM with known variances, PGLS-λ); six species,
+        // five with a body length.
+        assert_eq!(fitted.lines().count(), 1 + 4 * (4 * 6 + 3 * 5));
         let contrasts = read("contrasts.csv");
         assert!(contrasts.starts_with(
             "response,predictor,method,between_a,between_b,x_contrast,y_contrast,sd\n"

@@ -64,6 +64,9 @@ pub enum Method {
     PglsBrownian,
     /// GLS with Pagel's λ fitted by maximum likelihood.
     PglsLambda,
+    /// GLS under Brownian motion with each species' known sampling variance of its mean
+    /// added (Ives, Midford & Garland 2007), σ² by maximum likelihood.
+    PglsKnownVariance,
 }
 
 impl Method {
@@ -74,6 +77,7 @@ impl Method {
         match self {
             Method::Ols | Method::PglsBrownian => Some(3),
             Method::PglsLambda => Some(4),
+            Method::PglsKnownVariance => Some(3),
             Method::Pic | Method::PicHardPolytomies => None,
         }
     }
@@ -87,6 +91,7 @@ impl Method {
             Method::PicHardPolytomies => "pic_hard_polytomies",
             Method::PglsBrownian => "pgls_bm",
             Method::PglsLambda => "pgls_lambda",
+            Method::PglsKnownVariance => "pgls_bm_me",
         }
     }
 }
@@ -557,6 +562,125 @@ pub fn pgls_lambda_tree(
     let mut fit = tree_gls(pc, lambda, None, x, y)?.fit(Method::PglsLambda, x.len(), lambda);
     fit.lambda_interval = Some(profile_interval(eval, lambda, top, 1.0)?);
     Ok(fit)
+}
+
+/// PGLS under Brownian motion with known sampling variances (Ives, Midford & Garland 2007,
+/// Syst. Biol. 56:252–270): y = Xβ + e, e ~ N(0, σ²C + M), M = diag(`known`), each species'
+/// squared standard error of its mean. σ² is found by maximum likelihood (golden-section
+/// search on ln σ² over 10⁻⁸ to 10² times the plain PGLS-BM σ², to 10⁻⁸), β̂ is the GLS
+/// estimate at σ̂², and Cov(β̂) = (XᵀV̂⁻¹X)⁻¹ with V̂ = σ̂²C + M (the variance is modelled,
+/// not rescaled by RSS / df). Only the response's error is modelled: a predictor measured
+/// with error still attenuates the slope. With every known variance 0 it is [`pgls_tree`].
+pub fn pgls_known_variance(
+    pc: &PhyloCovariance,
+    x: &[f64],
+    y: &[f64],
+    known: &[f64],
+) -> Result<Fit, RegressionError> {
+    let n = check(x, y)?;
+    if known.len() != n {
+        return Err(RegressionError::Mismatch {
+            what: "known variances",
+            got: known.len(),
+            want: n,
+        });
+    }
+    if known.iter().any(|v| !v.is_finite() || *v < 0.0) {
+        return Err(RegressionError::NotFinite);
+    }
+    let one = vec![1.0; n];
+    let nf = n as f64;
+    // V = σ²(C + M/σ²): the Gram matrix and ln det of C + M/σ².
+    let at = |sigma2: f64| -> Result<(Gram, f64), RegressionError> {
+        let extra: Vec<f64> = known.iter().map(|m| m / sigma2).collect();
+        let g = pc.gram(1.0, Some(&extra), &[&one, x, y])?;
+        let log_det = g.log_det + nf * sigma2.ln();
+        Ok((g, log_det))
+    };
+    // β̂ and RSS_W (of C + M/σ²) from the Gram matrix of (1, x, y).
+    let solve = |g: &Gram| -> Result<(f64, f64, f64, f64), RegressionError> {
+        let (uu, uw, ww) = (g.at(0, 0), g.at(0, 1), g.at(1, 1));
+        let (uz, wz, zz) = (g.at(0, 2), g.at(1, 2), g.at(2, 2));
+        let det = uu * ww - uw * uw;
+        if det <= f64::EPSILON * uu * ww || !det.is_finite() {
+            return Err(RegressionError::ConstantPredictor);
+        }
+        let intercept = (ww * uz - uw * wz) / det;
+        let slope = (uu * wz - uw * uz) / det;
+        Ok((
+            intercept,
+            slope,
+            (zz - intercept * uz - slope * wz).max(0.0),
+            det,
+        ))
+    };
+    let ll = |t: f64| -> Result<f64, RegressionError> {
+        let sigma2 = t.exp();
+        let (g, log_det) = at(sigma2)?;
+        let (_, _, rss, _) = solve(&g)?;
+        Ok(-0.5 * (nf * (2.0 * std::f64::consts::PI).ln() + log_det + rss / sigma2))
+    };
+    let start = tree_gls(pc, 1.0, None, x, y)?.sigma2;
+    if !(start > 0.0) {
+        return Err(RegressionError::ConstantPredictor);
+    }
+    let (lo, hi) = (
+        start.ln() - 8.0 * std::f64::consts::LN_10,
+        start.ln() + 2.0 * std::f64::consts::LN_10,
+    );
+    // A grid of 41 on ln σ², then golden-section search around the best.
+    let grid: Vec<f64> = (0..=40).map(|i| lo + (hi - lo) * i as f64 / 40.0).collect();
+    let mut best = (0usize, f64::NEG_INFINITY);
+    for (i, &t) in grid.iter().enumerate() {
+        let v = ll(t)?;
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    let (mut a, mut b) = (grid[best.0.saturating_sub(1)], grid[(best.0 + 1).min(40)]);
+    let phi = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
+    let (mut fc, mut fd) = (ll(c)?, ll(d)?);
+    while b - a > 1e-8 {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - phi * (b - a);
+            fc = ll(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + phi * (b - a);
+            fd = ll(d)?;
+        }
+    }
+    let t = if best.1 >= ll((a + b) / 2.0)? {
+        grid[best.0]
+    } else {
+        (a + b) / 2.0
+    };
+    let sigma2 = t.exp();
+    let (g, _) = at(sigma2)?;
+    let (intercept, slope, rss, det) = solve(&g)?;
+    // Gram entries are of (C + M/σ²)⁻¹ = σ²V⁻¹: (XᵀV⁻¹X)⁻¹ = σ²(XᵀW⁻¹X)⁻¹.
+    let (uu, ww) = (g.at(0, 0), g.at(1, 1));
+    let rss0 = (g.at(2, 2) - g.at(0, 2).powi(2) / uu).max(0.0);
+    Ok(Fit {
+        method: Method::PglsKnownVariance,
+        n,
+        slope,
+        intercept: Some(intercept),
+        se: (sigma2 * uu / det).sqrt(),
+        df: n - 2,
+        lambda: Some(1.0),
+        log_likelihood: Some(ll(t)?),
+        intercept_se: Some((sigma2 * ww / det).sqrt()),
+        r_squared: r_squared(rss, rss0),
+        sigma2: Some(sigma2),
+        lambda_interval: None,
+    })
 }
 
 /// χ²₁(0.95) / 2: how far the log-likelihood falls at the ends of a 95 % profile interval.

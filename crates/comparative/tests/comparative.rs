@@ -960,4 +960,51 @@ mod model {
             assert_relative_eq!(m.r_squared.unwrap(), f.r_squared.unwrap(), epsilon = 1e-10);
         }
     }
+
+    /// Issue 22, capability 9: PGLS with known sampling variances, R 4.2.2 (ape 5.7):
+    ///
+    /// ```r
+    /// m <- c(0.05, 0.1, 0.02, 0.2, 0.08, 0.03, 0.15, 0.01)
+    /// C <- vcv(t8)[names(y), names(y)]; X <- cbind(1, x1)
+    /// fit <- function(ls2) { V <- exp(ls2) * C + diag(m); Vi <- solve(V)
+    ///   b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% y); r <- y - X %*% b
+    ///   list(b = b, cov = solve(t(X) %*% Vi %*% X),
+    ///        ll = -0.5 * (8 * log(2 * pi) + as.numeric(determinant(V)$modulus) + as.numeric(t(r) %*% Vi %*% r))) }
+    /// o <- optimize(function(l) fit(l)$ll, c(-20, 5), maximum = TRUE, tol = 1e-12)
+    /// f <- fit(o$maximum); exp(o$maximum)  # σ² 0.0398946286344199
+    /// as.numeric(f$b)      # -0.390830800563382 0.625428290073709
+    /// sqrt(diag(f$cov))    #  0.374538794209060 0.101105002394562
+    /// f$ll                 # -5.14761077187675
+    /// ```
+    #[test]
+    fn known_variance_pgls_matches_r() {
+        let (_, _, pc) = tree();
+        let m = [0.05, 0.1, 0.02, 0.2, 0.08, 0.03, 0.15, 0.01];
+        let f = regression::pgls_known_variance(&pc, &X1, &Y, &m).unwrap();
+        assert_relative_eq!(f.sigma2.unwrap(), 0.039_894_628_634_419_9, epsilon = 1e-7);
+        assert_relative_eq!(f.intercept.unwrap(), -0.390_830_800_563_382, epsilon = 1e-7);
+        assert_relative_eq!(f.slope, 0.625_428_290_073_709, epsilon = 1e-7);
+        assert_relative_eq!(
+            f.intercept_se.unwrap(),
+            0.374_538_794_209_06,
+            epsilon = 1e-7
+        );
+        assert_relative_eq!(f.se, 0.101_105_002_394_562, epsilon = 1e-7);
+        assert_relative_eq!(
+            f.log_likelihood.unwrap(),
+            -5.147_610_771_876_75,
+            epsilon = 1e-9
+        );
+        // No sampling error: the plain PGLS-BM slope and likelihood; the SE from the ML σ²
+        // (RSS/n, not RSS/(n − 2)) is the plain one times √((n − 2)/n).
+        let plain = regression::pgls_tree(&pc, &X1, &Y).unwrap();
+        let zero = regression::pgls_known_variance(&pc, &X1, &Y, &[0.0; 8]).unwrap();
+        assert_relative_eq!(zero.slope, plain.slope, epsilon = 1e-9);
+        assert_relative_eq!(
+            zero.log_likelihood.unwrap(),
+            plain.log_likelihood.unwrap(),
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(zero.se, plain.se * (6.0f64 / 8.0).sqrt(), epsilon = 1e-7);
+    }
 }

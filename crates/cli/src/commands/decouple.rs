@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use comparative::decoupling::{
     Bootstrap, Comparison, IntervalMethod, Test, adjust_across_species, compare,
+    squared_standard_errors,
 };
 use comparative::regression::{self, Fit, Method};
 use comparative::three_point::PhyloCovariance;
@@ -455,6 +456,39 @@ pub(super) fn fit_all(
     out
 }
 
+/// PGLS-BM of `points` with each species' known sampling variance `se2` of its response
+/// (Ives, Midford & Garland 2007).
+fn known_variance_row(
+    response: &str,
+    predictor: &str,
+    points: &[(String, f64, f64)],
+    se2: &[f64],
+    tree: &Tree,
+) -> RegressionRow {
+    let names: Vec<&str> = points.iter().map(|p| p.0.as_str()).collect();
+    let x: Vec<f64> = points.iter().map(|p| p.1).collect();
+    let y: Vec<f64> = points.iter().map(|p| p.2).collect();
+    let fit = tree
+        .match_species(&names)
+        .and_then(|tips| tree.pruned(&tips))
+        .map_err(|e| e.to_string())
+        .and_then(|p| {
+            let tips = p.match_species(&names).map_err(|e| e.to_string())?;
+            PhyloCovariance::new(&p, &tips)
+                .and_then(|pc| regression::pgls_known_variance(&pc, &x, &y, se2))
+                .map_err(|e| e.to_string())
+        });
+    RegressionRow {
+        response: response.to_owned(),
+        predictor: predictor.to_owned(),
+        method: Method::PglsKnownVariance.key(),
+        n: points.len(),
+        fit,
+        points: points.to_vec(),
+        contrasts: None,
+    }
+}
+
 /// Runs the analysis on collected data (no I/O).
 fn analyse(
     a: QuantityRef,
@@ -521,6 +555,34 @@ fn analyse(
             analyses.push((response.to_owned(), c.clone()));
         }
     }
+    // Each species' SE² of its mean of a, of b, and of the difference (their sum: the two
+    // means come from separate samples), pooled within-species variance where n = 1.
+    let se2_of = |pick: fn(&Comparison) -> &comparative::decoupling::Summary| {
+        let summaries: Vec<_> = species
+            .iter()
+            .map(|s| pick(&s.comparison).clone())
+            .collect();
+        squared_standard_errors(&summaries)
+    };
+    let (se2_a, se2_b) = (se2_of(|c| &c.a), se2_of(|c| &c.b));
+    let known_variances = |response: &str, points: &[(String, f64, f64)]| -> Option<Vec<f64>> {
+        let at = |name: &str| species.iter().position(|s| s.species == name);
+        points
+            .iter()
+            .map(|(name, _, _)| {
+                let i = at(name)?;
+                if response == a_name {
+                    se2_a[i]
+                } else if response == b_name {
+                    se2_b[i]
+                } else if response == DIFFERENCE {
+                    Some(se2_a[i]? + se2_b[i]?)
+                } else {
+                    None
+                }
+            })
+            .collect()
+    };
     for (response, predictor) in analyses {
         let label = format!("{response} ~ {predictor}");
         let mut points = Vec::new();
@@ -535,6 +597,13 @@ fn analyse(
             }
         }
         regressions.extend(fit_all(&response, &predictor, &points, tree, lambda));
+        // A species mean as the response: its sampling error as a known variance.
+        let known = tree.and_then(|t| Some((t, known_variances(&response, &points)?)));
+        if let Some((tree, se2)) = known {
+            regressions.push(known_variance_row(
+                &response, &predictor, &points, &se2, tree,
+            ));
+        }
     }
     let species_names: Vec<&str> = species.iter().map(|s| s.species.as_str()).collect();
     let pruned_tips = tree

@@ -126,3 +126,32 @@ fn the_mean_difference_line_and_models_csv() {
     assert_eq!(code, Some(2));
     assert!(stderr.contains("`gape` is none of difference, oral:maxillary_kt, pharyngeal:kt, diet_breadth, body_length_cm"), "{stderr}");
 }
+
+/// Issue 22, capability 9: beside each plain PGLS-BM of a species mean, the fit with each
+/// species' SE² of its mean as a known variance (`pgls_bm_me`); with the same SE² entered
+/// by hand the comparative crate's fit is tested against R.
+#[test]
+fn known_variance_fits_sit_beside_the_plain_ones() {
+    let (code, stdout, stderr) = run(&["--format", "json"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let rows = v["regressions"].as_array().unwrap();
+    let plain: Vec<_> = rows.iter().filter(|r| r["method"] == "pgls_bm").collect();
+    let me: Vec<_> = rows
+        .iter()
+        .filter(|r| r["method"] == "pgls_bm_me")
+        .collect();
+    // Every response here is a species mean (a, b or the difference): one each.
+    assert_eq!(plain.len(), me.len());
+    for (p, m) in plain.iter().zip(&me) {
+        assert_eq!(
+            (&p["response"], &p["predictor"], &p["n"]),
+            (&m["response"], &m["predictor"], &m["n"])
+        );
+        for k in ["slope", "slope_se", "log_likelihood", "sigma2"] {
+            assert!(m[k].as_f64().is_some_and(f64::is_finite), "{k}: {m}");
+        }
+        // The sampling variance is modelled: the fit is not the plain one.
+        assert_ne!(p["slope"], m["slope"]);
+    }
+}
