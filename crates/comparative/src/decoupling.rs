@@ -327,6 +327,33 @@ pub fn adjust_across_species(comparisons: &mut [Comparison]) {
     );
 }
 
+/// Each species' squared standard error of its mean, sd²/n, from the species' summaries of
+/// one quantity; a species of one specimen takes the pooled within-species variance
+/// Σ(nᵢ − 1)sᵢ² / Σ(nᵢ − 1) of the species with two or more (its SE² is that over 1).
+/// `None` for a species without values, or when no species has two values.
+///
+/// ```
+/// use comparative::decoupling::{Summary, squared_standard_errors};
+/// let s = [Summary::of(&[1.0, 3.0]), Summary::of(&[2.0, 3.0, 4.0]), Summary::of(&[5.0])];
+/// // Variances 2 and 1 with 1 and 2 df: pooled (2 + 2) / 3.
+/// assert_eq!(squared_standard_errors(&s), [Some(1.0), Some(1.0 / 3.0), Some(4.0 / 3.0)]);
+/// ```
+pub fn squared_standard_errors(summaries: &[Summary]) -> Vec<Option<f64>> {
+    let (ss, df) = summaries
+        .iter()
+        .filter_map(|s| Some((s.sd?.powi(2) * (s.n - 1) as f64, (s.n - 1) as f64)))
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+    let pooled = (df > 0.0).then(|| ss / df);
+    summaries
+        .iter()
+        .map(|s| match (s.n, s.sd) {
+            (0, _) => None,
+            (n, Some(sd)) if n >= 2 => Some(sd * sd / n as f64),
+            _ => pooled,
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -468,31 +495,4 @@ mod tests {
         assert_eq!((pt.p_holm, pt.p_bh), (Some(pt.p), Some(pt.p)));
         assert!(all[1].paired.is_none());
     }
-}
-
-/// Each species' squared standard error of its mean, sd²/n, from the species' summaries of
-/// one quantity; a species of one specimen takes the pooled within-species variance
-/// Σ(nᵢ − 1)sᵢ² / Σ(nᵢ − 1) of the species with two or more (its SE² is that over 1).
-/// `None` for a species without values, or when no species has two values.
-///
-/// ```
-/// use comparative::decoupling::{Summary, squared_standard_errors};
-/// let s = [Summary::of(&[1.0, 3.0]), Summary::of(&[2.0, 3.0, 4.0]), Summary::of(&[5.0])];
-/// // Variances 2 and 1 with 1 and 2 df: pooled (2 + 2) / 3.
-/// assert_eq!(squared_standard_errors(&s), [Some(1.0), Some(1.0 / 3.0), Some(4.0 / 3.0)]);
-/// ```
-pub fn squared_standard_errors(summaries: &[Summary]) -> Vec<Option<f64>> {
-    let (ss, df) = summaries
-        .iter()
-        .filter_map(|s| Some((s.sd?.powi(2) * (s.n - 1) as f64, (s.n - 1) as f64)))
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
-    let pooled = (df > 0.0).then(|| ss / df);
-    summaries
-        .iter()
-        .map(|s| match (s.n, s.sd) {
-            (0, _) => None,
-            (n, Some(sd)) if n >= 2 => Some(sd * sd / n as f64),
-            _ => pooled,
-        })
-        .collect()
 }

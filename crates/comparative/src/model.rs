@@ -104,7 +104,7 @@ fn solve_spd(a: &[f64], b: &[f64], p: usize) -> Option<(Vec<f64>, Vec<f64>)> {
             let s = a[i * p + j] - (0..j).map(|k| l[i * p + k] * l[j * p + k]).sum::<f64>();
             if i == j {
                 // Relative to the column's own size: collinear columns leave ~ε of it.
-                if !(s > 1e-10 * a[i * p + i].abs()) {
+                if s.is_nan() || s <= 1e-10 * a[i * p + i].abs() {
                     return None;
                 }
                 l[i * p + i] = s.sqrt();

@@ -621,7 +621,7 @@ pub fn pgls_known_variance(
         Ok(-0.5 * (nf * (2.0 * std::f64::consts::PI).ln() + log_det + rss / sigma2))
     };
     let start = tree_gls(pc, 1.0, None, x, y)?.sigma2;
-    if !(start > 0.0) {
+    if start.is_nan() || start <= 0.0 {
         return Err(RegressionError::ConstantPredictor);
     }
     let (lo, hi) = (

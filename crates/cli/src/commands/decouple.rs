@@ -558,10 +558,7 @@ fn analyse(
     // Each species' SE² of its mean of a, of b, and of the difference (their sum: the two
     // means come from separate samples), pooled within-species variance where n = 1.
     let se2_of = |pick: fn(&Comparison) -> &comparative::decoupling::Summary| {
-        let summaries: Vec<_> = species
-            .iter()
-            .map(|s| pick(&s.comparison).clone())
-            .collect();
+        let summaries: Vec<_> = species.iter().map(|s| *pick(&s.comparison)).collect();
         squared_standard_errors(&summaries)
     };
     let (se2_a, se2_b) = (se2_of(|c| &c.a), se2_of(|c| &c.b));
