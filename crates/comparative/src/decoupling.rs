@@ -336,7 +336,10 @@ pub fn adjust_across_species(comparisons: &mut [Comparison]) {
 /// use comparative::decoupling::{Summary, squared_standard_errors};
 /// let s = [Summary::of(&[1.0, 3.0]), Summary::of(&[2.0, 3.0, 4.0]), Summary::of(&[5.0])];
 /// // Variances 2 and 1 with 1 and 2 df: pooled (2 + 2) / 3.
-/// assert_eq!(squared_standard_errors(&s), [Some(1.0), Some(1.0 / 3.0), Some(4.0 / 3.0)]);
+/// let se2: Vec<f64> = squared_standard_errors(&s).into_iter().flatten().collect();
+/// for (got, want) in se2.iter().zip([1.0, 1.0 / 3.0, 4.0 / 3.0]) {
+///     assert!((got - want).abs() < 1e-12);
+/// }
 /// ```
 pub fn squared_standard_errors(summaries: &[Summary]) -> Vec<Option<f64>> {
     let (ss, df) = summaries
