@@ -1275,6 +1275,24 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         }
     };
 
+    // The models: `difference ~ 1` first, then those asked for (names checked before any
+    // specimen is simulated).
+    let mut known = vec![DIFFERENCE.to_owned(), a.to_string(), b.to_string()];
+    if let Some((_, c)) = &covariates {
+        known.extend(c.names.iter().cloned());
+    }
+    let mut formulas = vec![models::Formula {
+        response: DIFFERENCE.to_owned(),
+        terms: Vec::new(),
+    }];
+    for text in &args.model {
+        match models::parse(text, &known) {
+            Ok(f) if formulas.contains(&f) => {}
+            Ok(f) => formulas.push(f),
+            Err(e) => return usage(ctx, e),
+        }
+    }
+
     let loaded = ctx.load(&args.input);
     let mut errors: Vec<Failure> = ctx.load_failures.clone();
     let mut data: BTreeMap<String, SpeciesData> = BTreeMap::new();
@@ -1422,24 +1440,6 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
             },
         ),
     );
-    // The models: `difference ~ 1` first, then those asked for (names checked).
-    let mut known = vec![
-        DIFFERENCE.to_owned(),
-        result.a.to_string(),
-        result.b.to_string(),
-    ];
-    known.extend(result.covariates.iter().cloned());
-    let mut formulas = vec![models::Formula {
-        response: DIFFERENCE.to_owned(),
-        terms: Vec::new(),
-    }];
-    for text in &args.model {
-        match models::parse(text, &known) {
-            Ok(f) if formulas.contains(&f) => {}
-            Ok(f) => formulas.push(f),
-            Err(e) => return usage(ctx, e),
-        }
-    }
     let (fitted_models, left_out) = models::fit_models(
         &result,
         &formulas,
