@@ -330,6 +330,13 @@ impl Tree {
             if piece.trim().is_empty() || nexus::only_comments(piece) {
                 continue;
             }
+            if offset + piece.len() == text.len() {
+                // Text after the last `;`: a tree without its end.
+                return Err(TreeError::Syntax {
+                    offset: text.len(),
+                    message: "a Newick tree ends with `;`".into(),
+                });
+            }
             let with_end = format!("{piece};");
             out.push(Tree::parse(&with_end).map_err(|e| e.shifted(offset))?);
         }
@@ -819,6 +826,10 @@ mod tests {
             e => panic!("{e:?}"),
         }
         assert_eq!(Tree::parse_all("((A:1,B:1):1,C:2);").unwrap().len(), 1);
+        assert!(matches!(
+            Tree::parse_all("((A:1,B:1):1,C:2);\n((A:1,B:1):1,C:2)\n"),
+            Err(TreeError::Syntax { .. })
+        ));
     }
 
     #[test]
