@@ -25,7 +25,8 @@ pub struct TreeEstimate {
     pub predictor: String,
     /// Method key.
     pub method: &'static str,
-    /// Estimate: `slope`, `slope_se`, `p`, `intercept`, `r_squared`, `aic` or `lambda`.
+    /// Estimate: `slope`, `slope_se`, `p`, `intercept`, `r_squared`, `aic` or `lambda` of
+    /// a fit; `k` or `lambda` of the signal.
     pub estimate: &'static str,
     /// Trees in the file.
     pub trees: usize,
@@ -51,14 +52,39 @@ fn estimates(f: &Fit) -> [(&'static str, Option<f64>); 7] {
     ]
 }
 
-/// Every fit of `d` that uses the tree (all but OLS), run on each of `trees`, summarized.
+/// Every fit of `d` that uses the tree (all but OLS), and the signal of each quantity
+/// (Blomberg's K; Pagel's λ with `lambda`; predictor empty, methods `blomberg_k` and
+/// `pagel_lambda`), run on each of `trees`, summarized.
 pub fn across_trees(d: &Decoupling, trees: &[Tree], lambda: bool) -> Vec<TreeEstimate> {
     // (response, predictor, method, estimate) -> values, in the order first met.
     let mut order: Vec<(String, String, &'static str, &'static str)> = Vec::new();
     let mut values: Vec<Vec<f64>> = Vec::new();
     let analyses: Vec<&super::decouple::RegressionRow> =
         d.regressions.iter().filter(|r| r.method == "ols").collect();
+    let mut push = |key: (String, String, &'static str, &'static str), v: f64| {
+        let i = match order.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                order.push(key);
+                values.push(Vec::new());
+                order.len() - 1
+            }
+        };
+        values[i].push(v);
+    };
     for tree in trees {
+        // The signal of each quantity: K (its permutation p is the first tree's) and λ.
+        for r in super::signal_output::signal_all(d, tree, 1, 0, lambda) {
+            if let Ok(k) = &r.k {
+                push((r.quantity.clone(), String::new(), "blomberg_k", "k"), k.k);
+            }
+            if let Some(Ok(l)) = &r.lambda {
+                push(
+                    (r.quantity.clone(), String::new(), "pagel_lambda", "lambda"),
+                    l.lambda,
+                );
+            }
+        }
         for a in &analyses {
             for row in fit_all(&a.response, &a.predictor, &a.points, Some(tree), lambda) {
                 if row.method == "ols" {
@@ -69,21 +95,15 @@ pub fn across_trees(d: &Decoupling, trees: &[Tree], lambda: bool) -> Vec<TreeEst
                     let Some(v) = v.filter(|v| v.is_finite()) else {
                         continue;
                     };
-                    let key = (
-                        row.response.clone(),
-                        row.predictor.clone(),
-                        row.method,
-                        name,
+                    push(
+                        (
+                            row.response.clone(),
+                            row.predictor.clone(),
+                            row.method,
+                            name,
+                        ),
+                        v,
                     );
-                    let i = match order.iter().position(|k| *k == key) {
-                        Some(i) => i,
-                        None => {
-                            order.push(key);
-                            values.push(Vec::new());
-                            order.len() - 1
-                        }
-                    };
-                    values[i].push(v);
                 }
             }
         }
@@ -163,16 +183,21 @@ pub fn trees_block(rows: &[TreeEstimate]) -> String {
     };
     let _ = writeln!(
         s,
-        "\nover the {} trees of the tree file (the tables above are on the first): slope of each fit, mean, SD and 2.5-97.5% quantiles over the trees it fitted on (trees.csv has every estimate)",
+        "\nover the {} trees of the tree file (the tables above are on the first): slope of each fit and the signal (K; λ with --lambda), mean, SD and 2.5-97.5% quantiles over the trees it fitted on (trees.csv has every estimate)",
         first.trees
     );
-    for r in rows.iter().filter(|r| r.estimate == "slope") {
+    for r in rows
+        .iter()
+        .filter(|r| r.estimate == "slope" || r.predictor.is_empty())
+    {
+        let what = if r.predictor.is_empty() {
+            format!("{} {}", r.response, r.estimate)
+        } else {
+            format!("{} ~ {} {}", r.response, r.predictor, r.method)
+        };
         let _ = writeln!(
             s,
-            "  {} ~ {} {}: {} ± {} [{}, {}] ({} of {} trees)",
-            r.response,
-            r.predictor,
-            r.method,
+            "  {what}: {} ± {} [{}, {}] ({} of {} trees)",
             opt(r.summary.mean),
             opt(r.summary.sd),
             opt(r.summary.q025),

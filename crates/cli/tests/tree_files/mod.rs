@@ -99,6 +99,13 @@ fn several_trees_give_each_estimate_s_distribution() {
     assert!(csv.contains(",pgls_lambda,lambda,3,"));
     assert!(csv.contains(",pic,slope,3,"));
     assert!(!csv.contains(",ols,"));
+    // And the signal of each quantity (no predictor).
+    assert!(csv.contains("\ndifference,,blomberg_k,k,3,3,"), "{csv}");
+    assert!(
+        csv.contains("\ndifference,,pagel_lambda,lambda,3,3,"),
+        "{csv}"
+    );
+    assert!(stdout.contains("  difference k: "), "{stdout}");
     // Nexus with a TRANSLATE table: the same trees, the same file.
     let names = [
         "Sciaenops_ocellatus",
