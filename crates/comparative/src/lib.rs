@@ -4,11 +4,13 @@
 pub mod contrast_check;
 pub mod decoupling;
 pub mod mean_error;
+pub mod model;
 pub mod multiple;
 pub mod regression;
 pub mod repeatability;
 pub mod sensitivity;
 pub mod signal;
+pub mod three_point;
 pub mod tree;
 pub mod ttest;
 pub mod uncertainty;

@@ -570,3 +570,441 @@ mod signal {
         assert_relative_eq!(l.p_1, 1.0, epsilon = 1e-9);
     }
 }
+
+/// Issue 22, speed: the three-point algorithm gives the dense Cholesky fit's numbers.
+mod three_point {
+    use comparative::regression::{
+        lambda_transform, pgls, pgls_lambda, pgls_lambda_tree, pgls_tree,
+    };
+    use comparative::signal::{
+        intercept_log_likelihood, lambda_max, pagel_lambda, pagel_lambda_tree,
+    };
+    use comparative::three_point::{PhyloCovariance, dense_gram};
+    use comparative::tree::Tree;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A random rooted tree of `n` tips `t0…`: clades joined two at a time (three at a time
+    /// one join in five when `polytomies`), ultrametric (heights) or with random lengths.
+    pub fn random_tree(
+        n: usize,
+        ultrametric: bool,
+        polytomies: bool,
+        rng: &mut ChaCha8Rng,
+    ) -> String {
+        let mut clades: Vec<(String, f64)> = (0..n).map(|i| (format!("t{i}"), 0.0)).collect();
+        while clades.len() > 1 {
+            let k = if polytomies && clades.len() > 2 && rng.random_range(0..5) == 0 {
+                3
+            } else {
+                2
+            };
+            let mut picked = Vec::new();
+            for _ in 0..k {
+                let i = rng.random_range(0..clades.len());
+                picked.push(clades.swap_remove(i));
+            }
+            let h = picked.iter().map(|c| c.1).fold(0.0, f64::max) + rng.random_range(0.05..2.0);
+            let parts: Vec<String> = picked
+                .iter()
+                .map(|(s, ch)| {
+                    let len = if ultrametric {
+                        h - ch
+                    } else {
+                        rng.random_range(0.05..3.0)
+                    };
+                    format!("{s}:{len}")
+                })
+                .collect();
+            clades.push((format!("({})", parts.join(",")), h));
+        }
+        format!("{};", clades[0].0)
+    }
+
+    fn setup(seed: u64, ultrametric: bool) -> (Tree, Vec<usize>, Vec<f64>, Vec<f64>, ChaCha8Rng) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = rng.random_range(3..40);
+        let tree = Tree::parse(&random_tree(n, ultrametric, seed % 3 == 0, &mut rng)).unwrap();
+        let names: Vec<String> = (0..n).map(|i| format!("t{i}")).collect();
+        let tips = tree.match_species(&names).unwrap();
+        let x: Vec<f64> = (0..n).map(|_| rng.random_range(-5.0..5.0)).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| 0.3 * v + rng.random_range(-2.0..2.0))
+            .collect();
+        (tree, tips, x, y, rng)
+    }
+
+    fn close(a: f64, b: f64, what: &str) {
+        assert!(
+            (a - b).abs() <= 1e-9 * a.abs().max(1.0),
+            "{what}: {a} vs {b}"
+        );
+    }
+
+    #[test]
+    fn gram_and_log_det_equal_the_cholesky_ones() {
+        for seed in 0..60 {
+            let (tree, tips, x, y, mut rng) = setup(seed, seed % 2 == 0);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            let n = x.len();
+            let one = vec![1.0; n];
+            let lambda = rng.random_range(0.0..1.0);
+            let extra: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
+            for extra in [None, Some(extra.as_slice())] {
+                let g = pc.gram(lambda, extra, &[&one, &x, &y]).unwrap();
+                let d = dense_gram(&pc.dense(lambda, extra), &[&one, &x, &y]).unwrap();
+                close(g.log_det, d.log_det, "log det");
+                for (a, b) in g.m.iter().zip(&d.m) {
+                    close(*a, *b, "gram");
+                }
+            }
+            // The dense λ transform of the matrix is the tree's.
+            let v = lambda_transform(&tree.covariance(&tips), lambda);
+            let w = pc.dense(lambda, None);
+            for i in 0..n {
+                for j in 0..n {
+                    close(v[(i, j)], w[(i, j)], "transform");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pgls_fits_equal_the_dense_ones() {
+        for seed in 0..40 {
+            let (tree, tips, x, y, _) = setup(seed, seed % 2 == 1);
+            let v = tree.covariance(&tips);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            let (a, b) = (pgls_tree(&pc, &x, &y).unwrap(), pgls(&v, &x, &y).unwrap());
+            close(a.slope, b.slope, "slope");
+            close(a.se, b.se, "se");
+            close(
+                a.log_likelihood.unwrap(),
+                b.log_likelihood.unwrap(),
+                "logLik",
+            );
+            let (a, b) = (
+                pgls_lambda_tree(&pc, &x, &y).unwrap(),
+                pgls_lambda(&v, &x, &y).unwrap(),
+            );
+            close(a.lambda.unwrap(), b.lambda.unwrap(), "lambda");
+            for (p, q) in [
+                (a.slope, b.slope),
+                (a.se, b.se),
+                (a.intercept.unwrap(), b.intercept.unwrap()),
+                (a.log_likelihood.unwrap(), b.log_likelihood.unwrap()),
+                (a.sigma2.unwrap(), b.sigma2.unwrap()),
+            ] {
+                close(p, q, "lambda fit");
+            }
+        }
+    }
+
+    #[test]
+    fn pagel_lambda_equals_the_dense_search_and_may_pass_1_on_ultrametric_trees() {
+        let mut above_one = 0;
+        for seed in 0..40 {
+            let (tree, tips, _, y, _) = setup(seed, seed % 2 == 0);
+            let v = tree.covariance(&tips);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            close(pc.lambda_max(), lambda_max(&v), "lambda max");
+            assert_eq!(pc.lambda_max() > 1.0, seed % 2 == 0 && pc.is_ultrametric());
+            let (a, b) = (
+                pagel_lambda_tree(&pc, &y).unwrap(),
+                pagel_lambda(&v, &y).unwrap(),
+            );
+            close(a.lambda, b.lambda, "lambda");
+            close(a.log_likelihood, b.log_likelihood, "logLik");
+            close(a.log_likelihood_0, b.log_likelihood_0, "logLik 0");
+            close(a.log_likelihood_1, b.log_likelihood_1, "logLik 1");
+            close(a.interval.low, b.interval.low, "low");
+            close(a.interval.high, b.interval.high, "high");
+            assert!(a.lambda <= a.interval.upper_bound);
+            above_one += usize::from(a.interval.high > 1.0);
+        }
+        assert!(above_one > 0, "no interval passes 1");
+    }
+
+    /// A zero-length tip beside a sister (capability 10): the contrasts, the tree algorithm
+    /// (dense where the tip's branch is 0) and the dense fit agree.
+    #[test]
+    fn a_zero_length_tip_fits_as_the_dense_covariance() {
+        let tree = Tree::parse("((A:1,B:0):1,(C:1,D:2):0.5,E:2,F:1.5);").unwrap();
+        let names = ["A", "B", "C", "D", "E", "F"];
+        let tips = tree.match_species(&names).unwrap();
+        let tree = tree.pruned(&tips).unwrap();
+        let tips = tree.match_species(&names).unwrap();
+        let x = [1.0, 2.0, 0.5, 3.0, 2.5, 1.5];
+        let y = [0.8, 2.9, 1.0, 2.0, 3.5, 1.0];
+        let v = tree.covariance(&tips);
+        let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+        let dense = pgls(&v, &x, &y).unwrap();
+        let fast = pgls_tree(&pc, &x, &y).unwrap();
+        let pic = comparative::regression::pic(&tree, &tips, &x, &y).unwrap();
+        for (a, b) in [
+            (fast.slope, dense.slope),
+            (fast.se, dense.se),
+            (pic.slope, dense.slope),
+            (pic.se, dense.se),
+        ] {
+            close(a, b, "zero tip");
+        }
+        let (a, b) = (
+            pgls_lambda_tree(&pc, &x, &y).unwrap(),
+            pgls_lambda(&v, &x, &y).unwrap(),
+        );
+        close(a.lambda.unwrap(), b.lambda.unwrap(), "lambda");
+        close(a.slope, b.slope, "lambda slope");
+    }
+
+    /// The ends of the profile interval, checked with the dense likelihood: where the
+    /// interval does not stop at a bound, 2(ℓ(λ̂) − ℓ(end)) = χ²₁(0.95) = 3.841459.
+    #[test]
+    fn profile_interval_ends_are_where_the_likelihood_falls_by_the_chi_square_quantile() {
+        let mut crossings = 0;
+        for seed in 0..30 {
+            let (tree, tips, _, y, _) = setup(seed, false);
+            let v = tree.covariance(&tips);
+            let l = pagel_lambda(&v, &y).unwrap();
+            let ll =
+                |lambda: f64| intercept_log_likelihood(&lambda_transform(&v, lambda), &y).unwrap();
+            let i = l.interval;
+            assert!(
+                i.low <= l.lambda && l.lambda <= i.high,
+                "{i:?} {}",
+                l.lambda
+            );
+            for (end, clipped, bound) in [
+                (i.low, i.low_clipped, 0.0),
+                (i.high, i.high_clipped, i.upper_bound),
+            ] {
+                if clipped {
+                    assert_eq!(end, bound);
+                    assert!(2.0 * (l.log_likelihood - ll(end)) <= 3.841_458_820_694_124 + 1e-9);
+                } else {
+                    crossings += 1;
+                    assert!(
+                        (2.0 * (l.log_likelihood - ll(end)) - 3.841_458_820_694_124).abs() < 1e-6
+                    );
+                }
+            }
+        }
+        assert!(crossings > 5, "{crossings}");
+    }
+}
+
+/// Issue 22, capability 8: models of several predictors, and the intercept-only test.
+mod model {
+    use approx::assert_relative_eq;
+    use comparative::model;
+    use comparative::regression;
+    use comparative::three_point::PhyloCovariance;
+    use comparative::tree::Tree;
+
+    const T8: &str = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);";
+    const X1: [f64; 8] = [1.2, 3.4, 2.2, 2.9, 5.1, 4.0, 7.5, 3.3];
+    const X2: [f64; 8] = [0.5, 0.1, 0.9, 0.3, 0.8, 0.2, 0.6, 0.7];
+    const Y: [f64; 8] = [0.4, 1.9, 1.0, 1.7, 2.2, 2.6, 3.9, 1.1];
+
+    fn tree() -> (Tree, Vec<usize>, PhyloCovariance) {
+        let t = Tree::parse(T8).unwrap();
+        let tips = t
+            .match_species(&["a", "b", "c", "d", "e", "f", "g", "h"])
+            .unwrap();
+        let pc = PhyloCovariance::new(&t, &tips).unwrap();
+        (t, tips, pc)
+    }
+
+    /// R 4.2.2, ape 5.7:
+    ///
+    /// ```r
+    /// t8 <- read.tree(text = "(((a:1,b:3):2,(c:0.5,d:1.5):1):1,((e:2,f:1):0.5,(g:4,h:0.2):3):2);")
+    /// x1 <- c(a = 1.2, b = 3.4, c = 2.2, d = 2.9, e = 5.1, f = 4.0, g = 7.5, h = 3.3)
+    /// x2 <- c(a = 0.5, b = 0.1, c = 0.9, d = 0.3, e = 0.8, f = 0.2, g = 0.6, h = 0.7)
+    /// y <- c(a = 0.4, b = 1.9, c = 1.0, d = 1.7, e = 2.2, f = 2.6, g = 3.9, h = 1.1)
+    /// s <- summary(lm(y ~ x1 + x2)); coef(s); s$r.squared; AIC(lm(y ~ x1 + x2))
+    /// #   0.324099532717996 (0.2846736971953387), 0.545091062199693 (0.0553485747956125),
+    /// #  -0.957924805574360 (0.3669637104343375); p(x2) 0.047646334619238645;
+    /// #   R² 0.952540706889112, AIC 6.61446493622324
+    /// coef(summary(lm(y ~ 1)))  # 1.85 (0.384986085091768), p 0.00195414156543612
+    /// V <- vcv(t8)[names(y), names(y)]
+    /// gls_fit <- function(X, y, V) { Vi <- solve(V); b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% y)
+    ///   r <- y - X %*% b; rss <- as.numeric(t(r) %*% Vi %*% r); n <- length(y); df <- n - ncol(X)
+    ///   se <- sqrt(diag(rss / df * solve(t(X) %*% Vi %*% X)))
+    ///   ll <- -0.5 * (n * log(2 * pi * rss / n) + n + as.numeric(determinant(V)$modulus))
+    ///   list(b = as.numeric(b), se = se, ll = ll) }
+    /// gls_fit(cbind(1, x1, x2), y, V)
+    /// #   b 0.308224372659708 0.577962441673563 -0.938013599463888
+    /// #   se 0.4095260304244873 0.0809241838987677 0.3430886699709613; ll -1.61109237067648
+    /// gls_fit(matrix(1, 8, 1), y, V)  # 1.48147370430467 (0.742619516512193), ll -12.4900751344943
+    /// summary(lm(pic(y, t8) ~ pic(x1, t8) + pic(x2, t8) - 1))$coefficients
+    /// #   0.577962441673563 (0.0809241838987678), -0.938013599463887 (0.3430886699709614)
+    /// ```
+    #[test]
+    fn two_predictors_and_the_mean_match_r() {
+        let (t, tips, pc) = tree();
+        let xs: [&[f64]; 2] = [&X1, &X2];
+        let o = model::ols(&xs, &Y).unwrap();
+        let i = o.intercept.unwrap();
+        assert_relative_eq!(i.estimate, 0.324_099_532_717_996, epsilon = 1e-12);
+        assert_relative_eq!(i.se, 0.284_673_697_195_338_7, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[0].estimate, 0.545_091_062_199_693, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[0].se, 0.055_348_574_795_612_5, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[1].estimate, -0.957_924_805_574_36, epsilon = 1e-12);
+        assert_relative_eq!(o.slopes[1].se, 0.366_963_710_434_337_5, epsilon = 1e-12);
+        assert_relative_eq!(
+            o.slopes[1].p(o.df).unwrap(),
+            0.047_646_334_619_238_645,
+            epsilon = 1e-10
+        );
+        assert_relative_eq!(o.r_squared.unwrap(), 0.952_540_706_889_112, epsilon = 1e-12);
+        assert_relative_eq!(o.aic().unwrap(), 6.614_464_936_223_24, epsilon = 1e-10);
+        let mean = model::ols(&[], &Y).unwrap();
+        let m = mean.intercept.unwrap();
+        assert_relative_eq!(m.estimate, 1.85, epsilon = 1e-12);
+        assert_relative_eq!(m.se, 0.384_986_085_091_768, epsilon = 1e-12);
+        assert_relative_eq!(
+            m.p(mean.df).unwrap(),
+            0.001_954_141_565_436_12,
+            epsilon = 1e-10
+        );
+        assert_eq!((mean.df, mean.r_squared), (7, None));
+        let g = model::pgls(&pc, &xs, &Y).unwrap();
+        let want = [
+            (0.308_224_372_659_708, 0.409_526_030_424_487_3),
+            (0.577_962_441_673_563, 0.080_924_183_898_767_7),
+            (-0.938_013_599_463_888, 0.343_088_669_970_961_3),
+        ];
+        let got: Vec<_> = std::iter::once(g.intercept.unwrap())
+            .chain(g.slopes.iter().copied())
+            .collect();
+        for (c, (b, se)) in got.iter().zip(want) {
+            assert_relative_eq!(c.estimate, b, epsilon = 1e-12);
+            assert_relative_eq!(c.se, se, epsilon = 1e-12);
+        }
+        assert_relative_eq!(
+            g.log_likelihood.unwrap(),
+            -1.611_092_370_676_48,
+            epsilon = 1e-10
+        );
+        let gm = model::pgls(&pc, &[], &Y).unwrap();
+        assert_relative_eq!(
+            gm.intercept.unwrap().estimate,
+            1.481_473_704_304_67,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            gm.intercept.unwrap().se,
+            0.742_619_516_512_193,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            gm.log_likelihood.unwrap(),
+            -12.490_075_134_494_3,
+            epsilon = 1e-10
+        );
+        let p = model::pic(&t, &tips, &xs, &Y).unwrap();
+        assert_relative_eq!(p.slopes[0].estimate, 0.577_962_441_673_563, epsilon = 1e-12);
+        assert_relative_eq!(p.slopes[0].se, 0.080_924_183_898_767_8, epsilon = 1e-12);
+        assert_relative_eq!(
+            p.slopes[1].estimate,
+            -0.938_013_599_463_887,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(p.slopes[1].se, 0.343_088_669_970_961_4, epsilon = 1e-12);
+        assert_eq!(p.df, 5);
+        // Collinear predictors have no separate slopes.
+        let twice: Vec<f64> = X1.iter().map(|v| 2.0 * v).collect();
+        assert!(model::ols(&[&X1, &twice], &Y).is_err());
+    }
+
+    /// With one predictor the models are the single-slope fits.
+    #[test]
+    fn one_predictor_is_the_simple_regression() {
+        let (t, tips, pc) = tree();
+        let pairs = [
+            (
+                model::ols(&[&X1], &Y).unwrap(),
+                regression::ols(&X1, &Y).unwrap(),
+            ),
+            (
+                model::pgls(&pc, &[&X1], &Y).unwrap(),
+                regression::pgls_tree(&pc, &X1, &Y).unwrap(),
+            ),
+            (
+                model::pgls_lambda(&pc, &[&X1], &Y).unwrap(),
+                regression::pgls_lambda_tree(&pc, &X1, &Y).unwrap(),
+            ),
+            (
+                model::pic(&t, &tips, &[&X1], &Y).unwrap(),
+                regression::pic(&t, &tips, &X1, &Y).unwrap(),
+            ),
+        ];
+        for (m, f) in pairs {
+            assert_relative_eq!(m.slopes[0].estimate, f.slope, epsilon = 1e-10);
+            assert_relative_eq!(m.slopes[0].se, f.se, epsilon = 1e-10);
+            assert_eq!(m.df, f.df);
+            assert_eq!(
+                m.intercept.map(|c| c.estimate).is_some(),
+                f.intercept.is_some()
+            );
+            if let (Some(a), Some(b)) = (m.log_likelihood, f.log_likelihood) {
+                assert_relative_eq!(a, b, epsilon = 1e-10);
+                assert_relative_eq!(m.aic().unwrap(), f.aic().unwrap(), epsilon = 1e-10);
+            }
+            assert_eq!(
+                m.lambda,
+                f.lambda.filter(|_| f.method != regression::Method::Ols)
+            );
+            assert_relative_eq!(m.r_squared.unwrap(), f.r_squared.unwrap(), epsilon = 1e-10);
+        }
+    }
+
+    /// Issue 22, capability 9: PGLS with known sampling variances, R 4.2.2 (ape 5.7):
+    ///
+    /// ```r
+    /// m <- c(0.05, 0.1, 0.02, 0.2, 0.08, 0.03, 0.15, 0.01)
+    /// C <- vcv(t8)[names(y), names(y)]; X <- cbind(1, x1)
+    /// fit <- function(ls2) { V <- exp(ls2) * C + diag(m); Vi <- solve(V)
+    ///   b <- solve(t(X) %*% Vi %*% X, t(X) %*% Vi %*% y); r <- y - X %*% b
+    ///   list(b = b, cov = solve(t(X) %*% Vi %*% X),
+    ///        ll = -0.5 * (8 * log(2 * pi) + as.numeric(determinant(V)$modulus) + as.numeric(t(r) %*% Vi %*% r))) }
+    /// o <- optimize(function(l) fit(l)$ll, c(-20, 5), maximum = TRUE, tol = 1e-12)
+    /// f <- fit(o$maximum); exp(o$maximum)  # σ² 0.0398946286344199
+    /// as.numeric(f$b)      # -0.390830800563382 0.625428290073709
+    /// sqrt(diag(f$cov))    #  0.374538794209060 0.101105002394562
+    /// f$ll                 # -5.14761077187675
+    /// ```
+    #[test]
+    fn known_variance_pgls_matches_r() {
+        let (_, _, pc) = tree();
+        let m = [0.05, 0.1, 0.02, 0.2, 0.08, 0.03, 0.15, 0.01];
+        let f = regression::pgls_known_variance(&pc, &X1, &Y, &m).unwrap();
+        assert_relative_eq!(f.sigma2.unwrap(), 0.039_894_628_634_419_9, epsilon = 1e-7);
+        assert_relative_eq!(f.intercept.unwrap(), -0.390_830_800_563_382, epsilon = 1e-7);
+        assert_relative_eq!(f.slope, 0.625_428_290_073_709, epsilon = 1e-7);
+        assert_relative_eq!(
+            f.intercept_se.unwrap(),
+            0.374_538_794_209_06,
+            epsilon = 1e-7
+        );
+        assert_relative_eq!(f.se, 0.101_105_002_394_562, epsilon = 1e-7);
+        assert_relative_eq!(
+            f.log_likelihood.unwrap(),
+            -5.147_610_771_876_75,
+            epsilon = 1e-9
+        );
+        // No sampling error: the plain PGLS-BM slope and likelihood; the SE from the ML σ²
+        // (RSS/n, not RSS/(n − 2)) is the plain one times √((n − 2)/n).
+        let plain = regression::pgls_tree(&pc, &X1, &Y).unwrap();
+        let zero = regression::pgls_known_variance(&pc, &X1, &Y, &[0.0; 8]).unwrap();
+        assert_relative_eq!(zero.slope, plain.slope, epsilon = 1e-9);
+        assert_relative_eq!(
+            zero.log_likelihood.unwrap(),
+            plain.log_likelihood.unwrap(),
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(zero.se, plain.se * (6.0f64 / 8.0).sqrt(), epsilon = 1e-7);
+    }
+}

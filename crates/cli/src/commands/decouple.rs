@@ -13,14 +13,18 @@ use std::sync::Arc;
 
 use comparative::decoupling::{
     Bootstrap, Comparison, IntervalMethod, Test, adjust_across_species, compare,
+    squared_standard_errors,
 };
 use comparative::regression::{self, Fit, Method};
+use comparative::three_point::PhyloCovariance;
 use comparative::tree::{Tree, TreeError, match_name};
 use serde_json::json;
 
 use super::model_output::{self, ContrastTable};
+use super::models::{self, ModelRow};
 use super::signal_output::{self, SignalRow};
 use super::survey::{simulate_each, species_of, strip_nulls};
+use super::tree_sample::{self, TreeEstimate};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
 use crate::writers::table::format_value;
@@ -266,9 +270,10 @@ pub fn parse_covariates(source: &Arc<SourceFile>, text: &str) -> Result<Covariat
     Ok(Covariates { names, rows })
 }
 
-/// Parses a Newick tree file, turning [`TreeError`]s into failures pointing into the file.
-pub fn parse_tree(source: &Arc<SourceFile>, text: &str) -> Result<Tree, Failure> {
-    Tree::parse(text).map_err(|e| {
+/// Parses a tree file (one or more Newick trees, or Nexus), turning [`TreeError`]s into
+/// failures pointing into the file.
+pub fn parse_tree(source: &Arc<SourceFile>, text: &str) -> Result<Vec<Tree>, Failure> {
+    Tree::parse_all(text).map_err(|e| {
         let loc = match &e {
             TreeError::Syntax { offset, .. } => Loc::Span(*offset..(*offset + 1).min(text.len())),
             _ => Loc::Unknown,
@@ -371,10 +376,14 @@ pub struct Decoupling {
     pub has_tree: bool,
     /// Phylogenetic signal of a, b and the difference (with a tree).
     pub signal: Vec<SignalRow>,
+    /// Each estimate's distribution over the trees of a file with several.
+    pub across_trees: Vec<TreeEstimate>,
+    /// The linear models (`--model`, and `difference ~ 1`).
+    pub models: Vec<ModelRow>,
 }
 
 /// Fits OLS (and with a tree PIC, PGLS-BM and optionally PGLS-λ) of `y` on `x`.
-fn fit_all(
+pub(super) fn fit_all(
     response: &str,
     predictor: &str,
     points: &[(String, f64, f64)],
@@ -426,20 +435,58 @@ fn fit_all(
                         .map_err(|e| e.to_string()),
                 ));
             }
-            let v = pruned.covariance(&tips);
+            // The covariance kept as the tree: every likelihood in linear time.
+            let pc = PhyloCovariance::new(&pruned, &tips);
             out.push(row(
                 Method::PglsBrownian,
-                regression::pgls(&v, &x, &y).map_err(|e| e.to_string()),
+                pc.as_ref()
+                    .map_err(|e| e.to_string())
+                    .and_then(|pc| regression::pgls_tree(pc, &x, &y).map_err(|e| e.to_string())),
             ));
             if lambda {
                 out.push(row(
                     Method::PglsLambda,
-                    regression::pgls_lambda(&v, &x, &y).map_err(|e| e.to_string()),
+                    pc.as_ref().map_err(|e| e.to_string()).and_then(|pc| {
+                        regression::pgls_lambda_tree(pc, &x, &y).map_err(|e| e.to_string())
+                    }),
                 ));
             }
         }
     }
     out
+}
+
+/// PGLS-BM of `points` with each species' known sampling variance `se2` of its response
+/// (Ives, Midford & Garland 2007).
+fn known_variance_row(
+    response: &str,
+    predictor: &str,
+    points: &[(String, f64, f64)],
+    se2: &[f64],
+    tree: &Tree,
+) -> RegressionRow {
+    let names: Vec<&str> = points.iter().map(|p| p.0.as_str()).collect();
+    let x: Vec<f64> = points.iter().map(|p| p.1).collect();
+    let y: Vec<f64> = points.iter().map(|p| p.2).collect();
+    let fit = tree
+        .match_species(&names)
+        .and_then(|tips| tree.pruned(&tips))
+        .map_err(|e| e.to_string())
+        .and_then(|p| {
+            let tips = p.match_species(&names).map_err(|e| e.to_string())?;
+            PhyloCovariance::new(&p, &tips)
+                .and_then(|pc| regression::pgls_known_variance(&pc, &x, &y, se2))
+                .map_err(|e| e.to_string())
+        });
+    RegressionRow {
+        response: response.to_owned(),
+        predictor: predictor.to_owned(),
+        method: Method::PglsKnownVariance.key(),
+        n: points.len(),
+        fit,
+        points: points.to_vec(),
+        contrasts: None,
+    }
 }
 
 /// Runs the analysis on collected data (no I/O).
@@ -508,6 +555,31 @@ fn analyse(
             analyses.push((response.to_owned(), c.clone()));
         }
     }
+    // Each species' SE² of its mean of a, of b, and of the difference (their sum: the two
+    // means come from separate samples), pooled within-species variance where n = 1.
+    let se2_of = |pick: fn(&Comparison) -> &comparative::decoupling::Summary| {
+        let summaries: Vec<_> = species.iter().map(|s| *pick(&s.comparison)).collect();
+        squared_standard_errors(&summaries)
+    };
+    let (se2_a, se2_b) = (se2_of(|c| &c.a), se2_of(|c| &c.b));
+    let known_variances = |response: &str, points: &[(String, f64, f64)]| -> Option<Vec<f64>> {
+        let at = |name: &str| species.iter().position(|s| s.species == name);
+        points
+            .iter()
+            .map(|(name, _, _)| {
+                let i = at(name)?;
+                if response == a_name {
+                    se2_a[i]
+                } else if response == b_name {
+                    se2_b[i]
+                } else if response == DIFFERENCE {
+                    Some(se2_a[i]? + se2_b[i]?)
+                } else {
+                    None
+                }
+            })
+            .collect()
+    };
     for (response, predictor) in analyses {
         let label = format!("{response} ~ {predictor}");
         let mut points = Vec::new();
@@ -522,6 +594,13 @@ fn analyse(
             }
         }
         regressions.extend(fit_all(&response, &predictor, &points, tree, lambda));
+        // A species mean as the response: its sampling error as a known variance.
+        let known = tree.and_then(|t| Some((t, known_variances(&response, &points)?)));
+        if let Some((tree, se2)) = known {
+            regressions.push(known_variance_row(
+                &response, &predictor, &points, &se2, tree,
+            ));
+        }
     }
     let species_names: Vec<&str> = species.iter().map(|s| s.species.as_str()).collect();
     let pruned_tips = tree
@@ -539,6 +618,8 @@ fn analyse(
         covariates: names,
         has_tree: tree.is_some(),
         signal: Vec::new(),
+        across_trees: Vec::new(),
+        models: Vec::new(),
     }
 }
 
@@ -713,8 +794,11 @@ pub fn table(d: &Decoupling) -> String {
             }
         }
     }
+    s.push_str(&model_output::lambda_block(d));
+    s.push_str(&models::models_block(&d.models));
     s.push_str(&model_output::contrast_block(d));
     s.push_str(&signal_output::signal_block(d));
+    s.push_str(&tree_sample::trees_block(&d.across_trees));
     if !d.excluded.is_empty() {
         let _ = writeln!(s, "\nleft out:");
         for e in &d.excluded {
@@ -937,6 +1021,8 @@ pub fn to_json(d: &Decoupling, errors: &[serde_json::Value]) -> serde_json::Valu
         "pruned_tips": d.pruned_tips,
         "errors": errors,
         "signal": signal_output::signal_json(d),
+        "trees": (!d.across_trees.is_empty()).then(|| tree_sample::trees_json(&d.across_trees)),
+        "models": models::models_json(&d.models),
     });
     strip_nulls(&mut v);
     v
@@ -1073,6 +1159,13 @@ fn write_out(
     if d.has_tree {
         crate::atomic::write(dir.join("signal.csv"), &signal_output::signal_csv(d))?;
     }
+    crate::atomic::write(dir.join("models.csv"), &models::models_csv(&d.models))?;
+    if !d.across_trees.is_empty() {
+        crate::atomic::write(
+            dir.join("trees.csv"),
+            &tree_sample::trees_csv(&d.across_trees),
+        )?;
+    }
     crate::atomic::write(dir.join("decouple.json"), json)?;
     for (name, svg) in figures(d, labels, named, style) {
         crate::atomic::write(dir.join(name), svg.as_bytes())?;
@@ -1164,6 +1257,44 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
             return ctx.status;
         }
     };
+    // The tables are on the first tree; the others give each estimate's distribution.
+    let (tree, other_trees) = match tree {
+        None => (None, Vec::new()),
+        Some((src, mut trees)) => {
+            let first = trees.remove(0);
+            let collapsed = first.collapsed_branches();
+            if collapsed > 0 {
+                say!(
+                    "note: tree: {collapsed} zero-length internal branch(es) read as polytomies (their nodes merged into their parents)"
+                );
+            }
+            if !trees.is_empty() {
+                say!(
+                    "note: tree: the file holds {} trees; the tables are on the first, trees.csv has each estimate's distribution over all of them",
+                    trees.len() + 1
+                );
+            }
+            (Some((src, first)), trees)
+        }
+    };
+
+    // The models: `difference ~ 1` first, then those asked for (names checked before any
+    // specimen is simulated).
+    let mut known = vec![DIFFERENCE.to_owned(), a.to_string(), b.to_string()];
+    if let Some((_, c)) = &covariates {
+        known.extend(c.names.iter().cloned());
+    }
+    let mut formulas = vec![models::Formula {
+        response: DIFFERENCE.to_owned(),
+        terms: Vec::new(),
+    }];
+    for text in &args.model {
+        match models::parse(text, &known) {
+            Ok(f) if formulas.contains(&f) => {}
+            Ok(f) => formulas.push(f),
+            Err(e) => return usage(ctx, e),
+        }
+    }
 
     let loaded = ctx.load(&args.input);
     let mut errors: Vec<Failure> = ctx.load_failures.clone();
@@ -1280,6 +1411,16 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     if unmatched_species {
         return ctx.status;
     }
+    // Zero-length tips that leave the covariance of the species analysed singular.
+    if let Some((src, t)) = &tree {
+        let names: Vec<&str> = data.values().map(|d| d.name.as_str()).collect();
+        if let Err(e @ TreeError::SingularTips { .. }) =
+            t.match_species(&names).and_then(|tips| t.pruned(&tips))
+        {
+            ctx.fail(&fatal(src, Loc::Unknown, format!("tree: {e}")));
+            return ctx.status;
+        }
+    }
 
     let labels = (
         quantity_label(ctx.registry, &a),
@@ -1302,9 +1443,22 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
             },
         ),
     );
+    let (fitted_models, left_out) = models::fit_models(
+        &result,
+        &formulas,
+        tree.as_ref().map(|(_, t)| t),
+        args.lambda,
+    );
+    result.models = fitted_models;
+    result.excluded.extend(left_out);
     if let Some((_, t)) = &tree {
         result.signal =
             signal_output::signal_all(&result, t, args.permutations, args.seed, args.lambda);
+        if !other_trees.is_empty() {
+            let mut all = vec![t.clone()];
+            all.extend(other_trees);
+            result.across_trees = tree_sample::across_trees(&result, &all, args.lambda);
+        }
     }
     let errs: Vec<_> = errors
         .iter()

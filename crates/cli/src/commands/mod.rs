@@ -10,11 +10,13 @@ pub mod kinematics;
 pub mod measurement_error;
 pub mod mechanisms;
 pub mod model_output;
+pub mod models;
 pub mod repeatability;
 pub mod run;
 pub mod signal_output;
 pub mod survey;
 pub mod tables;
+pub mod tree_sample;
 
 use std::io;
 use std::process::ExitCode;
