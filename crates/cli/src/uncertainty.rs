@@ -18,9 +18,10 @@ use serde_json::{Map, Value, json};
 use crate::commands::Context;
 use crate::pipeline::Outcome;
 use crate::validation::{self, PreparedSet};
-use crate::writers::{Sink, csv_field, number};
+use crate::writers::Sink;
 use formats::Failure;
 use formats::set::Loc;
+use formats::write::{csv_field, number};
 
 /// Default number of replicates.
 pub const DEFAULT_REPLICATES: usize = 1000;
@@ -293,7 +294,7 @@ pub struct UncertaintyCsv<W: Write> {
 impl<W: Write> UncertaintyCsv<W> {
     /// Writes the header: [`CSV_HEADER`], then the grouping columns of `sets`.
     pub fn new(mut out: W, sets: &[PreparedSet]) -> io::Result<Self> {
-        let groups = crate::writers::union_keys(
+        let groups = formats::write::union_keys(
             sets.iter()
                 .map(|s| s.header.group_columns.iter().map(String::as_str).collect()),
         );
@@ -336,7 +337,7 @@ impl<W: Write> Sink for UncertaintyCsv<W> {
             csv_field(&mut lead, set.mechanism().id());
             tail.clear();
             let own = &set.header.group_columns;
-            crate::writers::grouping_cells(&mut tail, &self.groups, own, &o.groups);
+            formats::write::grouping_cells(&mut tail, &self.groups, own, &o.groups);
             for k in &u.keys {
                 buf.extend_from_slice(&lead);
                 buf.push(b',');

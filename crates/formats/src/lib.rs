@@ -32,6 +32,7 @@ pub mod set;
 pub mod tee;
 pub mod toml_set;
 pub mod tps;
+pub mod write;
 
 use std::path::Path;
 use std::sync::Arc;

@@ -27,8 +27,8 @@ use super::survey::{simulate_each, species_of, strip_nulls};
 use super::tree_sample::{self, TreeEstimate};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
+use crate::writers::OutputFormat;
 use crate::writers::table::format_value;
-use crate::writers::{OutputFormat, csv_field, number};
 use figures::{
     DifferencePoint, FigureStyle, FittedLine, LeftOut, SpeciesMeans, difference_svg, lower_first,
     quantity_axis_label, species_means_svg,
@@ -36,6 +36,7 @@ use figures::{
 use formats::Failure;
 use formats::error::{closest, suggest};
 use formats::set::{Loc, SourceFile};
+use formats::write::{csv_field, number};
 
 /// The name of the per-species difference a − b as a response.
 pub const DIFFERENCE: &str = "difference";

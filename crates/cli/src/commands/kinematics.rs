@@ -17,13 +17,13 @@ use rayon::prelude::*;
 use super::{Context, Status};
 use crate::cli::KinematicsArgs;
 use crate::writers::OutputFormat;
-use crate::writers::kinematics::{self as out, Measured};
 use formats::Failure;
 use formats::error::suggest;
 use formats::frames::scheme::{self, SchemeInput};
 use formats::frames::split::{StrikeTable, merge_repeated};
 use formats::frames::{self, FrameOptions, ReadStrike};
 use formats::set::{Loc, SourceFile};
+use formats::write::kinematics::{self as out, Measured};
 
 /// Strikes of a file whose reading warnings are said on stderr; the rest are counted.
 const INPUT_WARNINGS_SAID: usize = 3;
@@ -170,11 +170,11 @@ fn cut_windows(
 fn windows_csv(rows: &[WindowRow]) -> Vec<u8> {
     let mut out = b"file,strike,first_frame,last_frame,individual\n".to_vec();
     for (file, strike, first, last, individual) in rows {
-        crate::writers::csv_field(&mut out, file);
+        formats::write::csv_field(&mut out, file);
         out.push(b',');
-        crate::writers::csv_field(&mut out, strike);
+        formats::write::csv_field(&mut out, strike);
         out.extend_from_slice(format!(",{first},{last},").as_bytes());
-        crate::writers::csv_field(&mut out, individual.as_deref().unwrap_or(""));
+        formats::write::csv_field(&mut out, individual.as_deref().unwrap_or(""));
         out.push(b'\n');
     }
     out

@@ -14,7 +14,7 @@ use serde_json::{Value, json};
 
 use super::survey::{Group, Survey, group_cells, group_header, group_json};
 use crate::writers::table::format_value;
-use crate::writers::{csv_field, number};
+use formats::write::{csv_field, number};
 
 /// The propagated measurement variances of a survey's specimens, by species, mechanism and
 /// key.

@@ -14,7 +14,7 @@ use serde_json::{Value, json};
 
 use super::decouple::{Decoupling, RegressionRow};
 use crate::writers::table::format_value;
-use crate::writers::{csv_field, number};
+use formats::write::{csv_field, number};
 
 /// One standardized contrast of an independent-contrasts fit.
 #[derive(Debug, Clone, PartialEq)]

@@ -17,7 +17,7 @@ use serde_json::{Value, json};
 
 use super::decouple::{DIFFERENCE, Decoupling, Excluded, SpeciesResult};
 use crate::writers::table::format_value;
-use crate::writers::{csv_field, number};
+use formats::write::{csv_field, number};
 
 /// A model formula: the response and its predictors (none for `~ 1`).
 #[derive(Debug, Clone, PartialEq)]

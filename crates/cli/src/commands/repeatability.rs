@@ -29,8 +29,9 @@ use super::grouping::{self, GROUP_SEPARATOR};
 use super::{Context, Status};
 use crate::cli::InputArgs;
 use crate::validation;
+use crate::writers::OutputFormat;
 use crate::writers::table::format_value;
-use crate::writers::{OutputFormat, csv_field, number};
+use formats::write::{csv_field, number};
 
 /// `jawlink repeatability`.
 #[derive(Debug, Args)]

@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 
 use super::decouple::{DIFFERENCE, Decoupling};
 use crate::writers::table::format_value;
-use crate::writers::{csv_field, number};
+use formats::write::{csv_field, number};
 
 /// The signal of one quantity over the species that have it.
 #[derive(Debug, Clone, PartialEq)]

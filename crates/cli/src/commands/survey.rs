@@ -20,11 +20,12 @@ use crate::cli::SurveyArgs;
 use crate::pipeline;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
+use crate::writers::OutputFormat;
 use crate::writers::table::format_value;
-use crate::writers::{OutputFormat, csv_field, number};
 use figures::{FigureStyle, SurveyOrder, SurveyPoint, survey_svg_faceted};
 use formats::Failure;
 use formats::SpecimenStream;
+use formats::write::{csv_field, number};
 
 /// Whether a summary key is KT-like.
 pub fn is_kt_key(key: &str) -> bool {

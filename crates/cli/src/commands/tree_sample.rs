@@ -14,7 +14,7 @@ use serde_json::{Value, json};
 
 use super::decouple::{Decoupling, fit_all};
 use crate::writers::table::format_value;
-use crate::writers::{csv_field, number};
+use formats::write::{csv_field, number};
 
 /// One estimate of one fit over the trees.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,10 +6,11 @@ use std::io::{self, Write};
 use linkage_core::report::Report;
 use rayon::prelude::*;
 
-use super::{Sink, csv_field, number};
+use super::Sink;
 use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
 use formats::Failure;
+use formats::write::{csv_field, number};
 
 /// Which table a [`CsvSink`] writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,7 +93,7 @@ impl<W: Write> CsvSink<W> {
             CsvKind::Steps => step_columns(&sets),
             CsvKind::Long => Vec::new(),
         };
-        let groups = super::union_keys(
+        let groups = formats::write::union_keys(
             sets.iter()
                 .map(|s| s.header.group_columns.iter().map(String::as_str).collect()),
         );
@@ -143,7 +144,7 @@ impl<W: Write> CsvSink<W> {
     /// column keeps its place. Headline aliases (`kt` of a preset) are left out: their key
     /// carries them.
     pub fn with_uncertainty(out: W, sets: &[PreparedSet]) -> io::Result<Self> {
-        let keys = super::union_keys(sets.iter().map(|s| {
+        let keys = formats::write::union_keys(sets.iter().map(|s| {
             let m = s.mechanism();
             m.summary_quantities()
                 .iter()
@@ -169,7 +170,7 @@ impl<W: Write> CsvSink<W> {
 
 /// The summary columns for these sets: summary and label keys of their mechanisms.
 fn summary_columns(sets: &[&PreparedSet]) -> Vec<String> {
-    super::union_keys(sets.iter().map(|s| {
+    formats::write::union_keys(sets.iter().map(|s| {
         s.summary_quantities()
             .iter()
             .map(|q| q.key.as_ref())
@@ -179,7 +180,7 @@ fn summary_columns(sets: &[&PreparedSet]) -> Vec<String> {
 
 /// The step columns for these sets.
 fn step_columns(sets: &[&PreparedSet]) -> Vec<String> {
-    super::union_keys(sets.iter().map(|s| {
+    formats::write::union_keys(sets.iter().map(|s| {
         s.mechanism()
             .step_quantities()
             .iter()
@@ -218,7 +219,7 @@ impl RowOf<'_> {
 
     /// The grouping cells in the table's group-column order, each after a comma.
     fn groups(&self, table_groups: &[String], out: &mut Vec<u8>) {
-        super::grouping_cells(
+        formats::write::grouping_cells(
             out,
             table_groups,
             &self.set.header.group_columns,

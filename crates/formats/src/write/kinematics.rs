@@ -15,7 +15,7 @@ use linkage_core::fourbar::AssemblyMode;
 use serde_json::{Map, Value, json};
 
 use super::{csv_field, number};
-use formats::Failure;
+use crate::Failure;
 
 /// One measured strike and the file it came from.
 #[derive(Debug, Clone)]
