@@ -5,7 +5,17 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 
 use crate::params::{Override, parse_override};
-use crate::writers::OutputFormat;
+
+/// Output format of `run` and `survey` on stdout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OutputFormat {
+    /// Aligned, readable columns.
+    Table,
+    /// Comma-separated values (the `summary.csv` layout).
+    Csv,
+    /// The JSON document described in `docs/specimen-sets.md`.
+    Json,
+}
 
 /// Four-bar linkage biomechanics of fish feeding.
 #[derive(Debug, Parser)]

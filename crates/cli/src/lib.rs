@@ -1,12 +1,12 @@
 //! # jawlink (the command-line tool)
 //!
 //! The registry of mechanisms; validation against a mechanism; parallel, streaming
-//! simulation; writers for tables, CSV, JSON; the commands. The readers are the
+//! simulation; the commands. The readers and the table, CSV and JSON writers are the
 //! [`formats`] library.
 //!
 //! The data path: file -> [`formats::open`] -> [`formats::set::SetHeader`] + raw specimens
 //! -> [`validation`] against a [`registry`] mechanism -> [`pipeline`] (simulate) ->
-//! [`writers`].
+//! [`formats::write`].
 
 /// `eprintln!` that never panics: with stderr closed (`jawlink run … 2>&1 | head`) the
 /// messages stop, never the run or the files it writes.
@@ -27,7 +27,6 @@ pub mod pipeline;
 pub mod registry;
 pub mod uncertainty;
 pub mod validation;
-pub mod writers;
 
 use std::process::ExitCode;
 

@@ -5,12 +5,12 @@ use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use linkage_core::mechanism::{MechanismError, SpecimenError};
-use linkage_core::report::Report;
 use rayon::prelude::*;
 
 use crate::validation::{self, PreparedSet};
 use formats::Failure;
 use formats::set::{Loc, RawSpecimen};
+use formats::write::Outcome;
 
 /// Specimens per chunk: simulated in parallel, then written in order.
 ///
@@ -18,35 +18,6 @@ use formats::set::{Loc, RawSpecimen};
 /// 100,000-row caliper table (to 60 MB) and made it slower, the fresh pages' zeroing
 /// outweighing the fewer hand-overs; 1,024 still gives every worker hundreds of specimens.
 pub const CHUNK: usize = 1024;
-
-/// The result for one specimen.
-#[derive(Debug)]
-pub struct Outcome {
-    /// Specimen id (`#n` when the file gave none).
-    pub id: String,
-    /// The tpsDig image, if any.
-    pub image: Option<String>,
-    /// The specimen's own species (a CSV `species` cell), when it has one.
-    pub species: Option<String>,
-    /// Its grouping cells, in the order of the set's `group_columns`.
-    pub groups: Vec<String>,
-    /// Which digitization of the specimen this is (the landmark CSV's `replicate` column).
-    pub replicate: Option<String>,
-    /// When the simulation failed and the caller asked for it ([`Extras::rest`]): the
-    /// specimen at rest ([`linkage_core::mechanism::Mechanism::rest`]).
-    pub rest: Option<Report>,
-    /// The report, or why there is none.
-    pub result: Result<Report, Failure>,
-    /// The propagated digitization error (`--digitization-error`), or why there is none.
-    pub uncertainty: Option<Box<crate::uncertainty::Propagated>>,
-}
-
-impl Outcome {
-    /// The specimen's species: its own, else its set's.
-    pub fn species<'a>(&'a self, set: &'a PreparedSet) -> Option<&'a str> {
-        self.species.as_deref().or(set.header.species.as_deref())
-    }
-}
 
 /// A progress counter on stderr, hidden when stderr is not a terminal: a bar with an ETA
 /// when the number of specimens is known up front (TOML and tpsDig inputs), a running count

@@ -173,6 +173,25 @@ struct ResolvedMap {
     others: std::collections::BTreeSet<String>,
 }
 
+// What the writers read of a set.
+impl formats::write::WrittenSet for PreparedSet {
+    fn header(&self) -> &SetHeader {
+        &self.header
+    }
+
+    fn mechanism(&self) -> &dyn Mechanism {
+        PreparedSet::mechanism(self)
+    }
+
+    fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+        PreparedSet::summary_quantities(self)
+    }
+
+    fn label(&self) -> &str {
+        PreparedSet::label(self)
+    }
+}
+
 impl PreparedSet {
     /// The set's label in outputs: its file name.
     pub fn label(&self) -> &str {

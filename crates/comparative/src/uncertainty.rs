@@ -473,6 +473,10 @@ pub struct KeyUncertainty {
     pub n_failed: usize,
 }
 
+/// A specimen's propagated error, or why it could not be propagated (the mechanism's
+/// error, as text).
+pub type Propagated = Result<SpecimenUncertainty, String>;
+
 /// The propagated error of one specimen's summary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpecimenUncertainty {

@@ -7,6 +7,10 @@
 //! a stream of [`RawSpecimen`]s, before anything is checked against a mechanism; errors are
 //! values ([`Failure`]) that name the file, line, column and specimen. Nothing here prints.
 //!
+//! The outputs are here too ([`write`]): the summary table, `summary.csv`, `steps.csv`,
+//! `summary-long.csv`, the JSON document, `uncertainty.csv` and the kinematics tables, written
+//! from [`Report`](linkage_core::report::Report)s exactly as `jawlink` writes them.
+//!
 //! ```
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/tps/grubich-westneat-2006.tps");
 //! let opts = formats::ReadOptions {

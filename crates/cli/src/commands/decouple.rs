@@ -27,8 +27,7 @@ use super::survey::{simulate_each, species_of, strip_nulls};
 use super::tree_sample::{self, TreeEstimate};
 use super::{Context, Status};
 use crate::cli::DecoupleArgs;
-use crate::writers::OutputFormat;
-use crate::writers::table::format_value;
+use crate::cli::OutputFormat;
 use figures::{
     DifferencePoint, FigureStyle, FittedLine, LeftOut, SpeciesMeans, difference_svg, lower_first,
     quantity_axis_label, species_means_svg,
@@ -36,6 +35,7 @@ use figures::{
 use formats::Failure;
 use formats::error::{closest, suggest};
 use formats::set::{Loc, SourceFile};
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// The name of the per-species difference a − b as a response.
@@ -1463,7 +1463,7 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
     }
     let errs: Vec<_> = errors
         .iter()
-        .map(crate::writers::json::error_json)
+        .map(formats::write::json::error_json)
         .collect();
     let mut json = serde_json::to_vec_pretty(&to_json(&result, &errs)).unwrap_or_default();
     json.push(b'\n');

@@ -10,8 +10,8 @@ use comparative::uncertainty::SpecimenUncertainty;
 use linkage_core::mechanism::Key;
 use linkage_core::report::Report;
 
-use crate::pipeline::Outcome;
-use crate::uncertainty::Propagated;
+use comparative::uncertainty::Propagated;
+use formats::write::Outcome;
 
 /// The digitizations of a set's specimens, gathered by species and specimen id (a file with
 /// a `species` column may number each species' fish from 1) in first-seen order.

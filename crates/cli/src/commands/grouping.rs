@@ -3,8 +3,8 @@
 //! where each column is in a set, a specimen's values of them, and the error for a column
 //! a set lacks.
 
-use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
+use formats::write::Outcome;
 
 /// Species label used when a set names none.
 pub const NO_SPECIES: &str = "(species not given)";

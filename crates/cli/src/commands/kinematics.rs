@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use super::{Context, Status};
 use crate::cli::KinematicsArgs;
-use crate::writers::OutputFormat;
+use crate::cli::OutputFormat;
 use formats::Failure;
 use formats::error::suggest;
 use formats::frames::scheme::{self, SchemeInput};

@@ -13,7 +13,7 @@ use comparative::uncertainty::SpecimenUncertainty;
 use serde_json::{Value, json};
 
 use super::survey::{Group, Survey, group_cells, group_header, group_json};
-use crate::writers::table::format_value;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// The propagated measurement variances of a survey's specimens, by species, mechanism and

@@ -13,7 +13,7 @@ use comparative::tree::Tree;
 use serde_json::{Value, json};
 
 use super::decouple::{Decoupling, RegressionRow};
-use crate::writers::table::format_value;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// One standardized contrast of an independent-contrasts fit.

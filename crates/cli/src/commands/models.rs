@@ -16,7 +16,7 @@ use comparative::tree::Tree;
 use serde_json::{Value, json};
 
 use super::decouple::{DIFFERENCE, Decoupling, Excluded, SpeciesResult};
-use crate::writers::table::format_value;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// A model formula: the response and its predictors (none for `~ 1`).

@@ -28,9 +28,9 @@ use serde_json::json;
 use super::grouping::{self, GROUP_SEPARATOR};
 use super::{Context, Status};
 use crate::cli::InputArgs;
+use crate::cli::OutputFormat;
 use crate::validation;
-use crate::writers::OutputFormat;
-use crate::writers::table::format_value;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// `jawlink repeatability`.

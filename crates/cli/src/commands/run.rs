@@ -8,14 +8,16 @@ use linkage_core::report::Report;
 
 use super::{Context, Status};
 use crate::atomic::AtomicFile;
+use crate::cli::OutputFormat;
 use crate::cli::RunArgs;
 use crate::naming::{UniqueNames, set_stems, slug};
-use crate::pipeline::{self, Outcome};
+use crate::pipeline;
 use crate::validation::PreparedSet;
-use crate::writers::csv::{CsvKind, CsvSink};
-use crate::writers::json::JsonSink;
-use crate::writers::table::TableSink;
-use crate::writers::{OutputFormat, Sink};
+use formats::write::Outcome;
+use formats::write::csv::{CsvKind, CsvSink};
+use formats::write::json::JsonSink;
+use formats::write::table::TableSink;
+use formats::write::{Sink, WrittenSet};
 
 /// Linkage drawings per set: at most this many specimens, spread evenly across the set's
 /// groups (species and grouping columns), get one; the profiles summarize every specimen.
@@ -47,7 +49,7 @@ struct OutDir {
     figures: Vec<FigureSet>,
     stems: Vec<String>,
     style: figures::FigureStyle,
-    uncertainty: Option<crate::uncertainty::UncertaintyCsv<AtomicFile>>,
+    uncertainty: Option<formats::write::uncertainty::UncertaintyCsv<AtomicFile>>,
 }
 
 /// What `--out DIR` writes besides its tables.
@@ -100,7 +102,7 @@ impl OutDir {
             uncertainty: uncertainty
                 .then(|| AtomicFile::create(dir.join("uncertainty.csv")))
                 .transpose()?
-                .map(|f| crate::uncertainty::UncertaintyCsv::new(f, sets))
+                .map(|f| formats::write::uncertainty::UncertaintyCsv::new(f, sets))
                 .transpose()?,
         })
     }
@@ -124,7 +126,7 @@ impl OutDir {
 }
 
 impl Sink for OutDir {
-    fn begin_set(&mut self, set: &PreparedSet) -> io::Result<()> {
+    fn begin_set(&mut self, set: &dyn WrittenSet) -> io::Result<()> {
         let index = self.figures.len();
         self.figures.push(FigureSet {
             label: set.label().to_owned(),
@@ -139,7 +141,7 @@ impl Sink for OutDir {
         self.json.begin_set(set)
     }
 
-    fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
+    fn chunk(&mut self, set: &dyn WrittenSet, outcomes: &[Outcome]) -> io::Result<()> {
         if let Some(fig) = self.figures.last_mut() {
             for o in outcomes {
                 if let Ok(r) = &o.result {

@@ -14,7 +14,7 @@ use comparative::tree::Tree;
 use serde_json::{Value, json};
 
 use super::decouple::{DIFFERENCE, Decoupling};
-use crate::writers::table::format_value;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// The signal of one quantity over the species that have it.

@@ -16,15 +16,15 @@ pub use super::grouping::{
     ByColumn, ByColumns, GROUP_SEPARATOR, NO_SPECIES, by_columns, group_of, species_of,
 };
 use super::{Context, Status};
+use crate::cli::OutputFormat;
 use crate::cli::SurveyArgs;
 use crate::pipeline;
-use crate::pipeline::Outcome;
 use crate::validation::PreparedSet;
-use crate::writers::OutputFormat;
-use crate::writers::table::format_value;
 use figures::{FigureStyle, SurveyOrder, SurveyPoint, survey_svg_faceted};
 use formats::Failure;
 use formats::SpecimenStream;
+use formats::write::Outcome;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// Whether a summary key is KT-like.
@@ -741,7 +741,7 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
         OutputFormat::Json => {
             let errs: Vec<_> = errors
                 .iter()
-                .map(crate::writers::json::error_json)
+                .map(formats::write::json::error_json)
                 .collect();
             let mut v = to_json(&survey, &errs);
             if on {

@@ -13,7 +13,7 @@ use comparative::uncertainty::Summary;
 use serde_json::{Value, json};
 
 use super::decouple::{Decoupling, fit_all};
-use crate::writers::table::format_value;
+use formats::write::table::format_value;
 use formats::write::{csv_field, number};
 
 /// One estimate of one fit over the trees.

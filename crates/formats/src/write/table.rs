@@ -13,9 +13,7 @@ use linkage_core::report::Report;
 
 use rayon::prelude::*;
 
-use super::Sink;
-use crate::pipeline::Outcome;
-use crate::validation::PreparedSet;
+use super::{Outcome, Sink, WrittenSet};
 
 /// Mechanisms with more summary keys than this are printed one key per row.
 pub const WIDE_KEYS: usize = 8;
@@ -79,7 +77,7 @@ fn key_width(columns: &[(String, String)]) -> usize {
 /// Specimen columns that fit `width` characters beside keys `key_w` wide.
 ///
 /// ```
-/// # use jawlink::writers::table::specimens_fitting;
+/// # use formats::write::table::specimens_fitting;
 /// assert_eq!(specimens_fitting(80, 30), 3);
 /// assert_eq!(specimens_fitting(20, 30), 1);
 /// assert_eq!(specimens_fitting(1000, 30), 16);
@@ -93,7 +91,7 @@ pub fn specimens_fitting(width: usize, key_w: usize) -> usize {
 /// propagated SD and 95 % interval (2.5 % and 97.5 % quantiles of the replicates), one row
 /// per specimen and key; a headline alias (`kt`) is left out (its key stands for it). Empty
 /// when no outcome carries a propagation.
-fn digitization_errors(set: &PreparedSet, outcomes: &[Outcome]) -> String {
+fn digitization_errors(set: &dyn WrittenSet, outcomes: &[Outcome]) -> String {
     let aliases = set.mechanism().summary_aliases();
     let propagated: Vec<(&str, &comparative::uncertainty::SpecimenUncertainty)> = outcomes
         .iter()
@@ -225,7 +223,7 @@ fn push_right(s: &mut String, text: &str, width: usize) {
 /// (below 5e-13) as zero.
 ///
 /// ```
-/// use jawlink::writers::table::format_value;
+/// use formats::write::table::format_value;
 /// assert_eq!(format_value(0.54321), "0.5432");
 /// assert_eq!(format_value(2.2e-16), "0.0000");
 /// assert_eq!(format_value(3.0e-4), "3.000e-4");
@@ -251,7 +249,7 @@ pub fn write_value(out: &mut String, v: f64) {
 }
 
 impl<W: Write> Sink for TableSink<W> {
-    fn begin_set(&mut self, set: &PreparedSet) -> io::Result<()> {
+    fn begin_set(&mut self, set: &dyn WrittenSet) -> io::Result<()> {
         self.columns = set
             .summary_quantities()
             .iter()
@@ -267,13 +265,13 @@ impl<W: Write> Sink for TableSink<W> {
             writeln!(self.out)?;
         }
         self.first_set = false;
-        let species = match (&set.header.species, set.header.species_column) {
+        let species = match (&set.header().species, set.header().species_column) {
             (_, true) => "species per specimen: see the CSV or JSON output",
             (Some(s), false) => s.as_str(),
             (None, false) => "species not given",
         };
         let units = set
-            .header
+            .header()
             .units
             .as_deref()
             .map(|u| format!(", lengths in {u}"))
@@ -295,7 +293,7 @@ impl<W: Write> Sink for TableSink<W> {
         Ok(())
     }
 
-    fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
+    fn chunk(&mut self, set: &dyn WrittenSet, outcomes: &[Outcome]) -> io::Result<()> {
         let wide = self.columns.len() <= WIDE_KEYS;
         let (columns, per_block) = (&self.columns, self.per_block);
         let blocks: Vec<String> = outcomes

@@ -6,11 +6,9 @@ use std::io::{self, Write};
 use linkage_core::report::Report;
 use rayon::prelude::*;
 
-use super::Sink;
-use crate::pipeline::Outcome;
-use crate::validation::PreparedSet;
-use formats::Failure;
-use formats::write::{csv_field, number};
+use super::{Outcome, Sink, WrittenSet};
+use super::{csv_field, number};
+use crate::Failure;
 
 /// Which table a [`CsvSink`] writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,25 +65,26 @@ const STATUS_COLUMNS: [&str; 3] = ["units", "status", "error"];
 impl<W: Write> CsvSink<W> {
     /// A writer of `kind` for `sets` (or only those of mechanism `only`); writes the header
     /// now.
-    pub fn new(
+    pub fn new<S: WrittenSet>(
         out: W,
         kind: CsvKind,
-        sets: &[PreparedSet],
+        sets: &[S],
         only: Option<&str>,
     ) -> io::Result<Self> {
         Self::create(out, kind, sets, only, Vec::new())
     }
 
     /// [`CsvSink::new`] with the uncertainty columns of `uncertainty` keys.
-    fn create(
+    fn create<S: WrittenSet>(
         mut out: W,
         kind: CsvKind,
-        sets: &[PreparedSet],
+        sets: &[S],
         only: Option<&str>,
         uncertainty: Vec<String>,
     ) -> io::Result<Self> {
-        let sets: Vec<&PreparedSet> = sets
+        let sets: Vec<&dyn WrittenSet> = sets
             .iter()
+            .map(|s| s as &dyn WrittenSet)
             .filter(|s| only.is_none_or(|m| s.mechanism().id() == m))
             .collect();
         let columns = match kind {
@@ -93,10 +92,13 @@ impl<W: Write> CsvSink<W> {
             CsvKind::Steps => step_columns(&sets),
             CsvKind::Long => Vec::new(),
         };
-        let groups = formats::write::union_keys(
-            sets.iter()
-                .map(|s| s.header.group_columns.iter().map(String::as_str).collect()),
-        );
+        let groups = super::union_keys(sets.iter().map(|s| {
+            s.header()
+                .group_columns
+                .iter()
+                .map(String::as_str)
+                .collect()
+        }));
         let mut head = ID_COLUMNS.as_bytes().to_vec();
         let tail: &[&str] = match kind {
             CsvKind::Summary => &STATUS_COLUMNS,
@@ -143,8 +145,8 @@ impl<W: Write> CsvSink<W> {
     /// `<key>_q025`, `<key>_q975` after the `units,status,error` columns, so every other
     /// column keeps its place. Headline aliases (`kt` of a preset) are left out: their key
     /// carries them.
-    pub fn with_uncertainty(out: W, sets: &[PreparedSet]) -> io::Result<Self> {
-        let keys = formats::write::union_keys(sets.iter().map(|s| {
+    pub fn with_uncertainty<S: WrittenSet>(out: W, sets: &[S]) -> io::Result<Self> {
+        let keys = super::union_keys(sets.iter().map(|s| {
             let m = s.mechanism();
             m.summary_quantities()
                 .iter()
@@ -161,7 +163,7 @@ impl<W: Write> CsvSink<W> {
         self.out
     }
 
-    fn writes(&self, set: &PreparedSet) -> bool {
+    fn writes(&self, set: &dyn WrittenSet) -> bool {
         self.only
             .as_deref()
             .is_none_or(|m| set.mechanism().id() == m)
@@ -169,8 +171,8 @@ impl<W: Write> CsvSink<W> {
 }
 
 /// The summary columns for these sets: summary and label keys of their mechanisms.
-fn summary_columns(sets: &[&PreparedSet]) -> Vec<String> {
-    formats::write::union_keys(sets.iter().map(|s| {
+fn summary_columns(sets: &[&dyn WrittenSet]) -> Vec<String> {
+    super::union_keys(sets.iter().map(|s| {
         s.summary_quantities()
             .iter()
             .map(|q| q.key.as_ref())
@@ -179,8 +181,8 @@ fn summary_columns(sets: &[&PreparedSet]) -> Vec<String> {
 }
 
 /// The step columns for these sets.
-fn step_columns(sets: &[&PreparedSet]) -> Vec<String> {
-    formats::write::union_keys(sets.iter().map(|s| {
+fn step_columns(sets: &[&dyn WrittenSet]) -> Vec<String> {
+    super::union_keys(sets.iter().map(|s| {
         s.mechanism()
             .step_quantities()
             .iter()
@@ -190,8 +192,8 @@ fn step_columns(sets: &[&PreparedSet]) -> Vec<String> {
 }
 
 /// The unit of a quantity as written in the outputs: `"length"` is the set's length unit.
-pub fn output_unit<'a>(unit: &'a str, set: &'a PreparedSet) -> &'a str {
-    match (unit, set.header.units.as_deref()) {
+pub fn output_unit<'a>(unit: &'a str, set: &'a dyn WrittenSet) -> &'a str {
+    match (unit, set.header().units.as_deref()) {
         ("length", Some(u)) => u,
         (u, _) => u,
     }
@@ -199,7 +201,7 @@ pub fn output_unit<'a>(unit: &'a str, set: &'a PreparedSet) -> &'a str {
 
 /// Where a row is written from: the set, and the specimen's id, species and groups.
 struct RowOf<'a> {
-    set: &'a PreparedSet,
+    set: &'a dyn WrittenSet,
     id: &'a str,
     species: Option<&'a str>,
     groups: &'a [String],
@@ -219,10 +221,10 @@ impl RowOf<'_> {
 
     /// The grouping cells in the table's group-column order, each after a comma.
     fn groups(&self, table_groups: &[String], out: &mut Vec<u8>) {
-        formats::write::grouping_cells(
+        super::grouping_cells(
             out,
             table_groups,
-            &self.set.header.group_columns,
+            &self.set.header().group_columns,
             self.groups,
         );
     }
@@ -245,7 +247,7 @@ struct SummarySlots<'a> {
 }
 
 impl<'a> SummarySlots<'a> {
-    fn new(columns: &[String], set: &'a PreparedSet) -> Self {
+    fn new(columns: &[String], set: &'a dyn WrittenSet) -> Self {
         let quantities = set.summary_quantities();
         let of_column = columns
             .iter()
@@ -290,7 +292,7 @@ impl Layout {
         &self,
         row: &RowOf<'_>,
         result: &'a Result<Report, Failure>,
-        uncertainty: Option<&crate::uncertainty::Propagated>,
+        uncertainty: Option<&comparative::uncertainty::Propagated>,
         slots: &mut SummarySlots<'a>,
         out: &mut Vec<u8>,
     ) {
@@ -310,7 +312,11 @@ impl Layout {
                     }
                 }
                 row.groups(&self.groups, out);
-                status_cells(out, row.set.header.units.as_deref(), result.as_ref().err());
+                status_cells(
+                    out,
+                    row.set.header().units.as_deref(),
+                    result.as_ref().err(),
+                );
                 if !self.uncertainty.is_empty() {
                     out.pop();
                     let u = uncertainty.and_then(|u| u.as_ref().ok());
@@ -411,11 +417,11 @@ fn error_cell(f: &Failure) -> String {
 }
 
 impl<W: Write> Sink for CsvSink<W> {
-    fn begin_set(&mut self, _set: &PreparedSet) -> io::Result<()> {
+    fn begin_set(&mut self, _set: &dyn WrittenSet) -> io::Result<()> {
         Ok(())
     }
 
-    fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
+    fn chunk(&mut self, set: &dyn WrittenSet, outcomes: &[Outcome]) -> io::Result<()> {
         if !self.writes(set) {
             return Ok(());
         }

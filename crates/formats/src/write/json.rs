@@ -7,10 +7,8 @@ use linkage_core::report::{Report, StepRow};
 use rayon::prelude::*;
 use serde::ser::{Serialize, SerializeMap, SerializeSeq, Serializer};
 
-use super::Sink;
-use crate::pipeline::Outcome;
-use crate::validation::PreparedSet;
-use formats::Failure;
+use super::{Outcome, Sink, WrittenSet};
+use crate::Failure;
 
 /// Streams the JSON document.
 pub struct JsonSink<W: Write> {
@@ -46,16 +44,16 @@ impl<W: Write> JsonSink<W> {
 
 /// One specimen's JSON object.
 struct SpecimenJson<'a> {
-    set: &'a PreparedSet,
+    set: &'a dyn WrittenSet,
     outcome: &'a Outcome,
     report: &'a Report,
     steps: bool,
-    uncertainty: Option<&'a crate::uncertainty::Propagated>,
+    uncertainty: Option<&'a comparative::uncertainty::Propagated>,
 }
 
 impl Serialize for SpecimenJson<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let h = &self.set.header;
+        let h = self.set.header();
         let mut m = s.serialize_map(None)?;
         m.serialize_entry("set", self.set.label())?;
         m.serialize_entry("id", &self.outcome.id)?;
@@ -79,7 +77,7 @@ impl Serialize for SpecimenJson<'_> {
             m.serialize_entry("steps", &Steps(self.report))?;
         }
         if let Some(u) = self.uncertainty {
-            m.serialize_entry("uncertainty", &crate::uncertainty::json_block(u))?;
+            m.serialize_entry("uncertainty", &super::uncertainty::json_block(u))?;
         }
         m.end()
     }
@@ -142,11 +140,11 @@ pub fn error_json(f: &Failure) -> serde_json::Value {
 }
 
 impl<W: Write> Sink for JsonSink<W> {
-    fn begin_set(&mut self, _set: &PreparedSet) -> io::Result<()> {
+    fn begin_set(&mut self, _set: &dyn WrittenSet) -> io::Result<()> {
         Ok(())
     }
 
-    fn chunk(&mut self, set: &PreparedSet, outcomes: &[Outcome]) -> io::Result<()> {
+    fn chunk(&mut self, set: &dyn WrittenSet, outcomes: &[Outcome]) -> io::Result<()> {
         let blocks: Vec<Option<Vec<u8>>> = outcomes
             .par_iter()
             .map(|o| {
