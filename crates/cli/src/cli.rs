@@ -109,7 +109,7 @@ pub struct MechanismsArgs {
 }
 
 impl Command {
-    /// The `--linkage` files of the command (none for `kinematics`).
+    /// The `--linkage` files of the command.
     pub fn linkage_files(&self) -> &[String] {
         match self {
             Self::Run(a) => &a.input.linkages,
@@ -119,7 +119,7 @@ impl Command {
             Self::Import(a) => &a.input.linkages,
             Self::Decouple(a) => &a.input.linkages,
             Self::Repeatability(a) => &a.input.linkages,
-            Self::Kinematics(_) => &[],
+            Self::Kinematics(a) => &a.linkages,
         }
     }
 }
@@ -414,6 +414,15 @@ pub struct KinematicsArgs {
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,
+    /// A mechanism (see `jawlink mechanisms`) that models each strike's first frame, turned
+    /// by the strike's opening input rotation, its KT beside the in-vivo KT (the scheme's
+    /// `[four_bar] model`, which this overrides; docs/kinematics.md).
+    #[arg(long, value_name = "ID")]
+    pub model: Option<String>,
+    /// Linkage declarations (a TOML file of `[[linkage]]` tables, each with its `id`): each
+    /// can model the strikes (`--model <id>`; repeatable; docs/oral-hyoid.md).
+    #[arg(long = "linkage", value_name = "FILE")]
+    pub linkages: Vec<String>,
 }
 
 /// The order of the survey figure's groups.

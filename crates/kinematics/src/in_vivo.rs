@@ -125,11 +125,7 @@ pub(crate) fn four_bar(
         }
         _ => None,
     };
-    let sense = if mode == Some(AssemblyMode::Right) {
-        -1.0
-    } else {
-        1.0
-    };
+    let sense = sense(mode);
     // Raw (counterclockwise) rotations from the first frame, relative to the ground link.
     let rotations: [Vec<Option<f64>>; 3] = relative.map(|rel| {
         let Some(start) = rel.first().copied().flatten() else {
@@ -236,6 +232,16 @@ pub(crate) fn four_bar(
         model_output_rotation,
         model_kt,
     })
+}
+
+/// The sign that turns a counterclockwise rotation into one in the sense of `mode`
+/// (clockwise positive for a right-assembled linkage), and back.
+pub(crate) fn sense(mode: Option<AssemblyMode>) -> f64 {
+    if mode == Some(AssemblyMode::Right) {
+        -1.0
+    } else {
+        1.0
+    }
 }
 
 /// Rotation (radians, counterclockwise) of the KT link of the rigid linkage of these joints

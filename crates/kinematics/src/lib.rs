@@ -33,6 +33,7 @@ pub mod error;
 pub mod groups;
 pub mod in_vivo;
 pub mod measure;
+pub mod model;
 pub mod scheme;
 pub mod strike;
 pub mod summary;
@@ -74,6 +75,14 @@ pub enum Warning {
     /// The first frame's linkage could not be built or turned by the in-vivo input rotation
     /// (a degenerate link, or past a limit position): the model KT is absent.
     Model {
+        /// Why.
+        reason: String,
+    },
+    /// The mechanism modelling the strike (a scheme's `[four_bar] model`) gave no KT for
+    /// its first frame (a landmark missing there, a linkage that cannot turn so far).
+    Mechanism {
+        /// The mechanism's id.
+        mechanism: String,
         /// Why.
         reason: String,
     },
@@ -119,6 +128,9 @@ impl fmt::Display for Warning {
             ),
             Self::NoOpening => write!(f, "the input link never turns: no opening phase"),
             Self::Model { reason } => write!(f, "no model KT: {reason}"),
+            Self::Mechanism { mechanism, reason } => {
+                write!(f, "no `{mechanism}` KT: {reason}")
+            }
             Self::UnmatchedFrames {
                 ratio,
                 numerator,

@@ -9,9 +9,11 @@ use std::path::Path;
 use std::sync::Arc;
 
 use kinematics::in_vivo::FOUR_BAR_SERIES;
+use kinematics::model::{MechanismModel, ModelError, RotationSense};
 use kinematics::strike::Strike;
 use kinematics::windows::{self, WindowOptions};
 use kinematics::{KinematicsError, measure};
+use linkage_core::mechanism::ParamValue;
 use rayon::prelude::*;
 
 use super::{Context, Status};
@@ -180,9 +182,11 @@ fn windows_csv(rows: &[WindowRow]) -> Vec<u8> {
     out
 }
 
-/// The scheme and reading options from the arguments; `Err` is a usage or file error.
-fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions), Failure> {
-    let scheme = scheme::parse(&read_text(&args.scheme)?)?;
+/// The scheme (and its file) and reading options from the arguments; `Err` is a usage or
+/// file error.
+fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions, Arc<SourceFile>), Failure> {
+    let scheme_source = read_text(&args.scheme)?;
+    let scheme = scheme::parse(&scheme_source)?;
     let strike_table = match &args.strike_table {
         Some(p) => {
             let src = read_text(p)?;
@@ -271,7 +275,118 @@ fn setup(args: &KinematicsArgs) -> Result<(SchemeInput, FrameOptions), Failure> 
         tps_negative_missing: args.tps_negative_missing,
         tps_landmarks: scheme.tps_landmarks.clone(),
     };
-    Ok((scheme, opts))
+    Ok((scheme, opts, scheme_source))
+}
+
+/// Resolves the model: an unknown id lists the known ones (the registry with the run's
+/// `--linkage` declarations); a mechanism not turned by an input rotation is refused,
+/// naming its driver. A scheme may map several mechanisms (`--model` chooses); only the
+/// model's `[map.<id>]` is used.
+fn model(
+    ctx: &Context,
+    args: &KinematicsArgs,
+    input: &SchemeInput,
+    source: &Arc<SourceFile>,
+) -> Result<Option<MechanismModel<'static>>, Failure> {
+    let (id, loc, at) = match (&args.model, &input.model) {
+        (Some(id), _) => (id.clone(), Loc::Unknown, None),
+        (None, Some((id, span))) => (id.clone(), Loc::Span(span.clone()), Some(source)),
+        (None, None) => {
+            return Ok(None);
+        }
+    };
+    let fail = |m: String| match at {
+        Some(src) => Failure::fatal(src, loc.clone(), m),
+        None => Failure::fatal(&SourceFile::streamed("--model"), Loc::Unknown, m),
+    };
+    if input.scheme.four_bar().is_none() {
+        return Err(fail(format!(
+            "mechanism `{id}` models a strike's four-bar, and the scheme has no `[four_bar]`"
+        ))
+        .with_help("declare the four-bar's joints in `[four_bar]` (docs/kinematics.md)"));
+    }
+    let Some(mechanism) = crate::registry::find(ctx.registry, &id) else {
+        let ids: Vec<&str> = ctx.registry.iter().map(|m| m.id()).collect();
+        let known = crate::registry::known_ids(ctx.registry);
+        let hint = match formats::error::closest(&id, ids.iter().copied()) {
+            Some(k) => format!("did you mean `{k}`? known mechanisms: {known}"),
+            None => format!("known mechanisms: {known}"),
+        };
+        return Err(fail(format!("unknown mechanism `{id}`")).with_help(format!(
+            "{hint}; a linkage declared in a file runs with `--linkage FILE` (docs/oral-hyoid.md)"
+        )));
+    };
+    // The generic four-bar, and a linkage declared to open counterclockwise, count their
+    // input counterclockwise in the file's coordinates; every other opens with a positive
+    // rotation.
+    let counterclockwise = id == crate::registry::DECLARING_ID
+        || matches!(
+            ctx.declarations.table(&id).and_then(|t| t.get("opening")),
+            Some(ParamValue::Text(o)) if o == "counterclockwise"
+        );
+    let sense = if counterclockwise {
+        RotationSense::CounterClockwise
+    } else {
+        RotationSense::Opening
+    };
+    // One map for the run, kept as the registry keeps declared linkages.
+    let landmarks: &'static [(String, String)] =
+        Box::leak(input.map_of(&id).to_vec().into_boxed_slice());
+    MechanismModel::new(mechanism, landmarks, sense).map_err(|e| {
+        let f = match (&e, input.maps.iter().find(|m| m.id == id)) {
+            (ModelError::UnknownLandmark { landmark, .. }, Some(m)) => {
+                let known: Vec<&str> = mechanism.landmarks().iter().map(|l| l.name.as_ref()).collect();
+                Failure::fatal(source, Loc::Span(m.span.clone()), e.to_string())
+                    .with_help(suggest(landmark, "landmark", &known))
+            }
+            _ => fail(e.to_string()).with_help(
+                "the model turns the mechanism's input by each strike's opening input rotation: choose a rotation-driven mechanism (`jawlink mechanisms`)",
+            ),
+        };
+        f
+    }).map(Some)
+}
+
+/// Every landmark of the model's mechanism is a landmark of the file (the map's, else its
+/// own name): one error for the file, not one per strike.
+fn check_model_landmarks(
+    source: &Arc<SourceFile>,
+    strikes: &formats::frames::Strikes,
+    m: &MechanismModel<'_>,
+) -> Result<(), Failure> {
+    let read: Vec<&ReadStrike> = strikes.iter().flatten().collect();
+    let Some(first) = read.first() else {
+        return Ok(());
+    };
+    let has = |l: &str| {
+        read.iter()
+            .any(|r| r.strike.landmarks().iter().any(|n| n == l))
+    };
+    let missing: Vec<String> = m
+        .mechanism()
+        .landmarks()
+        .iter()
+        .filter(|l| !has(m.frame_landmark(&l.name)))
+        .map(|l| match m.frame_landmark(&l.name) {
+            f if f == l.name.as_ref() => format!("`{f}`"),
+            f => format!("`{f}` (for `{}`)", l.name),
+        })
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let id = m.mechanism().id();
+    Err(Failure::fatal(
+        source,
+        first.loc.clone(),
+        format!(
+            "mechanism `{id}` needs landmark(s) {} that no strike of this file has",
+            missing.join(", ")
+        ),
+    )
+    .with_help(format!(
+        "map the mechanism's landmarks to the file's in the scheme's `[map.{id}]` (mechanism landmark = \"file landmark\")"
+    )))
 }
 
 /// Names a group may not take: the columns and keys of the outputs (`individual` is a
@@ -297,6 +412,9 @@ fn reserved_columns(scheme: &kinematics::scheme::Scheme) -> Vec<String> {
         "series",
         "ratios",
         "four_bar",
+        "mechanism",
+        "mechanism_kt",
+        "mechanism_input_rotation_deg",
         "n",
         "mean",
         "sd",
@@ -392,8 +510,15 @@ fn measure_failure(source: &Arc<SourceFile>, read: &ReadStrike, e: &KinematicsEr
 
 /// Runs `jawlink kinematics`.
 pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
-    let (input, opts) = match setup(args) {
+    let (input, opts, scheme_source) = match setup(args) {
         Ok(s) => s,
+        Err(f) => {
+            ctx.fail(&f);
+            return ctx.status;
+        }
+    };
+    let model = match model(ctx, args, &input, &scheme_source) {
+        Ok(m) => m,
         Err(f) => {
             ctx.fail(&f);
             return ctx.status;
@@ -421,7 +546,12 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                 continue;
             }
         };
-        if let Err(f) = check_landmarks(&file.source, &file.strikes, scheme) {
+        let checked = check_landmarks(&file.source, &file.strikes, scheme).and_then(|()| {
+            model.as_ref().map_or(Ok(()), |m| {
+                check_model_landmarks(&file.source, &file.strikes, m)
+            })
+        });
+        if let Err(f) = checked {
             ctx.fail(&f);
             failures.push(f);
             continue;
@@ -460,12 +590,23 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
                             .iter()
                             .map(|w| kinematics::Warning::Input { message: w.clone() });
                         kinematics.warnings.splice(0..0, input);
+                        let mechanism = model.as_ref().map(|m| {
+                            let (kt, why) = m.compare(&read.strike, &kinematics);
+                            if let Some(reason) = why {
+                                kinematics.warnings.push(kinematics::Warning::Mechanism {
+                                    mechanism: kt.mechanism.clone(),
+                                    reason,
+                                });
+                            }
+                            kt
+                        });
                         Ok(Measured {
                             file: path.clone(),
                             individual: read.individual.clone(),
                             scorer: read.scorer.clone(),
                             groups: read.groups.clone(),
                             kinematics,
+                            mechanism,
                         })
                     })
                     .map_err(|e| measure_failure(&source, &read, &e))

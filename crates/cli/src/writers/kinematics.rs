@@ -30,6 +30,8 @@ pub struct Measured {
     pub groups: Vec<(String, String)>,
     /// The results.
     pub kinematics: StrikeKinematics,
+    /// The KT of the mechanism modelling the strike (`[four_bar] model`, `--model`).
+    pub mechanism: Option<kinematics::model::MechanismKt>,
 }
 
 impl Measured {
@@ -187,6 +189,9 @@ pub fn summary_csv(strikes: &[Measured], units: &str) -> Vec<u8> {
                 ("model_kt", f.model_kt),
             ]);
         }
+        if let Some(mk) = &m.mechanism {
+            ratios.push(("mechanism_kt", mk.kt));
+        }
         for (name, value) in ratios {
             start(&mut out, m, name, "ratio");
             out.extend_from_slice(b",,,,,,,");
@@ -260,6 +265,11 @@ pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
         out.push(b',');
         csv_field(&mut out, &c);
     }
+    // A model's columns follow the fixed ones: every strike has them when one is set.
+    let model = strikes.iter().any(|m| m.mechanism.is_some());
+    if model {
+        group_header(&mut out, &MECHANISM_COLUMNS);
+    }
     group_header(&mut out, &names);
     out.push(b'\n');
     for m in strikes {
@@ -307,11 +317,27 @@ pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
         csv_field(&mut out, m.individual.as_deref().unwrap_or(""));
         out.push(b',');
         csv_field(&mut out, m.scorer.as_deref().unwrap_or(""));
+        if model {
+            let mk = m.mechanism.as_ref();
+            out.push(b',');
+            csv_field(&mut out, mk.map_or("", |mk| mk.mechanism.as_str()));
+            out.push(b',');
+            opt(&mut out, mk.and_then(|mk| mk.kt));
+            out.push(b',');
+            opt(
+                &mut out,
+                mk.and_then(|mk| mk.input_rotation).map(f64::to_degrees),
+            );
+        }
         group_cells(&mut out, m, &names);
         out.push(b'\n');
     }
     out
 }
+
+/// Columns of `strikes.csv` after `scorer` when a mechanism models the strikes.
+pub const MECHANISM_COLUMNS: [&str; 3] =
+    ["mechanism", "mechanism_kt", "mechanism_input_rotation_deg"];
 
 fn put(map: &mut Map<String, Value>, key: &str, v: Option<f64>) {
     if let Some(v) = v.filter(|v| v.is_finite()) {
@@ -421,6 +447,15 @@ fn strike_json(m: &Measured, units: &str) -> Value {
         }
         o.insert("links".into(), Value::Object(links));
         o.insert("rigid".into(), json!(rigid(k)));
+        if let Some(mk) = &m.mechanism {
+            o.insert("mechanism".into(), json!(mk.mechanism));
+            put(&mut o, "mechanism_kt", mk.kt);
+            put(
+                &mut o,
+                "mechanism_input_rotation_deg",
+                mk.input_rotation.map(f64::to_degrees),
+            );
+        }
         out["four_bar"] = Value::Object(o);
     }
     out
@@ -529,6 +564,15 @@ pub fn table(strikes: &[Measured], units: &str) -> String {
                 f.opening_frames,
                 cell(f.opening_input_rotation.map(f64::to_degrees)),
             );
+            if let Some(mk) = &m.mechanism {
+                let _ = writeln!(
+                    out,
+                    "  mechanism {}: kt {}  (input {} deg)",
+                    mk.mechanism,
+                    cell(mk.kt),
+                    cell(mk.input_rotation.map(f64::to_degrees)),
+                );
+            }
             let links: Vec<String> = f
                 .rigidity
                 .iter()

@@ -28,6 +28,10 @@
 //! output_pivot = "maxilla_base"
 //! rigidity_cv = 0.05          # optional
 //! kt_link = "coupler"         # optional: "output" (default) or "coupler" (the maxilla)
+//! model = "oral-jaw"          # optional: a mechanism modelling each strike's first frame
+//!
+//! [map.oral-jaw]              # optional: mechanism landmark = frame file's landmark
+//! quadrate_articular = "quadrate"
 //! ```
 //!
 //! Documented fully in `docs/kinematics.md`.
@@ -53,6 +57,8 @@ struct SchemeFile {
     #[serde(default)]
     ratio: Vec<Spanned<RatioDef>>,
     four_bar: Option<Spanned<FourBarDef>>,
+    #[serde(default)]
+    map: std::collections::BTreeMap<String, Spanned<std::collections::BTreeMap<String, String>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -82,6 +88,7 @@ struct FourBarDef {
     output_pivot: String,
     rigidity_cv: Option<f64>,
     kt_link: Option<Spanned<String>>,
+    model: Option<Spanned<String>>,
 }
 
 /// A scheme as read: the validated scheme and the names of tpsDig points, if given.
@@ -91,6 +98,36 @@ pub struct SchemeInput {
     pub scheme: Scheme,
     /// `landmarks`: names of the points of tpsDig records, in order.
     pub tps_landmarks: Option<Arc<[String]>>,
+    /// `[four_bar] model`: the id of a mechanism (registered or declared) that models every
+    /// strike's first frame, with the span of its value.
+    pub model: Option<(String, std::ops::Range<usize>)>,
+    /// `[map.<id>]` tables: for each mechanism id, its landmarks paired with the frame
+    /// files' landmarks that give them (`mechanism landmark = "frame landmark"`), with the
+    /// table's span.
+    pub maps: Vec<ModelMap>,
+}
+
+/// A `[map.<id>]` table of a scheme: which frame landmark gives each landmark of mechanism
+/// `id`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelMap {
+    /// The mechanism's id.
+    pub id: String,
+    /// `(mechanism landmark, frame landmark)`, in key order.
+    pub landmarks: Vec<(String, String)>,
+    /// The table's span in the scheme file.
+    pub span: std::ops::Range<usize>,
+}
+
+impl SchemeInput {
+    /// The landmark map of mechanism `id` (empty: its landmarks are named as the frame
+    /// files name them).
+    pub fn map_of(&self, id: &str) -> &[(String, String)] {
+        self.maps
+            .iter()
+            .find(|m| m.id == id)
+            .map_or(&[], |m| &m.landmarks[..])
+    }
 }
 
 /// Parses a scheme file's text. Every error is file-level (exit 2) and points at the
@@ -221,9 +258,29 @@ pub fn parse(source: &Arc<SourceFile>) -> Result<SchemeInput, Failure> {
         };
         Failure::fatal(source, span.map_or(Loc::Unknown, Loc::Span), e.to_string())
     })?;
+    let model = file
+        .four_bar
+        .as_ref()
+        .and_then(|f| f.get_ref().model.as_ref())
+        .map(|m| (m.get_ref().clone(), m.span()));
+    let maps = file
+        .map
+        .iter()
+        .map(|(id, t)| ModelMap {
+            id: id.clone(),
+            landmarks: t
+                .get_ref()
+                .iter()
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect(),
+            span: t.span(),
+        })
+        .collect();
     Ok(SchemeInput {
         scheme,
         tps_landmarks: file.landmarks.map(Into::into),
+        model,
+        maps,
     })
 }
 
