@@ -11,6 +11,7 @@ use proptest::prelude::*;
 
 mod extending;
 mod grouping;
+mod kinematic_models;
 mod lab_data;
 mod linkages;
 mod mechanism_tables;
