@@ -7,7 +7,9 @@
 //! optionally a four-bar followed in vivo: link lengths with a rigidity check, input and
 //! output rotations from the first frame, in-vivo KT as a ratio of ranges and as a slope over
 //! the opening phase, and the model KT of the first frame's geometry for the same input
-//! rotation (linkage_core's four-bar; Westneat 1990).
+//! rotation (linkage_core's four-bar; Westneat 1990). A [`model::MechanismModel`] sets any
+//! rotation-driven mechanism (`&dyn Mechanism`, registered or declared) beside them: the
+//! first frame as its specimen, turned by the strike's opening rotation.
 //!
 //! No file I/O and no printing: the `jawlink kinematics` command reads the files.
 //!

@@ -387,3 +387,126 @@ fn a_non_rigid_link_is_flagged_and_unknown_landmarks_are_errors() {
         Err(KinematicsError::NoFrames { .. })
     ));
 }
+
+/// A rotation-driven probe mechanism: its `kt` is the rotation it was given (degrees) over
+/// 10, and it reports where its `hinge` landmark was, so a test sees what it was handed.
+struct Probe {
+    rotation: bool,
+}
+
+static PROBE_LANDMARKS: [linkage_core::mechanism::LandmarkDef; 2] = [
+    linkage_core::mechanism::LandmarkDef::new(1, "hinge", "the input pivot"),
+    linkage_core::mechanism::LandmarkDef::new(2, "far", "the input-coupler joint"),
+];
+
+impl linkage_core::mechanism::Mechanism for Probe {
+    fn id(&self) -> &str {
+        if self.rotation {
+            "probe"
+        } else {
+            "probe-muscle"
+        }
+    }
+    fn description(&self) -> &str {
+        "a test probe"
+    }
+    fn landmarks(&self) -> &[linkage_core::mechanism::LandmarkDef] {
+        &PROBE_LANDMARKS
+    }
+    fn parameters(&self) -> &[linkage_core::mechanism::ParameterDef] {
+        static ROTATION: std::sync::LazyLock<[linkage_core::mechanism::ParameterDef; 1]> =
+            std::sync::LazyLock::new(|| {
+                [linkage_core::mechanism::ParameterDef {
+                    key: "input_rotation_deg".into(),
+                    default: linkage_core::mechanism::ParamValue::Number(10.0),
+                    unit: "deg".into(),
+                    meaning: "rotation".into(),
+                }]
+            });
+        if self.rotation { &ROTATION[..] } else { &[] }
+    }
+    fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+        &[]
+    }
+    fn step_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+        &[]
+    }
+    fn inapplicable(&self, key: &str) -> Option<String> {
+        (!self.rotation && key == "input_rotation_deg")
+            .then(|| "its driver is a muscle (driver = \"muscle\")".to_owned())
+    }
+    fn simulate(
+        &self,
+        s: &linkage_core::mechanism::Specimen,
+    ) -> Result<linkage_core::report::Report, linkage_core::mechanism::MechanismError> {
+        let hinge = s.landmark("hinge")?;
+        s.landmark("far")?;
+        let mut r = linkage_core::report::Report::default();
+        r.push_summary("kt", s.number_or("input_rotation_deg", 10.0)? / 10.0);
+        r.push_summary("hinge_x", hinge.x);
+        Ok(r)
+    }
+}
+
+/// The strike mirrored (x negated): the same fish facing the other way.
+fn mirrored(strike: &Strike) -> Strike {
+    let mut m = Strike::new(strike.id.clone(), Arc::clone(strike.landmarks()));
+    for (f, &number) in strike.frames().iter().enumerate() {
+        let pts = (0..strike.landmarks().len())
+            .map(|l| strike.point(f, l).map(|p| Point::new(-p.x, p.y)));
+        m.push_frame(number, pts).unwrap();
+    }
+    m
+}
+
+#[test]
+fn a_mechanism_models_the_first_frame_turned_by_the_opening_rotation() {
+    use kinematics::model::{MechanismModel, ModelError, RotationSense};
+    let (strike, _) = synthetic_strike(30f64.to_radians(), 10);
+    let map = [
+        ("hinge".to_owned(), "p0".to_owned()),
+        ("far".to_owned(), "a".to_owned()),
+    ];
+    let probe = Probe { rotation: true };
+    for (s, sense, kt) in [
+        (strike.clone(), RotationSense::Opening, 3.0),
+        (mirrored(&strike), RotationSense::Opening, 3.0),
+        (strike.clone(), RotationSense::CounterClockwise, 3.0),
+        // The mirrored strike turns clockwise in the file's coordinates.
+        (mirrored(&strike), RotationSense::CounterClockwise, -3.0),
+    ] {
+        let model = MechanismModel::new(&probe, &map, sense).unwrap();
+        let k = measure(&scheme(), &s).unwrap();
+        let (out, why) = model.compare(&s, &k);
+        assert_eq!(why, None);
+        assert_eq!(out.mechanism, "probe");
+        assert!((out.kt.unwrap() - kt).abs() < 1e-9, "{sense:?}: {out:?}");
+        // The first frame's input pivot, through the map.
+        let specimen = model.specimen(&s, 30.0);
+        assert_eq!(specimen.landmarks["hinge"], s.point(0, 0).unwrap());
+        assert_eq!(specimen.id, s.id);
+    }
+    // A landmark of the mechanism (not a four-bar joint) missing in the first frame: no KT,
+    // and why; the in-vivo four-bar is unaffected.
+    let lost = without(&strike, "tip", 0);
+    let to_tip = [
+        ("hinge".to_owned(), "p0".to_owned()),
+        ("far".to_owned(), "tip".to_owned()),
+    ];
+    let model = MechanismModel::new(&probe, &to_tip, RotationSense::Opening).unwrap();
+    let k = measure(&scheme(), &lost).unwrap();
+    let (out, why) = model.compare(&lost, &k);
+    assert_eq!(out.kt, None);
+    assert!(why.unwrap().contains("`far`"));
+    assert!(k.four_bar.unwrap().model_kt.is_some());
+    // Not rotation-driven, or a map naming a landmark it lacks: refused.
+    let muscle = Probe { rotation: false };
+    let e = MechanismModel::new(&muscle, &map, RotationSense::Opening).unwrap_err();
+    assert!(matches!(&e, ModelError::NotRotationDriven { .. }));
+    assert!(e.to_string().contains("driver = \"muscle\""), "{e}");
+    let bad = [("hinj".to_owned(), "p0".to_owned())];
+    assert!(matches!(
+        MechanismModel::new(&probe, &bad, RotationSense::Opening),
+        Err(ModelError::UnknownLandmark { landmark, .. }) if landmark == "hinj"
+    ));
+}
