@@ -332,19 +332,25 @@ fn model(
     // One map for the run, kept as the registry keeps declared linkages.
     let landmarks: &'static [(String, String)] =
         Box::leak(input.map_of(&id).to_vec().into_boxed_slice());
-    MechanismModel::new(mechanism, landmarks, sense).map_err(|e| {
-        let f = match (&e, input.maps.iter().find(|m| m.id == id)) {
-            (ModelError::UnknownLandmark { landmark, .. }, Some(m)) => {
-                let known: Vec<&str> = mechanism.landmarks().iter().map(|l| l.name.as_ref()).collect();
-                Failure::fatal(source, Loc::Span(m.span.clone()), e.to_string())
-                    .with_help(suggest(landmark, "landmark", &known))
-            }
-            _ => fail(e.to_string()).with_help(
-                "the model turns the mechanism's input by each strike's opening input rotation: choose a rotation-driven mechanism (`jawlink mechanisms`)",
-            ),
-        };
-        f
-    }).map(Some)
+    let refused = |e: ModelError| {
+        match (&e, input.maps.iter().find(|m| m.id == id)) {
+        (ModelError::UnknownLandmark { landmark, .. }, Some(m)) => {
+            let known: Vec<&str> = mechanism
+                .landmarks()
+                .iter()
+                .map(|l| l.name.as_ref())
+                .collect();
+            Failure::fatal(source, Loc::Span(m.span.clone()), e.to_string())
+                .with_help(suggest(landmark, "landmark", &known))
+        }
+        _ => fail(e.to_string()).with_help(
+            "the model turns the mechanism's input by each strike's opening input rotation: choose a rotation-driven mechanism (`jawlink mechanisms`)",
+        ),
+    }
+    };
+    MechanismModel::new(mechanism, landmarks, sense)
+        .map(Some)
+        .map_err(refused)
 }
 
 /// Every landmark of the model's mechanism is a landmark of the file (the map's, else its

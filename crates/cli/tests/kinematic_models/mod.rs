@@ -29,9 +29,12 @@ fn scratch(name: &str) -> std::path::PathBuf {
     dir
 }
 
-/// The first frame of every strike of a tidy frame CSV: strike -> landmark -> (x, y).
-fn first_frames(csv: &str) -> BTreeMap<String, BTreeMap<String, (f64, f64)>> {
-    let mut first: BTreeMap<String, (String, BTreeMap<String, (f64, f64)>)> = BTreeMap::new();
+/// One frame's points: landmark -> (x, y).
+type Frame = BTreeMap<String, (f64, f64)>;
+
+/// The first frame of every strike of a tidy frame CSV, by strike.
+fn first_frames(csv: &str) -> BTreeMap<String, Frame> {
+    let mut first: BTreeMap<String, (String, Frame)> = BTreeMap::new();
     let body: String = csv
         .lines()
         .filter(|l| !l.starts_with('#'))
