@@ -7,7 +7,9 @@
 //! optionally a four-bar followed in vivo: link lengths with a rigidity check, input and
 //! output rotations from the first frame, in-vivo KT as a ratio of ranges and as a slope over
 //! the opening phase, and the model KT of the first frame's geometry for the same input
-//! rotation (linkage_core's four-bar; Westneat 1990).
+//! rotation (linkage_core's four-bar; Westneat 1990). A [`model::MechanismModel`] sets any
+//! rotation-driven mechanism (`&dyn Mechanism`, registered or declared) beside them: the
+//! first frame as its specimen, turned by the strike's opening rotation.
 //!
 //! No file I/O and no printing: the `jawlink kinematics` command reads the files.
 //!
@@ -33,6 +35,7 @@ pub mod error;
 pub mod groups;
 pub mod in_vivo;
 pub mod measure;
+pub mod model;
 pub mod scheme;
 pub mod strike;
 pub mod summary;
@@ -74,6 +77,14 @@ pub enum Warning {
     /// The first frame's linkage could not be built or turned by the in-vivo input rotation
     /// (a degenerate link, or past a limit position): the model KT is absent.
     Model {
+        /// Why.
+        reason: String,
+    },
+    /// The mechanism modelling the strike (a scheme's `[four_bar] model`) gave no KT for
+    /// its first frame (a landmark missing there, a linkage that cannot turn so far).
+    Mechanism {
+        /// The mechanism's id.
+        mechanism: String,
         /// Why.
         reason: String,
     },
@@ -119,6 +130,9 @@ impl fmt::Display for Warning {
             ),
             Self::NoOpening => write!(f, "the input link never turns: no opening phase"),
             Self::Model { reason } => write!(f, "no model KT: {reason}"),
+            Self::Mechanism { mechanism, reason } => {
+                write!(f, "no `{mechanism}` KT: {reason}")
+            }
             Self::UnmatchedFrames {
                 ratio,
                 numerator,
