@@ -12,7 +12,7 @@ rows=${1:-100000}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 [ -n "${NO_BUILD:-}" ] || cargo build --release -q -p jawlink
-jawlink=target/release/jawlink
+jawlink=${JAWLINK:-${CARGO_TARGET_DIR:-target}/release/jawlink}
 
 python3 - "$rows" "$dir/calipers.csv" <<'PY'
 import random, sys
