@@ -250,7 +250,10 @@ fn run_one(
             let result = validation::specimen(set, &raw).and_then(|s| {
                 let m = set.mechanism();
                 let report = if extras.summary_only {
-                    m.summarize(&s)
+                    // Only the keys the set reports (`--keys`) are computed.
+                    let mut report = linkage_core::report::Report::default();
+                    m.summarize_keys_into(&s, &|k| set.reports(k), &mut report)
+                        .map(|()| report)
                 } else {
                     m.simulate(&s)
                 };

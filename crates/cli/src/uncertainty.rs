@@ -180,9 +180,27 @@ impl Propagation {
     ) -> Propagated {
         let stream = stream_in_set(set.label(), &specimen.id, replicate);
         let model = self.model_for(set);
-        let reps = simulate_replicates(set.mechanism(), specimen, report, &model, self.mc, stream)
-            .map_err(|e| e.to_string())?;
-        Ok(summarize(&reps, report, self.mc, stream))
+        // Replicates compute only the keys the set reports (`--keys`).
+        let estimate = Report {
+            summary: report
+                .summary
+                .iter()
+                .filter(|(k, _)| set.reports(k))
+                .cloned()
+                .collect(),
+            labels: report.labels.clone(),
+            ..Report::default()
+        };
+        let reps = simulate_replicates(
+            set.mechanism(),
+            specimen,
+            &estimate,
+            &model,
+            self.mc,
+            stream,
+        )
+        .map_err(|e| e.to_string())?;
+        Ok(summarize(&reps, &estimate, self.mc, stream))
     }
 }
 

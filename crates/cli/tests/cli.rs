@@ -16,6 +16,7 @@ mod linkages;
 mod mechanism_tables;
 mod models;
 mod paper_tables;
+mod selected_keys;
 mod set_input;
 mod study_figures;
 mod tired_files;

@@ -376,7 +376,8 @@ pub fn simulate_replicates(
             || (specimen.clone(), Report::default()),
             |(work, report), (r, row)| {
                 perturb(work, specimen, &targets, &noise[r * width..(r + 1) * width]);
-                match mechanism.summarize_into(work, report) {
+                match mechanism.summarize_keys_into(work, &|k| keys.iter().any(|q| q == k), report)
+                {
                     Ok(()) => {
                         aligned_values(&keys, report, row);
                         None

@@ -402,6 +402,45 @@ pub trait Mechanism: Send + Sync {
         Ok(())
     }
 
+    /// [`Mechanism::summarize_into`] for a caller that reads only the summary keys for which
+    /// `wanted` is true (`jawlink run --keys`, Monte Carlo replicates of those keys): the
+    /// mechanism may leave out the others and the work only they need. On success `report`
+    /// holds every wanted key `summarize` gives, with the same value, and every label; other
+    /// summary keys may or may not be there. Errors are those of `summarize`. By default
+    /// `summarize_into`.
+    ///
+    /// ```
+    /// # use linkage_core::mechanism::*;
+    /// # use linkage_core::report::Report;
+    /// struct One;
+    /// impl Mechanism for One {
+    ///     fn id(&self) -> &str { "one" }
+    ///     fn description(&self) -> &str { "reports one" }
+    ///     fn landmarks(&self) -> &[LandmarkDef] { &[] }
+    ///     fn parameters(&self) -> &[ParameterDef] { &[] }
+    ///     fn summary_quantities(&self) -> &[Quantity] { &[] }
+    ///     fn step_quantities(&self) -> &[Quantity] { &[] }
+    ///     fn simulate(&self, _: &Specimen) -> Result<Report, MechanismError> {
+    ///         let mut r = Report::default();
+    ///         r.push_summary("one", 1.0);
+    ///         r.push_summary("two", 2.0);
+    ///         Ok(r)
+    ///     }
+    /// }
+    /// let mut r = Report::default();
+    /// One.summarize_keys_into(&Specimen::new("s"), &|k| k == "two", &mut r).unwrap();
+    /// assert_eq!(r.summary_value("two"), Some(2.0));
+    /// ```
+    fn summarize_keys_into(
+        &self,
+        specimen: &Specimen,
+        wanted: &dyn Fn(&str) -> bool,
+        report: &mut Report,
+    ) -> Result<(), MechanismError> {
+        let _ = wanted;
+        self.summarize_into(specimen, report)
+    }
+
     /// The specimen at rest, without its motion: a report whose drawing shows the resting
     /// configuration and whose summary and labels hold what the resting pose alone
     /// determines (link lengths, Grashof type). `jawlink check` shows it when
@@ -617,6 +656,34 @@ pub fn conformance_problems(mechanism: &dyn Mechanism, specimen: &Specimen) -> V
                 problems.push(format!("{how} differs from simulate's summary or labels"));
             }
             Ok(_) => {}
+        }
+    }
+    // Each key alone, and every other key, through `summarize_keys_into` (into a used
+    // report): the wanted values exactly, and every label.
+    let keys: Vec<&str> = report.summary.iter().map(|(k, _)| k.as_ref()).collect();
+    let mut reused = report.clone();
+    let selections =
+        keys.iter()
+            .map(|k| vec![*k])
+            .chain([keys.iter().step_by(2).copied().collect()]);
+    for wanted in selections {
+        let result = mechanism.summarize_keys_into(specimen, &|k| wanted.contains(&k), &mut reused);
+        if let Err(e) = result {
+            problems.push(format!(
+                "summarize_keys_into fails where simulate does not: {e}"
+            ));
+            continue;
+        }
+        for k in &wanted {
+            let bits = |r: &Report| r.summary_value(k).map(f64::to_bits);
+            if bits(&reused) != bits(&report) {
+                problems.push(format!(
+                    "summarize_keys_into `{k}` differs from simulate's summary"
+                ));
+            }
+        }
+        if reused.labels != report.labels {
+            problems.push("summarize_keys_into differs from simulate's labels".into());
         }
     }
     problems

@@ -141,6 +141,25 @@ impl Mechanism for GenericFourBar {
         MODEL.summarize(specimen).map_err(Into::into)
     }
 
+    fn summarize_into(
+        &self,
+        specimen: &Specimen,
+        report: &mut Report,
+    ) -> Result<(), MechanismError> {
+        MODEL.summarize_into(specimen, report).map_err(Into::into)
+    }
+
+    fn summarize_keys_into(
+        &self,
+        specimen: &Specimen,
+        wanted: &dyn Fn(&str) -> bool,
+        report: &mut Report,
+    ) -> Result<(), MechanismError> {
+        MODEL
+            .summarize_keys_into(specimen, wanted, report)
+            .map_err(Into::into)
+    }
+
     fn declare(
         &self,
         declaration: &BTreeMap<String, ParamValue>,

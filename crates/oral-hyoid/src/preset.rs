@@ -441,6 +441,14 @@ impl Mechanism for Preset {
     ) -> Result<(), MechanismError> {
         self.engine().summarize_into(specimen, report)
     }
+    fn summarize_keys_into(
+        &self,
+        specimen: &Specimen,
+        wanted: &dyn Fn(&str) -> bool,
+        report: &mut Report,
+    ) -> Result<(), MechanismError> {
+        self.engine().summarize_keys_into(specimen, wanted, report)
+    }
 }
 
 #[cfg(test)]

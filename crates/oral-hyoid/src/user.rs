@@ -758,4 +758,16 @@ impl Mechanism for UserFourBar {
             .summarize_into(&specimen, report)
             .map_err(Into::into)
     }
+
+    fn summarize_keys_into(
+        &self,
+        specimen: &Specimen,
+        wanted: &dyn Fn(&str) -> bool,
+        report: &mut Report,
+    ) -> Result<(), MechanismError> {
+        let specimen = self.canonical(specimen)?;
+        self.model
+            .summarize_keys_into(&specimen, wanted, report)
+            .map_err(Into::into)
+    }
 }

@@ -322,7 +322,23 @@ impl FourBarModel {
         let steps = run::steps_of(specimen)?;
         let run = self.run(specimen, steps, false)?;
         report.clear();
-        self.summary_into(&run, report);
+        self.summary_into(&run, report, &|_| true);
+        Ok(())
+    }
+
+    /// [`FourBarModel::summarize_into`] of the summary keys for which `wanted` is true (and
+    /// every label), leaving out the work only the others need (the angular-velocity solves
+    /// of the instantaneous KTs, the reactions).
+    pub fn summarize_keys_into(
+        &self,
+        specimen: &Specimen,
+        wanted: &dyn Fn(&str) -> bool,
+        report: &mut Report,
+    ) -> Result<(), OralHyoidError> {
+        let steps = run::steps_of(specimen)?;
+        let run = self.run(specimen, steps, false)?;
+        report.clear();
+        self.summary_into(&run, report, wanted);
         Ok(())
     }
 }

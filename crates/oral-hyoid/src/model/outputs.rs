@@ -93,7 +93,7 @@ impl FourBarModel {
             }
             report.push_step(row.iter().copied());
         }
-        self.summary_with(run, &mut report, first_w, last_w);
+        self.summary_with(run, &mut report, Some((first_w, last_w)), &|_| true);
         report.drawing = Some(draw::drawing(
             self,
             run_view(run),
@@ -103,21 +103,26 @@ impl FourBarModel {
         report
     }
 
-    /// Adds the summary and labels of a run to `report`.
-    pub(super) fn summary_into(&self, run: &Run, report: &mut Report) {
-        let poses = &run.motion.poses;
-        let w = |pose| run.fb.angular_velocities(pose).ok();
-        self.summary_with(run, report, w(&poses[0]), w(&poses[poses.len() - 1]));
+    /// Adds the summary and labels of a run to `report`: the summary keys for which `wanted`
+    /// is true (all of them for `|_| true`), computing only what those need.
+    pub(super) fn summary_into(
+        &self,
+        run: &Run,
+        report: &mut Report,
+        wanted: &dyn Fn(&str) -> bool,
+    ) {
+        self.summary_with(run, report, None, wanted);
     }
 
-    /// Adds the summary and labels of a run to `report`, from the input-link angular
-    /// velocities at the first and last poses.
+    /// Adds the wanted summary keys and every label of a run to `report`, from the angular
+    /// velocities at the first and last poses when already solved (`w`), else solving them
+    /// only when a wanted key needs them.
     fn summary_with(
         &self,
         run: &Run,
         report: &mut Report,
-        first_w: Option<AngularVelocities>,
-        last_w: Option<AngularVelocities>,
+        w: Option<(Option<AngularVelocities>, Option<AngularVelocities>)>,
+        wanted: &dyn Fn(&str) -> bool,
     ) {
         let Run {
             fb, motion, sense, ..
@@ -143,44 +148,85 @@ impl FourBarModel {
         };
         let first = &motion.poses[0];
         let last = &motion.poses[n - 1];
-        report.summary.reserve(self.summary.len());
-        if self.headline_alias {
-            let h = self.reported[0].link;
-            report.push_summary("kt", kt(h));
-            report.push_summary("kt_instantaneous_start", kt_at(first_w, h));
-            report.push_summary("kt_instantaneous_end", kt_at(last_w, h));
-        }
-        report.push_summary(
-            ROTATION_KEY,
-            run.requested_deg.unwrap_or(input.to_degrees()),
-        );
-        for r in &self.reported {
-            report.push_summary(r.rotation.clone(), total(r.link).to_degrees());
-            report.push_summary(r.kt.clone(), kt(r.link));
-            report.push_summary(r.kt_start.clone(), kt_at(first_w, r.link));
-            report.push_summary(r.kt_end.clone(), kt_at(last_w, r.link));
-        }
-        report.push_summary(
-            "transmission_angle_initial_deg",
-            sweep::transmission_angle(start_difference, &motion.rotations[0]).to_degrees(),
-        );
-        report.push_summary(
-            "transmission_angle_end_deg",
-            sweep::transmission_angle(start_difference, &motion.rotations[n - 1]).to_degrees(),
-        );
-        if run.reactions != JointReactions::None {
-            for (when, pose, w) in [("initial", first, first_w), ("end", last, last_w)] {
-                let r = reactions::at(fb, pose, w, sense);
-                for ((j, m), d) in self.joints.iter().zip(&r.magnitude).zip(&r.direction_deg) {
-                    report.push_summary(format!("joint_force_{j}_{when}"), *m);
-                    report.push_summary(format!("joint_force_{j}_direction_{when}_deg"), *d);
+        // The reaction keys (run-time strings) only when the run computes reactions.
+        let reaction_keys: Vec<[String; 2]> = if run.reactions == JointReactions::None {
+            Vec::new()
+        } else {
+            let mut keys = Vec::with_capacity(2 * self.joints.len() + 2);
+            for when in ["initial", "end"] {
+                for j in &self.joints {
+                    keys.push([
+                        format!("joint_force_{j}_{when}"),
+                        format!("joint_force_{j}_direction_{when}_deg"),
+                    ]);
                 }
-                report.push_summary(format!("input_force_{when}"), r.input_force);
+                keys.push([format!("input_force_{when}"), String::new()]);
+            }
+            keys
+        };
+        let reactions_wanted = reaction_keys.iter().flatten().any(|k| wanted(k));
+        let headline = self.headline_alias.then(|| self.reported[0].link);
+        let headline_instantaneous = headline.is_some()
+            && (wanted("kt_instantaneous_start") || wanted("kt_instantaneous_end"));
+        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
+        let (first_w, last_w) = match w {
+            Some(w) => w,
+            None if reactions_wanted
+                || headline_instantaneous
+                || self
+                    .reported
+                    .iter()
+                    .any(|r| wanted(&r.kt_start) || wanted(&r.kt_end)) =>
+            {
+                let w = |pose| fb.angular_velocities(pose).ok();
+                (w(first), w(last))
+            }
+            None => (None, None),
+        };
+        let mut push = |key: Key, value: &dyn Fn() -> f64| {
+            if wanted(&key) {
+                report.push_summary(key, value());
+            }
+        };
+        if let Some(h) = headline {
+            push(Cow::Borrowed("kt"), &|| kt(h));
+            push(Cow::Borrowed("kt_instantaneous_start"), &|| {
+                kt_at(first_w, h)
+            });
+            push(Cow::Borrowed("kt_instantaneous_end"), &|| kt_at(last_w, h));
+        }
+        push(Cow::Borrowed(ROTATION_KEY), &|| {
+            run.requested_deg.unwrap_or(input.to_degrees())
+        });
+        for r in &self.reported {
+            push(r.rotation.clone(), &|| total(r.link).to_degrees());
+            push(r.kt.clone(), &|| kt(r.link));
+            push(r.kt_start.clone(), &|| kt_at(first_w, r.link));
+            push(r.kt_end.clone(), &|| kt_at(last_w, r.link));
+        }
+        push(Cow::Borrowed("transmission_angle_initial_deg"), &|| {
+            sweep::transmission_angle(start_difference, &motion.rotations[0]).to_degrees()
+        });
+        push(Cow::Borrowed("transmission_angle_end_deg"), &|| {
+            sweep::transmission_angle(start_difference, &motion.rotations[n - 1]).to_degrees()
+        });
+        if reactions_wanted {
+            let mut keys = reaction_keys.into_iter();
+            for (pose, w) in [(first, first_w), (last, last_w)] {
+                let r = reactions::at(fb, pose, w, sense);
+                for (m, d) in r.magnitude.iter().zip(&r.direction_deg) {
+                    let [mk, dk] = keys.next().unwrap_or_default();
+                    push(Cow::Owned(mk), &|| *m);
+                    push(Cow::Owned(dk), &|| *d);
+                }
+                let [fk, _] = keys.next().unwrap_or_default();
+                push(Cow::Owned(fk), &|| r.input_force);
             }
         }
         for (p, id) in self.points.iter().zip(&run.tracked) {
-            let d = fb.position(last, *id) - fb.position(first, *id);
-            report.push_summary(p.displacement.clone(), d.norm());
+            push(p.displacement.clone(), &|| {
+                (fb.position(last, *id) - fb.position(first, *id)).norm()
+            });
         }
         let lengths = fb.lengths();
         let at_rest = [
@@ -194,12 +240,11 @@ impl FourBarModel {
             .iter()
             .zip(at_rest)
         {
-            report.push_summary(q.key.clone(), length);
+            push(q.key.clone(), &|| length);
         }
-        report.push_summary(
-            quantities::DIAGONAL_KEY,
-            (first.joints[1] - first.joints[3]).norm(),
-        );
+        push(Cow::Borrowed(quantities::DIAGONAL_KEY), &|| {
+            (first.joints[1] - first.joints[3]).norm()
+        });
         report.push_label("grashof_type", lengths.grashof_type().label());
         if let (Some(f), Some((_, _, i))) = (&self.frame, run.frame) {
             report.push_label(f.parameter.clone(), f.options[i].0.clone());
