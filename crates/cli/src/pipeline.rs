@@ -156,10 +156,9 @@ fn read_chunks(
     let mut specimens = specimens.peekable();
     let mut next = 1usize;
     while specimens.peek().is_some() {
-        let chunk: Vec<_> = specimens
-            .by_ref()
-            .take(CHUNK)
-            .map(|r| {
+        // Sized up front: a growing vector would move its (large) items at every doubling.
+        let mut chunk = Vec::with_capacity(CHUNK);
+        chunk.extend(specimens.by_ref().take(CHUNK).map(|r| {
                 let raw = r?;
                 if seen.insert(&raw.id, raw.replicate.as_deref()) {
                     return Ok(raw);
@@ -175,8 +174,7 @@ fn read_chunks(
                 } else {
                     f
                 })
-            })
-            .collect();
+            }));
         let len = chunk.len();
         if !send((next, chunk)) {
             return;
