@@ -3,7 +3,7 @@
 # table to a CSV of id and KT, by `jawlink run --keys kt` and by the vectorized R a lab
 # writes (read.csv, the law of cosines over whole columns, write.csv). Both read the same
 # file, both outputs are checked to agree, and each is timed end to end (process start to
-# file written), best of three. Needs Rscript (Debian: r-base-core); not run by CI.
+# file written), best of three, wall and CPU (user + system). Needs Rscript (Debian: r-base-core); not run by CI.
 #
 #   scripts/bench-vs-r.sh [ROWS]
 set -euo pipefail
@@ -42,21 +42,25 @@ kt <- abs(out_angle(theta + rot) - out_angle(theta)) / rot
 write.csv(data.frame(specimen = d$specimen, kt = kt), args[2], row.names = FALSE)
 R
 
-best() { # best wall time of three runs of "$@", in seconds
-  local b=
+# best of three of the function named $1: prints "wall cpu" (seconds, CPU = user + system)
+# of the run with the least CPU; the machine may be shared, so CPU is the comparable figure
+best() {
+  local b= bw=
   for _ in 1 2 3; do
-    local s e t
-    s=$(date +%s.%N); "$@"; e=$(date +%s.%N)
-    t=$(echo "$e - $s" | bc -l)
-    if [ -z "$b" ] || [ "$(echo "$t < $b" | bc -l)" = 1 ]; then b=$t; fi
+    /usr/bin/time -f "%e %U %S" -o "$dir/t" bash -c "$(declare -f "$1"); $1"
+    read -r w u s <"$dir/t"
+    local c; c=$(echo "$u + $s" | bc -l)
+    if [ -z "$b" ] || [ "$(echo "$c < $b" | bc -l)" = 1 ]; then b=$c; bw=$w; fi
   done
-  echo "$b"
+  echo "$bw $b"
 }
 run_jawlink() { "$jawlink" run "$dir/calipers.csv" -m opercular --keys kt -f csv >"$dir/jawlink.csv" 2>/dev/null; }
 run_r() { Rscript "$dir/kt.R" "$dir/calipers.csv" "$dir/r.csv"; }
 
-tj=$(best run_jawlink)
-tr=$(best run_r)
+export dir jawlink
+echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+read -r jw jc < <(best run_jawlink)
+read -r rw rc < <(best run_r)
 python3 - "$dir/jawlink.csv" "$dir/r.csv" <<'PY'
 import csv, sys
 j = {r["specimen"]: float(r["kt"]) for r in csv.DictReader(open(sys.argv[1]))}
@@ -66,6 +70,7 @@ worst = max(abs(j[k] - r[k]) / abs(r[k]) for k in r)
 print(f"{len(r)} four-bars; largest relative KT difference jawlink vs R: {worst:.2e}")
 assert worst < 1e-6
 PY
-echo "jawlink run --keys kt: ${tj} s"
-echo "R (read.csv, law of cosines, write.csv): ${tr} s"
-echo "jawlink is $(echo "$tr / $tj" | bc -l | cut -c1-5)x faster"
+echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "jawlink run --keys kt: ${jw} s wall, ${jc} s CPU"
+echo "R (read.csv, law of cosines, write.csv): ${rw} s wall, ${rc} s CPU"
+echo "jawlink is $(echo "$rc / $jc" | bc -l | cut -c1-5)x faster in CPU, $(echo "$rw / $jw" | bc -l | cut -c1-5)x in wall time"
