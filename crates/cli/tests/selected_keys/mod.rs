@@ -38,7 +38,11 @@ fn every_key_alone_reads_as_in_the_full_run_for_every_bundled_set() {
                         .args(params),
                 );
                 assert_eq!(code, Some(0), "{set} --keys {key} {params:?}: {err}");
-                assert_eq!(key_columns(&one), [key.clone()], "{set} --keys {key}");
+                assert_eq!(
+                    key_columns(&one),
+                    std::slice::from_ref(key),
+                    "{set} --keys {key}"
+                );
                 let rows = csv_rows(&one);
                 assert_eq!(rows.len(), full_rows.len(), "{set} --keys {key}");
                 for (r, f) in rows.iter().zip(&full_rows) {
