@@ -127,10 +127,9 @@ fn read_chunks(
     let mut specimens = specimens.peekable();
     let mut next = 1usize;
     while specimens.peek().is_some() {
-        let chunk: Vec<_> = specimens
-            .by_ref()
-            .take(CHUNK)
-            .map(|r| {
+        // Sized up front: a growing vector would move its (large) items at every doubling.
+        let mut chunk = Vec::with_capacity(CHUNK);
+        chunk.extend(specimens.by_ref().take(CHUNK).map(|r| {
                 let raw = r?;
                 if seen.insert(&raw.id, raw.replicate.as_deref()) {
                     return Ok(raw);
@@ -146,8 +145,7 @@ fn read_chunks(
                 } else {
                     f
                 })
-            })
-            .collect();
+            }));
         let len = chunk.len();
         if !send((next, chunk)) {
             return;
@@ -221,7 +219,10 @@ fn run_one(
             let result = validation::specimen(set, &raw).and_then(|s| {
                 let m = set.mechanism();
                 let report = if extras.summary_only {
-                    m.summarize(&s)
+                    // Only the keys the set reports (`--keys`) are computed.
+                    let mut report = linkage_core::report::Report::default();
+                    m.summarize_keys_into(&s, &|k| set.reports(k), &mut report)
+                        .map(|()| report)
                 } else {
                     m.simulate(&s)
                 };
