@@ -209,15 +209,13 @@ impl Context {
                 None => args.mechanism.clone(),
             };
             let (parameter_keys, parameter_aliases) = self.parameter_keys(first.as_deref());
-            let mut input = match formats::open(
-                path,
-                &ReadOptions {
-                    mechanism: first,
-                    parameter_keys,
-                    parameter_aliases,
-                    ..opts.clone()
-                },
-            ) {
+            let read = ReadOptions {
+                mechanism: first,
+                parameter_keys,
+                parameter_aliases,
+                ..opts.clone()
+            };
+            let mut input = match formats::open(path, &read) {
                 Ok(i) => i,
                 Err(f) => {
                     self.fail(&f);
@@ -251,9 +249,20 @@ impl Context {
             let mut copies = if input.parameter_table || ids.len() < 2 {
                 Vec::new()
             } else {
-                formats::tee::tee(
+                // At most TEE_CAP specimens are held for the later mechanisms; past that a
+                // mechanism reads the file again (the memory of a study, not of every row).
+                let path = path.clone();
+                let reopen = move || -> formats::SpecimenStream {
+                    match formats::open(&path, &read) {
+                        Ok(i) => i.specimens,
+                        Err(f) => Box::new(std::iter::once(Err(f))),
+                    }
+                };
+                formats::tee::tee_bounded(
                     std::mem::replace(&mut input.specimens, Box::new(std::iter::empty())),
                     ids.len(),
+                    TEE_CAP,
+                    Box::new(reopen),
                 )
             }
             .into_iter();
@@ -475,6 +484,11 @@ impl Context {
         })
     }
 }
+
+/// The most specimens of a mapped landmark file held in memory for its later mechanisms
+/// ([`formats::tee::tee_bounded`]): about 2 kB each at 25 landmarks, so some 250 MB; a study
+/// of 100,000 photos is read once, a larger file once per mechanism.
+const TEE_CAP: usize = 131_072;
 
 /// The mechanisms of `--map` to run: all it names, or only `--mechanism` (which must be one
 /// of them).
