@@ -274,6 +274,15 @@ impl Survey {
         self.seen_at.get(label).copied().unwrap_or(usize::MAX)
     }
 
+    /// Records that group `label` appears here in the inputs (a specimen that failed still
+    /// places its group: `--order first` follows the files, not the successes).
+    pub fn note_seen(&mut self, label: &str) {
+        if !self.seen_at.contains_key(label) {
+            self.seen_at.insert(label.to_owned(), self.seen.len());
+            self.seen.push(label.to_owned());
+        }
+    }
+
     /// Adds one specimen's surveyed values.
     pub fn add(
         &mut self,
@@ -281,10 +290,7 @@ impl Survey {
         mechanism: &str,
         summary: &[(linkage_core::mechanism::Key, f64)],
     ) {
-        if !self.seen_at.contains_key(species) {
-            self.seen_at.insert(species.to_owned(), self.seen.len());
-            self.seen.push(species.to_owned());
-        }
+        self.note_seen(species);
         let wanted: Vec<_> = summary
             .iter()
             .filter(|(k, _)| self.takes(mechanism, k))
@@ -629,6 +635,23 @@ pub fn simulate_each(
     extras: pipeline::Extras<'_>,
     mut each: impl FnMut(&PreparedSet, &Outcome, &Report),
 ) -> Vec<Failure> {
+    simulate_seeing_each(ctx, loaded, extras, |set, o, r| {
+        if let Some(r) = r {
+            each(set, o, r);
+        }
+    })
+}
+
+/// As [`simulate_each`], but `each` also sees, in file order and with no report (`None`),
+/// every specimen as it is read: the failed ones and each digitization of a specimen
+/// digitized several times, so a caller can note where a group first appears even when
+/// its first rows fail.
+pub fn simulate_seeing_each(
+    ctx: &mut Context,
+    loaded: Vec<(PreparedSet, SpecimenStream)>,
+    extras: pipeline::Extras<'_>,
+    mut each: impl FnMut(&PreparedSet, &Outcome, Option<&Report>),
+) -> Vec<Failure> {
     let mut errors = Vec::new();
     let bar = pipeline::progress(loaded.iter().map(|(_, s)| s.as_ref()));
     for (set, stream) in loaded {
@@ -637,9 +660,13 @@ pub fn simulate_each(
             crate::uncertainty::report_problems(ctx, &set, outcomes);
             for o in outcomes {
                 match &o.result {
-                    Ok(r) if o.replicate.is_some() => digitized.add(o, r),
-                    Ok(r) => each(&set, o, r),
+                    Ok(r) if o.replicate.is_some() => {
+                        each(&set, o, None);
+                        digitized.add(o, r);
+                    }
+                    Ok(r) => each(&set, o, Some(r)),
                     Err(f) => {
+                        each(&set, o, None);
                         ctx.fail(f);
                         errors.push(f.clone());
                     }
@@ -649,7 +676,7 @@ pub fn simulate_each(
         });
         for o in digitized.means() {
             if let Ok(r) = &o.result {
-                each(&set, &o, r);
+                each(&set, &o, Some(r));
             }
         }
     }
@@ -714,8 +741,13 @@ pub fn run(ctx: &mut Context, args: &SurveyArgs) -> Status {
     };
     // Where each `--by` column is, resolved again only when a set's columns differ.
     let mut resolver = super::grouping::Resolver::default();
-    errors.extend(simulate_each(ctx, loaded, extras, |set, o, r| {
+    errors.extend(simulate_seeing_each(ctx, loaded, extras, |set, o, r| {
         let values = resolver.values(set, &args.by, o.species.as_deref(), &o.groups);
+        let Some(r) = r else {
+            // A failed specimen still places its group in the order of first appearance.
+            survey.note_seen(&values.join(GROUP_SEPARATOR));
+            return;
+        };
         let m = set.mechanism();
         survey.note_aliases(m.id(), m.summary_aliases());
         let label = survey.add_to(values, m.id(), &r.summary);

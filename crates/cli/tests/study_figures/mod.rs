@@ -186,3 +186,56 @@ fn decouple_writes_the_contrast_diagnostic_and_the_residuals() {
         "{panels} {n}"
     );
 }
+
+/// `survey --order first` places a group where its first row is, even when that specimen
+/// failed: fish 1 (lake a, its landmarks all at one point) fails, so lake a comes before
+/// lake b (fish 2-3) although its first success (fish 4) comes after.
+#[test]
+fn survey_first_order_counts_failed_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        super::root().join("fixtures/reference/grubich-westneat-2006-landmarks.csv"),
+    )
+    .unwrap();
+    let mut csv = String::from("specimen,Lake,landmark,x,y\n");
+    for line in text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
+        let (fish, rest) = line.split_once(',').unwrap();
+        let n = fish.parse::<u32>().unwrap();
+        let lake = if (2..=3).contains(&n) { "b" } else { "a" };
+        let rest = if n == 1 {
+            let landmark = rest.split(',').next().unwrap();
+            format!("{landmark},1.0,1.0")
+        } else {
+            rest.to_owned()
+        };
+        csv += &format!("{fish},{lake},{rest}\n");
+    }
+    let path = dir.path().join("lakes.csv");
+    std::fs::write(&path, csv).unwrap();
+    let out = dir.path().join("out");
+    let (code, _, err) = output(jawlink().args([
+        "survey",
+        path.to_str().unwrap(),
+        "--by",
+        "Lake",
+        "-m",
+        "pharyngeal",
+        "--order",
+        "first",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(code, Some(1), "fish 1 fails: {err}");
+    let svg = std::fs::read_to_string(out.join("survey.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let labels: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.attribute("class") == Some("group-label"))
+        .filter_map(|n| n.text())
+        .collect();
+    assert_eq!(labels, ["a", "b"], "{err}");
+}
