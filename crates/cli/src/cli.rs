@@ -217,7 +217,9 @@ pub struct FigureArgs {
     /// number is mm (85 for a journal's single column, 175 for a double one).
     #[arg(long, value_name = "LENGTH", value_parser = figures::parse_length)]
     pub figure_width: Option<figures::Length>,
-    /// Figure height, as the width (default: from the width and the figure's shape).
+    /// Figure height, as the width (default: from the width and the figure's shape). The
+    /// survey spreads its rows to fill it, shared among its panels (one per `--key`) by the
+    /// rows each needs; a height smaller than the rows need scales the figure to fit.
     #[arg(long, value_name = "LENGTH", value_parser = figures::parse_length)]
     pub figure_height: Option<figures::Length>,
     /// Body text size in points at the printed size (titles 1.2×, ticks 0.9×).
@@ -411,6 +413,12 @@ pub struct KinematicsArgs {
     /// at its last) or `frames` (frames since its first).
     #[arg(long, value_enum, default_value_t = FrameAxisArg::Normalized)]
     pub frame_axis: FrameAxisArg,
+    /// Figures: at most N group panels a figure; more groups are drawn on pages
+    /// (`trace-gape-page-1.svg`, `-page-2` ...) on the same scales, so 44 species at 85 mm
+    /// fit a journal page (12 a page is a 3 × 4 grid at 85 mm). 0: every panel in one
+    /// figure.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub panels_per_figure: usize,
     /// Figure size and font.
     #[command(flatten)]
     pub figure: FigureArgs,

@@ -19,6 +19,7 @@
 //! and mean model output rotation.
 
 use super::bands::{FrameAxis, across, sample};
+use super::names::fit_names;
 use super::chart::{
     Swatch, TITLE_PITCH, extent, fit_label, legend_rows, padded, slug, step_with_ticks,
 };
@@ -56,6 +57,11 @@ pub struct KinematicsFigure<'a> {
     pub axis: FrameAxis,
     /// The coordinates' length unit, for length series.
     pub units: &'a str,
+    /// At most this many group panels a figure (`kinematics --panels-per-figure`): more
+    /// groups are drawn on several pages (`trace-gape-page-1.svg`, `-page-2` ...), on the
+    /// same scales, so a figure of 44 species fits a journal page. `0`: every panel in one
+    /// figure.
+    pub panels_per_figure: usize,
 }
 
 impl KinematicsFigure<'_> {
@@ -105,6 +111,71 @@ struct Chart {
     y_label: String,
     panels: Vec<Panel>,
     legend: Vec<(Swatch<'static>, String)>,
+    /// The x and y ranges when they are shared with other pages (else from the panels).
+    ranges: Option<((f64, f64), (f64, f64))>,
+}
+
+/// The padded x and y ranges over every point and band of `panels`.
+fn ranges(panels: &[Panel]) -> ((f64, f64), (f64, f64)) {
+    let all = || {
+        panels
+            .iter()
+            .flat_map(|p| &p.curves)
+            .flat_map(|c| c.points.iter().flatten())
+    };
+    let x = padded_or_unit(extent(all().map(|p| p.0)));
+    let y = padded_or_unit(extent(all().flat_map(|p| {
+        let sd = p.2.unwrap_or(0.0);
+        [p.1 - sd, p.1 + sd]
+    })));
+    (x, y)
+}
+
+/// The chart drawn as `stem.svg`, or, when it has more group panels than `per` (and `per`
+/// is not 0), as pages `stem-page-1.svg` ... of at most `per` panels each, on the scales
+/// of the whole and each saying which groups it holds.
+fn pages(chart: Chart, per: usize, style: &FigureStyle, stem: &str) -> Vec<(String, String)> {
+    let titled = chart.panels.iter().all(|p| p.title.is_some());
+    if per == 0 || !titled || chart.panels.len() <= per {
+        return vec![(format!("{stem}.svg"), render(&chart, style))];
+    }
+    let shared = ranges(&chart.panels);
+    let total = chart.panels.len();
+    let count = total.div_ceil(per);
+    let Chart {
+        title,
+        subtitle,
+        x_label,
+        y_label,
+        panels,
+        legend,
+        ..
+    } = chart;
+    let mut panels = panels.into_iter();
+    (0..count)
+        .map(|k| {
+            let page: Vec<Panel> = panels.by_ref().take(per).collect();
+            let first = k * per + 1;
+            let last = first + page.len() - 1;
+            let page_chart = Chart {
+                title: title.clone(),
+                subtitle: format!(
+                    "{subtitle}; page {} of {count}: groups {first}-{last} of {total}, \
+                     on the scales of all",
+                    k + 1
+                ),
+                x_label: x_label.clone(),
+                y_label: y_label.clone(),
+                legend: legend.clone(),
+                panels: page,
+                ranges: Some(shared),
+            };
+            (
+                format!("{stem}-page-{}.svg", k + 1),
+                render(&page_chart, style),
+            )
+        })
+        .collect()
 }
 
 /// The strikes' groups in order of first appearance, each with its strikes' indices.
@@ -360,20 +431,23 @@ pub fn trace_svgs(
             y_label: plain(&format!("{} ({unit})", s.name)),
             legend: legend(&panels, false),
             panels,
+            ranges: None,
         };
-        let svg = if with == 0 {
-            message_svg(&t, "no values to plot")
-        } else {
-            render(&chart, style)
-        };
-        let stem = format!("trace-{}", slug(&s.name));
-        let mut name = format!("{stem}.svg");
+        let base = format!("trace-{}", slug(&s.name));
+        let mut stem = base.clone();
         let mut k = 2;
-        while files.iter().any(|(f, _)| *f == name) {
-            name = format!("{stem}-{k}.svg");
+        while files.iter().any(|(f, _)| {
+            f.strip_suffix(".svg")
+                .is_some_and(|f| f == stem || f.starts_with(&format!("{stem}-page-")))
+        }) {
+            stem = format!("{base}-{k}");
             k += 1;
         }
-        files.push((name, svg));
+        if with == 0 {
+            files.push((format!("{stem}.svg"), message_svg(&t, "no values to plot")));
+        } else {
+            files.extend(pages(chart, fig.panels_per_figure, style, &stem));
+        }
     }
     files
 }
@@ -392,12 +466,24 @@ fn drawn_ids(panels: &[Panel]) -> Vec<String> {
 /// The KT link's rotation against the input rotation (degrees): per group the means at each
 /// point of the frame axis (no band: the curve turns back as the jaw closes), and the model
 /// KT as a dashed line from the origin to the group's mean opening input rotation and mean model
-/// output rotation; strikes asked for one by one. `None` when no strike has rotations.
+/// output rotation; strikes asked for one by one. Returns `(file name, svg)`:
+/// `rotation-<link>-input.svg`, or its pages ([`KinematicsFigure::panels_per_figure`]);
+/// none when no strike has rotations.
 pub fn rotation_svg(
     strikes: &[&StrikeKinematics],
     fig: &KinematicsFigure<'_>,
     style: &FigureStyle,
-) -> Option<(String, String)> {
+) -> Vec<(String, String)> {
+    rotation_chart(strikes, fig)
+        .map(|(stem, chart)| pages(chart, fig.panels_per_figure, style, &stem))
+        .unwrap_or_default()
+}
+
+/// The rotation figure's chart and file stem; `None` when no strike has rotations.
+fn rotation_chart(
+    strikes: &[&StrikeKinematics],
+    fig: &KinematicsFigure<'_>,
+) -> Option<(String, Chart)> {
     let n = strikes.len();
     let link = strikes
         .iter()
@@ -486,8 +572,9 @@ pub fn rotation_svg(
         y_label: format!("{link} rotation (deg)"),
         legend: legend(&panels, has_model),
         panels,
+        ranges: None,
     };
-    Some((format!("rotation-{link}-input.svg"), render(&chart, style)))
+    Some((format!("rotation-{link}-input"), chart))
 }
 
 /// Draws the chart: title, subtitle, legend, the panels in a grid on shared scales (y tick
@@ -507,19 +594,8 @@ fn render(chart: &Chart, style: &FigureStyle) -> String {
     let (_, legend_h) = legend_rows(None, &chart.legend, (margin, legend_top), inner, f);
     let top = legend_top + legend_h + f * 0.6;
 
-    // Shared ranges over every point and band.
-    let all = || {
-        chart
-            .panels
-            .iter()
-            .flat_map(|p| &p.curves)
-            .flat_map(|c| c.points.iter().flatten())
-    };
-    let x = padded_or_unit(extent(all().map(|p| p.0)));
-    let y = padded_or_unit(extent(all().flat_map(|p| {
-        let sd = p.2.unwrap_or(0.0);
-        [p.1 - sd, p.1 + sd]
-    })));
+    // Shared ranges over every point and band (of every page).
+    let (x, y) = chart.ranges.unwrap_or_else(|| ranges(&chart.panels));
 
     // Grid of panels: as many columns as panels of PANEL_MIN_EM fit.
     let count = chart.panels.len().max(1);
@@ -555,16 +631,20 @@ fn render(chart: &Chart, style: &FigureStyle) -> String {
         .iter()
         .filter_map(|p| p.title.as_ref().map(|(n, _)| n.as_str()))
         .collect();
+    // "L. insidiator" unless another group abbreviates alike; a name too wide for its
+    // panel cut so that no two panels read alike ("Lake Little…site 12").
+    let shorts: Vec<String> = names.iter().map(|n| distinct_short(n, &names)).collect();
+    let fitted = fit_names(&shorts, panel_w, title_font);
+    let mut fitted_of = names.iter().zip(shorts.iter().zip(&fitted));
     let titles: Vec<Vec<Vec<(String, bool)>>> = chart
         .panels
         .iter()
         .map(|p| {
             p.title
                 .as_ref()
-                .map(|(name, n)| {
-                    // "L. insidiator" unless another group abbreviates alike.
-                    let short = distinct_short(name, &names);
-                    title_lines(name, &short, *n, panel_w, title_font)
+                .and_then(|(name, n)| {
+                    let (_, (short, fit)) = fitted_of.next()?;
+                    Some(title_lines(name, short, fit, *n, panel_w, title_font))
                 })
                 .unwrap_or_default()
         })
@@ -721,9 +801,17 @@ fn distinct_short(name: &str, names: &[&str]) -> String {
 }
 
 /// The lines of a panel's title at `font` in `w`: "name (n = k)" on one line when it fits
-/// (else as `short`, the genus abbreviated), else the name (cut at a word) over "n = k".
-/// Each line is runs of `(text, italic)`.
-fn title_lines(name: &str, short: &str, n: usize, w: f64, font: f64) -> Vec<Vec<(String, bool)>> {
+/// (else as `short`, the genus abbreviated), else `fitted` (`short` cut to the width and
+/// kept apart from the other panels' names) over "n = k". Each line is runs of
+/// `(text, italic)`.
+fn title_lines(
+    name: &str,
+    short: &str,
+    fitted: &str,
+    n: usize,
+    w: f64,
+    font: f64,
+) -> Vec<Vec<(String, bool)>> {
     let italic = is_taxon(name);
     let count = format!("n = {n}");
     let short = short.to_owned();
@@ -735,7 +823,7 @@ fn title_lines(name: &str, short: &str, n: usize, w: f64, font: f64) -> Vec<Vec<
     let named = if text_width(&short, font) <= w {
         short
     } else {
-        fit_label(&short, w, font)
+        fitted.to_owned()
     };
     vec![vec![(named, italic)], vec![(count, false)]]
 }
@@ -919,6 +1007,7 @@ mod tests {
             strikes,
             axis: FrameAxis::Normalized,
             units: "mm",
+            panels_per_figure: 0,
         }
     }
 
@@ -1027,7 +1116,7 @@ mod tests {
                 &KinematicsFigure::default(),
                 &FigureStyle::default()
             )
-            .is_none()
+            .is_empty()
         );
     }
 

@@ -147,14 +147,18 @@ fn kinematics_figures_read_at_every_width_and_group_count() {
                 strikes: &drawn,
                 axis,
                 units: "mm",
+                panels_per_figure: 0,
             };
             for (w, style) in styles() {
                 let what = format!("{groups} groups, {axis:?}, {w}");
                 for (name, svg) in trace_svgs(&strikes, &fig, &style) {
                     check(&svg, &format!("{name}: {what}"));
                 }
-                let (name, svg) = rotation_svg(&strikes, &fig, &style).expect("rotations");
-                check(&svg, &format!("{name}: {what}"));
+                let rotations = rotation_svg(&strikes, &fig, &style);
+                assert_eq!(rotations.len(), 1, "{what}");
+                for (name, svg) in rotations {
+                    check(&svg, &format!("{name}: {what}"));
+                }
             }
         }
     }
@@ -179,9 +183,149 @@ fn faceted_surveys_read_at_every_width_and_group_count() {
         for (w, style) in styles() {
             for order in [SurveyOrder::Mean, SurveyOrder::FirstAppearance] {
                 let svg = survey_svg_faceted(&rows, "lake", &style, order);
-                check(&svg, &format!("survey: {groups} groups, {w}, {order:?}"));
+                let what = format!("survey: {groups} groups, {w}, {order:?}");
+                check(&svg, &what);
+                distinct_labels(&svg, "group-label", &what);
             }
         }
+    }
+}
+
+/// Every row of a panel is its own group, so no two rows of one panel read alike.
+fn distinct_labels(svg: &str, class: &str, what: &str) {
+    let doc = parse(svg);
+    let panels: Vec<roxmltree::Node> = {
+        let facets: Vec<_> = doc
+            .descendants()
+            .filter(|n| n.attribute("class") == Some("facet"))
+            .collect();
+        if facets.is_empty() {
+            vec![doc.root_element()]
+        } else {
+            facets
+        }
+    };
+    for p in panels {
+        let labels: Vec<String> = p
+            .descendants()
+            .filter(|n| n.attribute("class") == Some(class))
+            .map(|n| n.descendants().filter_map(|t| t.text()).collect::<String>())
+            // A title's second line, "n = 3", is the same in many panels.
+            .filter(|l| !l.starts_with("n = "))
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        for l in &labels {
+            assert!(seen.insert(l), "{what}: two groups read {l:?}: {labels:?}");
+        }
+    }
+}
+
+/// Sites of one lake (names alike up to their last word) keep apart in the survey's rows
+/// and the kinematics panels, at every width.
+#[test]
+fn groups_alike_but_for_their_ends_keep_apart() {
+    let names: Vec<String> = (1..=36)
+        .map(|i| format!("Lake Little Quarry north shore site {i}"))
+        .collect();
+    let rows: Vec<SurveyPoint> = names
+        .iter()
+        .enumerate()
+        .map(|(g, name)| SurveyPoint {
+            species: name.clone(),
+            mechanism: "oral".into(),
+            key: "kt".into(),
+            axis_label: None,
+            values: vec![0.5 + 0.01 * g as f64, 0.55, 0.6],
+            sets: Vec::new(),
+            measurement_sd: None,
+        })
+        .collect();
+    let owned: Vec<StrikeKinematics> = (0..names.len() * 2)
+        .map(|i| strike(&format!("strike_{i}"), i, 8))
+        .collect();
+    let strikes: Vec<&StrikeKinematics> = owned.iter().collect();
+    let labels: Vec<&str> = (0..owned.len()).map(|i| names[i / 2].as_str()).collect();
+    let fig = KinematicsFigure {
+        groups: &labels,
+        group_title: "site",
+        units: "mm",
+        ..KinematicsFigure::default()
+    };
+    for (w, style) in styles() {
+        let what = format!("sites, {w}");
+        let svg = survey_svg_faceted(&rows, "site", &style, SurveyOrder::FirstAppearance);
+        check(&svg, &what);
+        distinct_labels(&svg, "group-label", &what);
+        for (name, svg) in trace_svgs(&strikes, &fig, &style) {
+            check(&svg, &format!("{name}: {what}"));
+            distinct_labels(&svg, "panel-title", &format!("{name}: {what}"));
+        }
+    }
+}
+
+/// `panels_per_figure` pages 44 groups into figures of at most 12 panels, each of them
+/// legible, on the same scales, together drawing every group once.
+#[test]
+fn many_groups_page_onto_figures_that_fit_a_journal_page() {
+    let owned: Vec<StrikeKinematics> = (0..44 * 4)
+        .map(|i| strike(&format!("strike_{i}"), i, 10))
+        .collect();
+    let strikes: Vec<&StrikeKinematics> = owned.iter().collect();
+    let names: Vec<String> = (0..44).map(|g| format!("Genus{g} species")).collect();
+    let labels: Vec<&str> = (0..owned.len()).map(|i| names[i / 4].as_str()).collect();
+    let fig = KinematicsFigure {
+        groups: &labels,
+        group_title: "species",
+        units: "mm",
+        panels_per_figure: 12,
+        ..KinematicsFigure::default()
+    };
+    for (w, style) in styles() {
+        let files = trace_svgs(&strikes, &fig, &style);
+        let gape: Vec<&(String, String)> = files
+            .iter()
+            .filter(|(n, _)| n.starts_with("trace-gape"))
+            .collect();
+        let names: Vec<&str> = gape.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "trace-gape-page-1.svg",
+                "trace-gape-page-2.svg",
+                "trace-gape-page-3.svg",
+                "trace-gape-page-4.svg"
+            ]
+        );
+        let mut groups = 0;
+        let mut y_ticks = Vec::new();
+        for (name, svg) in &gape {
+            check(svg, &format!("{name}, {w}"));
+            let doc = parse(svg);
+            let means = doc
+                .descendants()
+                .filter(|n| n.attribute("class") == Some("mean"))
+                .count();
+            assert!(means <= 12, "{name}: {means} panels");
+            groups += means;
+            // Each row of panels repeats the y ticks; a page of fewer rows has fewer.
+            let mut ticks: Vec<String> = doc
+                .descendants()
+                .filter(|n| n.attribute("class") == Some("tick y"))
+                .filter_map(|n| n.text().map(str::to_owned))
+                .collect();
+            ticks.sort();
+            ticks.dedup();
+            y_ticks.push(ticks);
+            if w == "85mm" {
+                let (_, _, vw, vh) = crate::test_support::view_box(&doc);
+                // A journal page: at most about 23 cm tall at 85 mm wide.
+                assert!(vh / vw * 85.0 <= 230.0, "{name}: {} mm tall", vh / vw * 85.0);
+            }
+        }
+        assert_eq!(groups, 44, "{w}");
+        assert!(y_ticks.windows(2).all(|p| p[0] == p[1]), "{y_ticks:?}");
+        let rotations = rotation_svg(&strikes, &fig, &style);
+        assert_eq!(rotations.len(), 4, "{w}");
     }
 }
 

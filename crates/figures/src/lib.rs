@@ -66,6 +66,7 @@ mod decoupling;
 mod diagnostics;
 mod kinematics;
 mod labels;
+mod names;
 mod linkage;
 mod profiles;
 mod species_labels;

@@ -14,9 +14,10 @@ use super::chart::{
     Axes, Swatch, TITLE_PITCH, draw_marker, extent, fit_label, legend_rows, padded, step_with_ticks,
 };
 use super::labels::Rect;
+use super::names::fit_names;
 use super::stats::mean_sd;
 use super::style::{
-    FigureStyle, MARKERS, Marker, SERIES_COLOURS, is_taxon, pick, shorten_words, text_width, wrap,
+    FigureStyle, MARKERS, Marker, SERIES_COLOURS, is_taxon, pick, text_width, wrap,
     wrap_runs,
 };
 use super::svg::{SvgDoc, drawable, message_svg, num, plain};
@@ -120,8 +121,10 @@ pub enum SurveyOrder {
 /// The survey with one panel per quantity key (facets), stacked in the order the keys first
 /// appear, each with its own value axis, title and legend, the groups ordered by `order` in
 /// every panel. A single key gives exactly [`survey_svg_styled`]'s figure (with `order`).
-/// Panels take the style's width; a height asked for is ignored (each panel is as tall as
-/// its groups need).
+/// Panels take the style's width; a height asked for is shared among the panels in
+/// proportion to the height each one's groups need (their rows spread to fill it), and a
+/// height smaller than the panels need draws them at their own height, scaled to it as a
+/// single panel is.
 pub fn survey_svg_faceted(
     rows: &[SurveyPoint],
     group_title: &str,
@@ -139,38 +142,61 @@ pub fn survey_svg_faceted(
     if keys.len() == 1 {
         return render(&rows, group_title, style, order);
     }
-    let panel_style = FigureStyle {
+    let of_key = |k: &str| -> Vec<&SurveyPoint> {
+        rows.iter().copied().filter(|r| r.key == k).collect()
+    };
+    let natural = FigureStyle {
         height: None,
         ..style.clone()
     };
-    let panels: Vec<String> = keys
+    let mut panels: Vec<String> = keys
         .iter()
-        .map(|k| {
-            let of_key: Vec<&SurveyPoint> = rows.iter().copied().filter(|r| r.key == *k).collect();
-            render(&of_key, group_title, &panel_style, order)
-        })
+        .map(|k| render(&of_key(k), group_title, &natural, order))
         .collect();
+    let heights: Vec<f64> = panels.iter().map(|p| view_size(p).1).collect();
+    let needed: f64 = heights.iter().sum();
+    if let Some(asked) = style.height.as_ref().filter(|h| h.px > needed && needed > 0.0) {
+        // Each panel its share of the height asked, so their rows spread alike.
+        panels = keys
+            .iter()
+            .zip(&heights)
+            .map(|(k, h)| {
+                let px = asked.px * h / needed;
+                let share = FigureStyle {
+                    height: Some(super::style::Length {
+                        svg: num(px),
+                        px,
+                    }),
+                    ..style.clone()
+                };
+                render(&of_key(k), group_title, &share, order)
+            })
+            .collect();
+    }
     stack(&panels, style)
+}
+
+/// The width and height of an SVG document's `viewBox`.
+fn view_size(svg: &str) -> (f64, f64) {
+    let view = svg
+        .split_once("viewBox=\"")
+        .and_then(|(_, rest)| rest.split_once('"'))
+        .map(|(v, _)| {
+            v.split_whitespace()
+                .filter_map(|x| x.parse().ok())
+                .collect::<Vec<f64>>()
+        })
+        .unwrap_or_default();
+    match view.as_slice() {
+        [_, _, w, h] => (*w, *h),
+        _ => (0.0, 0.0),
+    }
 }
 
 /// SVG documents stacked top to bottom in one, each moved down by the heights above it
 /// (`<g class="facet" transform="translate(0 y)">`).
 fn stack(panels: &[String], style: &FigureStyle) -> String {
-    let size = |svg: &str| -> (f64, f64) {
-        let view = svg
-            .split_once("viewBox=\"")
-            .and_then(|(_, rest)| rest.split_once('"'))
-            .map(|(v, _)| {
-                v.split_whitespace()
-                    .filter_map(|x| x.parse().ok())
-                    .collect::<Vec<f64>>()
-            })
-            .unwrap_or_default();
-        match view.as_slice() {
-            [_, _, w, h] => (*w, *h),
-            _ => (0.0, 0.0),
-        }
-    };
+    let size = view_size;
     let width = panels.iter().map(|p| size(p).0).fold(0.0, f64::max);
     let height: f64 = panels.iter().map(|p| size(p).1).sum();
     let (sw, sh) = style.size_attrs(width, height);
@@ -265,7 +291,8 @@ struct Cell {
 const SLOT_EM: f64 = 1.25;
 /// Gap between groups, in font sizes.
 const GROUP_GAP_EM: f64 = 0.5;
-/// The group labels take at most this share of the width (longer names are cut at a word).
+/// The group labels take at most this share of the width (longer names are cut, keeping
+/// what tells them apart: [`fit_names`]).
 const LABEL_SHARE: f64 = 0.4;
 
 /// The label of a group in its row: a species by name; another group by its name (the text
@@ -458,16 +485,21 @@ fn render(
     let label_font = f * 0.95;
     let n_font = f * 0.85;
     let label_room = inner * LABEL_SHARE;
-    let labels: Vec<String> = groups
-        .iter()
-        .map(|g| fit_name(&plain(&group_label(g)), label_room, label_font))
+    let full: Vec<String> = groups.iter().map(|g| plain(&group_label(g))).collect();
+    let labels: Vec<String> = fit_names(&full, label_room, label_font)
+        .into_iter()
+        // A group's sets cut to nothing leave no dangling dash.
+        .map(|l| match l.strip_suffix("—…") {
+            Some(head) => head.trim_end().to_owned(),
+            None => l,
+        })
         .collect();
     let label_w = labels
         .iter()
         .map(|l| text_width(l, label_font))
-        .chain(std::iter::once(text_width(group_title, f)))
         .fold(0.0, f64::max)
-        .min(label_room);
+        // The column's heading may be cut, the labels are not (two would look alike).
+        .max(text_width(group_title, f).min(label_room));
     let widest_n = cells
         .iter()
         .map(|c| text_width(&c.values.len().to_string(), n_font))
@@ -751,22 +783,6 @@ fn render(
     doc.finish()
 }
 
-/// `name` cut at a word (with an ellipsis) to fit `max_px` at `font`; a label cut right
-/// after its dash (no set left) ends at the name.
-fn fit_name(name: &str, max_px: f64, font: f64) -> String {
-    let mut chars = name.chars().count();
-    let mut cut = name.to_owned();
-    while chars > 4 && text_width(&cut, font) > max_px {
-        chars -= 1;
-        cut = shorten_words(name, chars);
-    }
-    // A group's sets cut to nothing leave no dangling dash.
-    match cut.strip_suffix("—…") {
-        Some(head) => head.trim_end().to_owned(),
-        None => cut,
-    }
-}
-
 /// Ink of the measurement-SD band.
 const MEASUREMENT_INK: &str = "#8c8c8c";
 
@@ -1023,6 +1039,32 @@ mod tests {
                 if let Some(w) = width {
                     assert_eq!(doc.root_element().attribute("width"), Some(w));
                 }
+            }
+        }
+        // A height asked for is shared by the panels: the figure is that tall, and the
+        // stretched panels' texts still keep apart.
+        let natural = view_size(&survey_svg_faceted(
+            &rows,
+            "lake",
+            &FigureStyle::default(),
+            SurveyOrder::Mean,
+        ))
+        .1;
+        let tall = FigureStyle {
+            width: Some(crate::parse_length("85mm").unwrap()),
+            height: Some(crate::parse_length("120mm").unwrap()),
+            ..FigureStyle::default()
+        };
+        let svg = survey_svg_faceted(&rows, "lake", &tall, SurveyOrder::Mean);
+        let (w, h) = view_size(&svg);
+        assert!(h > natural, "{h} {natural}");
+        assert!((h / w - 120.0 / 85.0).abs() < 0.01, "{w} × {h}");
+        let doc = parse(&svg);
+        assert_eq!(doc.root_element().attribute("height"), Some("120mm"));
+        let boxes = text_boxes(&doc);
+        for (i, (ta, a)) in boxes.iter().enumerate() {
+            for (tb, b) in &boxes[i + 1..] {
+                assert_eq!(overlap(*a, *b), 0.0, "{ta:?} on {tb:?}");
             }
         }
         // One key: the plain figure.

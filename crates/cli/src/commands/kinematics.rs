@@ -598,6 +598,7 @@ fn write_out(
         strikes: &drawn,
         axis: args.frame_axis.into(),
         units,
+        panels_per_figure: args.panels_per_figure,
     };
     let style = args.figure.style();
     let mut svgs = figures::trace_svgs(&strikes, &fig, &style);
