@@ -1,11 +1,14 @@
 //! The decoupling figures of 1,000 species (issue 23: `decouple --out` at 1,000 species may
 //! add at most 20 % to the run, some 1.1 s of a 5.5 s run): species means with ± SD bars on
 //! both axes, and the difference against a covariate with intervals and two fitted lines,
-//! each with three species asked for by name. Also 150 species, to see how the cost grows.
+//! each with three species asked for by name; the contrasts diagnostic (four traits, n − 1
+//! contrasts each) and the residuals of four fits. Also 150 species, to see how the cost
+//! grows.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use figures::{DifferencePoint, FigureStyle, FittedLine, SpeciesMeans, difference_svg};
-use figures::{parse_length, species_means_svg};
+use figures::{ContrastTrait, ResidualFit, contrasts_svg, parse_length, residuals_svg};
+use figures::species_means_svg;
 
 /// `n` species from a fixed xorshift generator, as a comparison of that size spreads.
 fn species(n: usize) -> (Vec<SpeciesMeans>, Vec<DifferencePoint>) {
@@ -63,10 +66,42 @@ fn bench(c: &mut Criterion) {
             .iter()
             .map(|&i| means[i].species.clone())
             .collect();
+        // Four traits' contrasts (|standardized contrast|, its SD) and four fits' residuals.
+        let traits: Vec<ContrastTrait> = ["oral:kt", "pharyngeal:kt", "difference", "sum"]
+            .iter()
+            .enumerate()
+            .map(|(t, label)| ContrastTrait {
+                label: (*label).into(),
+                fit: format!("{label} ~ body_length"),
+                contrasts: (0..n - 1)
+                    .map(|i| {
+                        let x = ((i * (t + 3)) as f64 * 0.37).sin();
+                        (x, 0.2 + (i % 11) as f64 * 0.13)
+                    })
+                    .collect(),
+                check: Some((-0.2, -0.1, 0.01)),
+            })
+            .collect();
+        let fits: Vec<ResidualFit> = ["OLS", "PGLS (Brownian motion)", "PGLS (λ)", "PGLS (OU)"]
+            .iter()
+            .map(|model| ResidualFit {
+                fit: format!("difference ~ body_length, {model}"),
+                points: diffs
+                    .iter()
+                    .map(|d| (d.species.clone(), d.y, d.y - 0.2 - 0.05 * d.x))
+                    .collect(),
+            })
+            .collect();
         for (size, style) in [
             ("default", FigureStyle::default()),
             ("85mm", narrow.clone()),
         ] {
+            c.bench_function(&format!("contrasts_{n}_species_{size}"), |b| {
+                b.iter(|| contrasts_svg(&traits, &style))
+            });
+            c.bench_function(&format!("residuals_{n}_species_{size}"), |b| {
+                b.iter(|| residuals_svg(&fits, &asked, &style))
+            });
             c.bench_function(&format!("species_means_{n}_species_{size}"), |b| {
                 b.iter(|| species_means_svg(&means, "Oral KT", "Pharyngeal KT", &asked, &style))
             });

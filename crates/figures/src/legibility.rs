@@ -7,7 +7,7 @@
 use crate::labels::{Rect, crosses, overlap};
 use crate::test_support::{outside_canvas, parse, text_boxes, translation};
 use crate::{
-    ContrastTrait, FigureStyle, FrameAxis, KinematicsFigure, ResidualFit, SurveyOrder, SurveyPoint,
+    ContrastTrait, DifferencePoint, FittedLine, SpeciesMeans, difference_svg, species_means_svg, FigureStyle, FrameAxis, KinematicsFigure, ResidualFit, SurveyOrder, SurveyPoint,
     contrasts_svg, residuals_svg, rotation_svg, survey_svg_faceted, trace_svgs,
 };
 use kinematics::StrikeKinematics;
@@ -26,7 +26,10 @@ const PLOTTED: &[&str] = &[
     "zero-line",
     "whisker",
     "mean-bar",
+    "fit",
 ];
+// Not the decoupling figures' error bars (`bar`): where no clear spot is left, a name may
+// lie across bars on its white halo (docs/decoupling.md), never across a marker or a line.
 
 /// Every legibility rule on one figure; `what` names it in failures.
 fn check(svg: &str, what: &str) {
@@ -379,6 +382,69 @@ fn fit_diagnostics_read_at_every_width_and_size() {
                 &residuals_svg(&fits, &asked, &style),
                 &format!("residuals: {n}, {w}"),
             );
+        }
+    }
+}
+
+/// The decoupling figures (species means, differences against a covariate) at 6, 150 and
+/// 1,000 species, with species asked for by name.
+#[test]
+fn decoupling_figures_read_at_every_width_and_size() {
+    for n in [6usize, 150, 1000] {
+        let u = |i: usize, k: usize| ((i * 7919 + k * 104_729) % 1009) as f64 / 1009.0;
+        let means: Vec<SpeciesMeans> = (0..n)
+            .map(|i| SpeciesMeans {
+                species: format!("Genus{:03} species{i:04}", i / 7),
+                a_mean: 0.6 + 0.3 * u(i, 1),
+                a_sd: Some(0.02 + 0.02 * u(i, 2)),
+                b_mean: 0.45 + 0.2 * u(i, 3),
+                b_sd: Some(0.02 + 0.02 * u(i, 4)),
+            })
+            .collect();
+        let diffs: Vec<DifferencePoint> = means
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let y = m.a_mean - m.b_mean;
+                DifferencePoint {
+                    species: m.species.clone(),
+                    x: u(i, 5),
+                    y,
+                    ci: Some((y - 0.05 * u(i, 6), y + 0.05 * u(i, 7))),
+                }
+            })
+            .collect();
+        let lines = [
+            FittedLine {
+                label: "OLS".into(),
+                intercept: 0.2,
+                slope: 0.05,
+            },
+            FittedLine {
+                label: "PGLS (Brownian motion)".into(),
+                intercept: 0.18,
+                slope: 0.08,
+            },
+        ];
+        let asked: Vec<String> = [0, n / 2, n - 1]
+            .iter()
+            .map(|&i| means[i].species.clone())
+            .collect();
+        for (w, style) in styles() {
+            let what = format!("{n} species, {w}");
+            let svg = species_means_svg(&means, "Oral KT", "Pharyngeal KT", &asked, &style);
+            check(&svg, &format!("species means: {what}"));
+            let svg = difference_svg(
+                &diffs,
+                "Diet breadth",
+                "Oral KT − pharyngeal KT",
+                &lines,
+                (0.95, "Welch t"),
+                &[],
+                &asked,
+                &style,
+            );
+            check(&svg, &format!("differences: {what}"));
         }
     }
 }
