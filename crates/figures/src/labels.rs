@@ -71,6 +71,32 @@ fn insert(
     }
 }
 
+/// Whether any item in the cells `area` covers (or a wide one, or any at all when `area`
+/// is as large as the grid) passes `hit`: [`near`] without collecting, sorting and
+/// deduplicating, as a clear spot is tested thousands of times a figure (an item in several
+/// cells may be tested twice, which changes no answer).
+fn any_near(
+    cells: &HashMap<(i64, i64), Vec<usize>>,
+    wide: &[usize],
+    all: usize,
+    area: Rect,
+    mut hit: impl FnMut(usize) -> bool,
+) -> bool {
+    match cells_of(area) {
+        Some((x0, y0, x1, y1)) => {
+            wide.iter().any(|&i| hit(i))
+                || (x0..=x1).any(|cx| {
+                    (y0..=y1).any(|cy| {
+                        cells
+                            .get(&(cx, cy))
+                            .is_some_and(|ids| ids.iter().any(|&i| hit(i)))
+                    })
+                })
+        }
+        None => (0..all).any(hit),
+    }
+}
+
 /// Indices of the items in the cells `area` covers and the wide ones, each once, in order.
 fn near(
     cells: &HashMap<(i64, i64), Vec<usize>>,
@@ -198,6 +224,28 @@ impl Obstacles {
         .map(|i| self.lines[i])
     }
 
+    /// Whether a box that may touch `area` passes `hit` (see [`Obstacles::boxes_near`]).
+    pub(crate) fn any_box_near(&self, area: Rect, hit: impl Fn(Rect) -> bool) -> bool {
+        any_near(
+            &self.box_cells,
+            &self.wide_boxes,
+            self.boxes.len(),
+            area,
+            |i| hit(self.boxes[i]),
+        )
+    }
+
+    /// Whether a line that may touch `area` passes `hit` (see [`Obstacles::lines_near`]).
+    pub(crate) fn any_line_near(&self, area: Rect, hit: impl Fn(Line) -> bool) -> bool {
+        any_near(
+            &self.line_cells,
+            &self.wide_lines,
+            self.lines.len(),
+            area,
+            |i| hit(self.lines[i]),
+        )
+    }
+
     /// The lines that may touch `area`, in the order they were added.
     pub(crate) fn lines_near(&self, area: Rect) -> impl Iterator<Item = Line> + '_ {
         near(&self.line_cells, &self.wide_lines, self.lines.len(), area)
@@ -290,8 +338,8 @@ pub(crate) fn cost(b: Rect, bounds: Rect, obstacles: &Obstacles) -> f64 {
 pub(crate) fn is_clear(b: Rect, bounds: Rect, obstacles: &Obstacles) -> bool {
     let inner = (b.0 + 0.5, b.1 + 0.5, b.2 - 0.5, b.3 - 0.5);
     outside(b, bounds) <= 0.0
-        && !obstacles.boxes_near(b).any(|(_, t)| overlap(b, t) > 0.0)
-        && !obstacles.lines_near(b).any(|l| crosses(l, inner))
+        && !obstacles.any_box_near(b, |t| overlap(b, t) > 0.0)
+        && !obstacles.any_line_near(b, |l| crosses(l, inner))
 }
 
 /// The nearest clear spot of [`place`] (the same spots in the same order), or `None`.

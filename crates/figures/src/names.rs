@@ -81,6 +81,25 @@ fn cut(name: &str, shared: usize, max_px: f64, font: f64) -> String {
         // Even the tail is too wide: its beginning, which holds the difference.
         return format!("…{}", end_cut(&tail, max_px - text_width("…", font), font));
     }
+    // A longer tail, from an earlier word, where the first word still fits before it:
+    // "Lake…Quarry site 12" reads better than "Lake Little…12".
+    let first_end = chars
+        .iter()
+        .position(|c| c.is_whitespace())
+        .unwrap_or(chars.len());
+    let first: String = chars[..first_end].iter().collect();
+    let ellipsis = text_width("…", font);
+    if tail.chars().count() == chars.len() - word_start {
+        if let Some(from) = (first_end + 1..word_start)
+            .filter(|&i| chars[i - 1].is_whitespace())
+            .find(|&i| {
+                text_width(&first, font) + ellipsis + text_width(&tail_from(i), font) <= max_px
+            })
+        {
+            tail = tail_from(from);
+        }
+    }
+    let tail_w = text_width(&tail, font) + ellipsis;
     let head_room = max_px - tail_w;
     let head: String = chars[..chars.len() - tail.chars().count()].iter().collect();
     let head = fit_head(head.trim_end(), head_room, font);
