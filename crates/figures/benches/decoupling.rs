@@ -6,9 +6,9 @@
 //! grows.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use figures::{DifferencePoint, FigureStyle, FittedLine, SpeciesMeans, difference_svg};
-use figures::{ContrastTrait, ResidualFit, contrasts_svg, parse_length, residuals_svg};
 use figures::species_means_svg;
+use figures::{ContrastTrait, ResidualFit, contrasts_svg, parse_length, residuals_svg};
+use figures::{DifferencePoint, FigureStyle, FittedLine, SpeciesMeans, difference_svg};
 
 /// `n` species from a fixed xorshift generator, as a comparison of that size spreads.
 fn species(n: usize) -> (Vec<SpeciesMeans>, Vec<DifferencePoint>) {

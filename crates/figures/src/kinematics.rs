@@ -19,10 +19,10 @@
 //! and mean model output rotation.
 
 use super::bands::{FrameAxis, across, sample};
-use super::names::fit_names;
 use super::chart::{
     Swatch, TITLE_PITCH, extent, fit_label, legend_rows, padded, slug, step_with_ticks,
 };
+use super::names::fit_names;
 use super::stats::MeanSd;
 use super::style::{
     DASHES, FigureStyle, SERIES_COLOURS, is_taxon, pick, text_width, wrap, wrap_runs,

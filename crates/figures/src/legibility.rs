@@ -7,8 +7,9 @@
 use crate::labels::{Rect, crosses, overlap};
 use crate::test_support::{outside_canvas, parse, text_boxes, translation};
 use crate::{
-    ContrastTrait, DifferencePoint, FittedLine, SpeciesMeans, difference_svg, species_means_svg, FigureStyle, FrameAxis, KinematicsFigure, ResidualFit, SurveyOrder, SurveyPoint,
-    contrasts_svg, residuals_svg, rotation_svg, survey_svg_faceted, trace_svgs,
+    ContrastTrait, DifferencePoint, FigureStyle, FittedLine, FrameAxis, KinematicsFigure,
+    ResidualFit, SpeciesMeans, SurveyOrder, SurveyPoint, contrasts_svg, difference_svg,
+    residuals_svg, rotation_svg, species_means_svg, survey_svg_faceted, trace_svgs,
 };
 use kinematics::StrikeKinematics;
 use kinematics::in_vivo::{InVivoFourBar, LinkRigidity};
@@ -322,7 +323,11 @@ fn many_groups_page_onto_figures_that_fit_a_journal_page() {
             if w == "85mm" {
                 let (_, _, vw, vh) = crate::test_support::view_box(&doc);
                 // A journal page: at most about 23 cm tall at 85 mm wide.
-                assert!(vh / vw * 85.0 <= 230.0, "{name}: {} mm tall", vh / vw * 85.0);
+                assert!(
+                    vh / vw * 85.0 <= 230.0,
+                    "{name}: {} mm tall",
+                    vh / vw * 85.0
+                );
             }
         }
         assert_eq!(groups, 44, "{w}");

@@ -161,7 +161,10 @@ mod tests {
         let mut seen = std::collections::HashSet::new();
         for (l, name) in labels.iter().zip(&n) {
             assert!(text_width(l, 10.0) <= max, "{l}");
-            assert!(l.ends_with(name.rsplit(' ').next().unwrap()), "{l} for {name}");
+            assert!(
+                l.ends_with(name.rsplit(' ').next().unwrap()),
+                "{l} for {name}"
+            );
             assert!(seen.insert(l.clone()), "two groups read {l}");
         }
     }

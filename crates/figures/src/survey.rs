@@ -17,8 +17,7 @@ use super::labels::Rect;
 use super::names::fit_names;
 use super::stats::mean_sd;
 use super::style::{
-    FigureStyle, MARKERS, Marker, SERIES_COLOURS, is_taxon, pick, text_width, wrap,
-    wrap_runs,
+    FigureStyle, MARKERS, Marker, SERIES_COLOURS, is_taxon, pick, text_width, wrap, wrap_runs,
 };
 use super::svg::{SvgDoc, drawable, message_svg, num, plain};
 use super::ticks::{on_step, tick_label, ticks};
@@ -142,9 +141,8 @@ pub fn survey_svg_faceted(
     if keys.len() == 1 {
         return render(&rows, group_title, style, order);
     }
-    let of_key = |k: &str| -> Vec<&SurveyPoint> {
-        rows.iter().copied().filter(|r| r.key == k).collect()
-    };
+    let of_key =
+        |k: &str| -> Vec<&SurveyPoint> { rows.iter().copied().filter(|r| r.key == k).collect() };
     let natural = FigureStyle {
         height: None,
         ..style.clone()
@@ -155,7 +153,11 @@ pub fn survey_svg_faceted(
         .collect();
     let heights: Vec<f64> = panels.iter().map(|p| view_size(p).1).collect();
     let needed: f64 = heights.iter().sum();
-    if let Some(asked) = style.height.as_ref().filter(|h| h.px > needed && needed > 0.0) {
+    if let Some(asked) = style
+        .height
+        .as_ref()
+        .filter(|h| h.px > needed && needed > 0.0)
+    {
         // Each panel its share of the height asked, so their rows spread alike.
         panels = keys
             .iter()
@@ -163,10 +165,7 @@ pub fn survey_svg_faceted(
             .map(|(k, h)| {
                 let px = asked.px * h / needed;
                 let share = FigureStyle {
-                    height: Some(super::style::Length {
-                        svg: num(px),
-                        px,
-                    }),
+                    height: Some(super::style::Length { svg: num(px), px }),
                     ..style.clone()
                 };
                 render(&of_key(k), group_title, &share, order)
