@@ -111,27 +111,48 @@ impl Axes {
         let tick_font = font_px * 0.9;
         let fs = num(tick_font);
         doc.open_group(&[("class", "axes"), ("font-size", &fs), ("fill", "#222")]);
+        // Where ticks stand closer than their labels need, only every 2nd, 5th or 10th is
+        // labelled (a short frame at 85 mm).
+        let spacing = |at: &[f64], px: &dyn Fn(f64) -> f64| match at {
+            [a, b, ..] => (px(*b) - px(*a)).abs(),
+            _ => f64::INFINITY,
+        };
         if x_ticks {
-            for x in ticks(self.x.0, self.x.1, self.x_step) {
+            let at = ticks(self.x.0, self.x.1, self.x_step);
+            let widest = at
+                .iter()
+                .map(|v| text_width(&tick_label(*v, self.x_step), tick_font))
+                .fold(0.0, f64::max);
+            let step_px = spacing(&at, &|v| self.px((v, self.y.0)).0);
+            let labelled =
+                super::ticks::label_step(self.x_step, step_px, widest + tick_font * 0.8, &at);
+            for x in at {
                 let (px, _) = self.px((x, self.y.0));
                 doc.line((px, t), (px, b), &[("stroke", "#ebebeb")]);
                 doc.line((px, b), (px, b + 4.0), &[("stroke", "#222")]);
-                doc.text(
-                    (px, b + 4.0 + tick_font * 1.05),
-                    &tick_label(x, self.x_step),
-                    &[("text-anchor", "middle"), ("class", "tick x")],
-                );
+                if super::ticks::on_step(x, labelled) {
+                    doc.text(
+                        (px, b + 4.0 + tick_font * 1.05),
+                        &tick_label(x, self.x_step),
+                        &[("text-anchor", "middle"), ("class", "tick x")],
+                    );
+                }
             }
         }
-        for y in ticks(self.y.0, self.y.1, self.y_step) {
+        let at = ticks(self.y.0, self.y.1, self.y_step);
+        let step_px = spacing(&at, &|v| self.px((self.x.0, v)).1);
+        let labelled = super::ticks::label_step(self.y_step, step_px, tick_font * 1.4, &at);
+        for y in at {
             let (_, py) = self.px((self.x.0, y));
             doc.line((l, py), (r, py), &[("stroke", "#ebebeb")]);
             doc.line((l - 4.0, py), (l, py), &[("stroke", "#222")]);
-            doc.text(
-                (l - 7.0, py + tick_font * 0.35),
-                &tick_label(y, self.y_step),
-                &[("text-anchor", "end"), ("class", "tick y")],
-            );
+            if super::ticks::on_step(y, labelled) {
+                doc.text(
+                    (l - 7.0, py + tick_font * 0.35),
+                    &tick_label(y, self.y_step),
+                    &[("text-anchor", "end"), ("class", "tick y")],
+                );
+            }
         }
         doc.rect(
             (l, t),

@@ -453,3 +453,83 @@ fn decoupling_figures_read_at_every_width_and_size() {
         }
     }
 }
+
+/// A mechanism of two step quantities driven by a rotation, for the profiles.
+struct ProfileStub;
+
+const PROFILE_STEPS: &[linkage_core::mechanism::Quantity] = &[
+    linkage_core::mechanism::Quantity::new(
+        "input_rotation_deg",
+        "deg",
+        "Input rotation since rest",
+        Some("Input rotation"),
+    ),
+    linkage_core::mechanism::Quantity::new("gape", "length", "Gape, tip to tip", None),
+    linkage_core::mechanism::Quantity::new("kt", "1", "Kinematic transmission", Some("KT")),
+];
+
+impl linkage_core::mechanism::Mechanism for ProfileStub {
+    fn id(&self) -> &str {
+        "stub"
+    }
+    fn description(&self) -> &str {
+        "test"
+    }
+    fn landmarks(&self) -> &[linkage_core::mechanism::LandmarkDef] {
+        &[]
+    }
+    fn parameters(&self) -> &[linkage_core::mechanism::ParameterDef] {
+        &[]
+    }
+    fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+        &[]
+    }
+    fn step_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+        PROFILE_STEPS
+    }
+    fn simulate(
+        &self,
+        _: &linkage_core::mechanism::Specimen,
+    ) -> Result<linkage_core::report::Report, linkage_core::mechanism::MechanismError> {
+        Ok(linkage_core::report::Report::default())
+    }
+}
+
+/// The profiles of 1, 6 and 60 specimens (of different driven ranges, so n varies along
+/// the driver) at every width.
+#[test]
+fn profiles_read_at_every_width_and_specimen_count() {
+    for n in [1usize, 6, 60] {
+        let reports: Vec<linkage_core::report::Report> = (0..n)
+            .map(|k| {
+                let mut r = linkage_core::report::Report::with_step_keys([
+                    "input_rotation_deg",
+                    "gape",
+                    "kt",
+                ]);
+                let steps = 8 + k % 4;
+                for i in 0..steps {
+                    let x = i as f64 * 3.0;
+                    let s = 1.0 + 0.01 * k as f64;
+                    r.push_step([x, 1.0 + 0.1 * x * s, 0.5 + 0.01 * x * s]);
+                }
+                r
+            })
+            .collect();
+        let refs: Vec<&linkage_core::report::Report> = reports.iter().collect();
+        for (w, style) in styles() {
+            let files = crate::profile_svgs(
+                "Lake Little Quarry site 1",
+                Some("Oxycheilinus digramma"),
+                &ProfileStub,
+                &refs,
+                "mm",
+                &style,
+            );
+            assert_eq!(files.len(), 2, "{n} specimens, {w}");
+            for (name, svg) in files {
+                check(&svg, &format!("{name}: {n} specimens, {w}"));
+            }
+        }
+    }
+}

@@ -597,10 +597,13 @@ fn draw_n_strip(doc: &mut SvgDoc, axes: &Axes, changes: &[(f64, usize)], f: f64)
         let (px, _) = axes.px((*x, axes.y.0));
         let text = format!("n = {n}");
         let w = text_width(&text, font);
-        let left = (px - w / 2.0).max(axes.frame.0 - f);
+        // Centred on its change, but within the frame: not over the y tick labels, not off
+        // the canvas.
+        let left = (px - w / 2.0).min(axes.frame.2 - w).max(axes.frame.0);
         let row = if left > last_right[0] + 2.0 { 0 } else { 1 };
         last_right[row] = left + w;
-        let y = base - row as f64 * font * 1.05;
+        // Rows a text box apart (its height and descender), so they never touch.
+        let y = base - row as f64 * font * 1.3;
         doc.line(
             (px, axes.frame.1),
             (px, axes.frame.1 + f * 0.4),
