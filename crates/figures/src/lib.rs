@@ -67,6 +67,7 @@ mod diagnostics;
 mod kinematics;
 mod labels;
 mod linkage;
+mod names;
 mod profiles;
 mod species_labels;
 mod stats;
