@@ -171,6 +171,21 @@ struct ResolvedMap {
     /// Parameters of the map's other mechanisms: a set or specimen parameter only they
     /// know is theirs, not an error here.
     others: std::collections::BTreeSet<String>,
+    /// Where each entry's landmark sits among a file's, as its first good specimen had them.
+    layout: KeyLayout,
+}
+
+/// The landmark keys of a file's first good specimen (every row of a wide table shares its
+/// header's keys: the same `Arc`s) and the position of each map entry's landmark among
+/// them, so that the rows after it take their landmarks by position, not by a search.
+#[derive(Debug, Default)]
+struct KeyLayout(std::sync::OnceLock<(Vec<Arc<str>>, Vec<usize>)>);
+
+// A copy of a set (another mechanism's, say) finds its layout afresh.
+impl Clone for KeyLayout {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 // What the writers read of a set.
@@ -429,6 +444,7 @@ fn resolve_map(
         table: format!("[map.{}]", m.id()),
         entries,
         others,
+        layout: KeyLayout::default(),
     })
 }
 
@@ -651,6 +667,22 @@ fn mapped_landmarks(
 ) -> Result<BTreeMap<String, Point>, Failure> {
     let src = &set.header.source;
     let mut out = BTreeMap::new();
+    if let Some((keys, at)) = map.layout.0.get() {
+        let same = keys.len() == raw.landmarks.len()
+            && keys
+                .iter()
+                .zip(&raw.landmarks)
+                .all(|(k, l)| Arc::ptr_eq(k, &l.key.value));
+        if same {
+            for ((name, _, _), &i) in map.entries.iter().zip(at) {
+                if let Some([x, y]) = raw.landmarks[i].at {
+                    out.insert(name.clone(), Point::new(x, y));
+                }
+            }
+            return Ok(out);
+        }
+    }
+    let mut positions = Vec::with_capacity(map.entries.len());
     // Each key parsed once, not once per map line.
     let keys: Vec<(Option<u32>, &str)> = raw
         .landmarks
@@ -665,12 +697,13 @@ fn mapped_landmarks(
             .landmarks
             .iter()
             .zip(&keys)
-            .filter(|(_, (number, key))| match file {
+            .enumerate()
+            .filter(|(_, (_, (number, key)))| match file {
                 FileLandmark::Number(n) => *number == Some(*n),
                 FileLandmark::Name(s) => s == key,
             })
-            .map(|(l, _)| l);
-        let Some(l) = found.next() else {
+            .map(|(i, (l, _))| (i, l));
+        let Some((i, l)) = found.next() else {
             let (line, _) = match map_loc {
                 Loc::Span(r) => map.source.line_col(r.start).unwrap_or((0, 0)),
                 _ => (0, 0),
@@ -687,7 +720,7 @@ fn mapped_landmarks(
             )
             .for_specimen(&raw.id));
         };
-        if let Some(again) = found.next() {
+        if let Some((_, again)) = found.next() {
             return Err(Failure::new(
                 src,
                 again.key.loc.clone(),
@@ -695,10 +728,13 @@ fn mapped_landmarks(
             )
             .for_specimen(&raw.id));
         }
+        positions.push(i);
         if let Some([x, y]) = l.at {
             out.insert(name.clone(), Point::new(x, y));
         }
     }
+    let keys = raw.landmarks.iter().map(|l| Arc::clone(&l.key.value));
+    let _ = map.layout.0.set((keys.collect(), positions));
     Ok(out)
 }
 
