@@ -629,38 +629,7 @@ pub fn pgls_known_variance(
         start.ln() + 2.0 * std::f64::consts::LN_10,
     );
     // A grid of 41 on ln σ², then golden-section search around the best.
-    let grid: Vec<f64> = (0..=40).map(|i| lo + (hi - lo) * i as f64 / 40.0).collect();
-    let mut best = (0usize, f64::NEG_INFINITY);
-    for (i, &t) in grid.iter().enumerate() {
-        let v = ll(t)?;
-        if v > best.1 {
-            best = (i, v);
-        }
-    }
-    let (mut a, mut b) = (grid[best.0.saturating_sub(1)], grid[(best.0 + 1).min(40)]);
-    let phi = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
-    let (mut fc, mut fd) = (ll(c)?, ll(d)?);
-    while b - a > 1e-8 {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - phi * (b - a);
-            fc = ll(c)?;
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + phi * (b - a);
-            fd = ll(d)?;
-        }
-    }
-    let t = if best.1 >= ll((a + b) / 2.0)? {
-        grid[best.0]
-    } else {
-        (a + b) / 2.0
-    };
+    let (t, log_likelihood) = maximize_between(ll, lo, hi, 40, 1e-8)?;
     let sigma2 = t.exp();
     let (g, _) = at(sigma2)?;
     let (intercept, slope, rss, det) = solve(&g)?;
@@ -675,7 +644,7 @@ pub fn pgls_known_variance(
         se: (sigma2 * uu / det).sqrt(),
         df: n - 2,
         lambda: Some(1.0),
-        log_likelihood: Some(ll(t)?),
+        log_likelihood: Some(log_likelihood),
         intercept_se: Some((sigma2 * ww / det).sqrt()),
         r_squared: r_squared(rss, rss0),
         sigma2: Some(sigma2),
@@ -745,7 +714,22 @@ pub(crate) fn maximize_on<E>(
     eval: impl Fn(f64) -> Result<f64, E>,
     hi: f64,
 ) -> Result<(f64, f64), E> {
-    let grid: Vec<f64> = (0..=20).map(|i| hi * i as f64 / 20.0).collect();
+    maximize_between(eval, 0.0, hi, 20, 1e-5)
+}
+
+/// The maximum of `eval` over [`lo`, `hi`] as (argument, value): a grid of `steps` + 1
+/// values, then golden-section search to `tolerance` between the neighbours of the best
+/// (the grid value if the search ends lower).
+fn maximize_between<E>(
+    eval: impl Fn(f64) -> Result<f64, E>,
+    lo: f64,
+    hi: f64,
+    steps: usize,
+    tolerance: f64,
+) -> Result<(f64, f64), E> {
+    let grid: Vec<f64> = (0..=steps)
+        .map(|i| lo + (hi - lo) * i as f64 / steps as f64)
+        .collect();
     let mut best = (0usize, f64::NEG_INFINITY);
     for (i, &l) in grid.iter().enumerate() {
         let ll = eval(l)?;
@@ -760,7 +744,7 @@ pub(crate) fn maximize_on<E>(
     let phi = (5f64.sqrt() - 1.0) / 2.0;
     let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
     let (mut fc, mut fd) = (eval(c)?, eval(d)?);
-    while b - a > 1e-5 {
+    while b - a > tolerance {
         if fc > fd {
             b = d;
             d = c;
