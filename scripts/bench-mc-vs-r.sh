@@ -81,17 +81,8 @@ write.csv(data.frame(specimen = w$specimen, estimate = est, mean = rowMeans(kt, 
           args[2], row.names = FALSE)
 R
 
-# best of three of the function named $1: prints "wall cpu" (seconds) of the run with the least CPU
-best() {
-  local b= bw=
-  for _ in 1 2 3; do
-    /usr/bin/time -f "%e %U %S" -o "$dir/t" bash -c "$(declare -f "$1"); $1"
-    read -r w u s <"$dir/t"
-    local c; c=$(echo "$u + $s" | bc -l)
-    if [ -z "$b" ] || [ "$(echo "$c < $b" | bc -l)" = 1 ]; then b=$c; bw=$w; fi
-  done
-  echo "$bw $b"
-}
+# shellcheck source=scripts/bench-lib.sh
+. scripts/bench-lib.sh
 run_jawlink() {
   "$jawlink" run "$dir/landmarks.csv" -m opercular --keys kt --digitization-error "$sd" \
     --replicates "$reps" --no-steps -o "$dir/out" -f csv >/dev/null 2>"$dir/jawlink.err"

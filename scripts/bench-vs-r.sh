@@ -42,18 +42,8 @@ kt <- abs(out_angle(theta + rot) - out_angle(theta)) / rot
 write.csv(data.frame(specimen = d$specimen, kt = kt), args[2], row.names = FALSE)
 R
 
-# best of three of the function named $1: prints "wall cpu" (seconds, CPU = user + system)
-# of the run with the least CPU; the machine may be shared, so CPU is the comparable figure
-best() {
-  local b= bw=
-  for _ in 1 2 3; do
-    /usr/bin/time -f "%e %U %S" -o "$dir/t" bash -c "$(declare -f "$1"); $1"
-    read -r w u s <"$dir/t"
-    local c; c=$(echo "$u + $s" | bc -l)
-    if [ -z "$b" ] || [ "$(echo "$c < $b" | bc -l)" = 1 ]; then b=$c; bw=$w; fi
-  done
-  echo "$bw $b"
-}
+# shellcheck source=scripts/bench-lib.sh
+. scripts/bench-lib.sh
 run_jawlink() { "$jawlink" run "$dir/calipers.csv" -m opercular --keys kt -f csv >"$dir/jawlink.csv" 2>/dev/null; }
 run_r() { Rscript "$dir/kt.R" "$dir/calipers.csv" "$dir/r.csv"; }
 
