@@ -339,6 +339,9 @@ pub struct RegressionRow {
     pub points: Vec<(String, f64, f64)>,
     /// The standardized contrasts and their diagnostic (independent contrasts only).
     pub contrasts: Option<ContrastTable>,
+    /// Each species' known sampling variance of the response, in the fit's order
+    /// (`pgls_bm_me` only): kept so that the fit can be run again on other trees.
+    pub known_variances: Option<Vec<f64>>,
 }
 
 /// A species left out of one analysis, and why.
@@ -400,6 +403,7 @@ pub(super) fn fit_all(
         fit,
         points: points.to_vec(),
         contrasts: None,
+        known_variances: None,
     };
     let x: Vec<f64> = points.iter().map(|p| p.1).collect();
     let y: Vec<f64> = points.iter().map(|p| p.2).collect();
@@ -459,7 +463,7 @@ pub(super) fn fit_all(
 
 /// PGLS-BM of `points` with each species' known sampling variance `se2` of its response
 /// (Ives, Midford & Garland 2007).
-fn known_variance_row(
+pub(super) fn known_variance_row(
     response: &str,
     predictor: &str,
     points: &[(String, f64, f64)],
@@ -487,6 +491,7 @@ fn known_variance_row(
         fit,
         points: points.to_vec(),
         contrasts: None,
+        known_variances: Some(se2.to_vec()),
     }
 }
 

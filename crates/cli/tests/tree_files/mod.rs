@@ -140,6 +140,93 @@ fn several_trees_give_each_estimate_s_distribution() {
     );
 }
 
+/// The value in column `at` of the first row of `file` in a run's `--out` that starts with
+/// `start`.
+fn cell(dir: &tempfile::TempDir, file: &str, start: &str, at: usize) -> f64 {
+    let csv = std::fs::read_to_string(dir.path().join("out").join(file)).unwrap();
+    let row = csv
+        .lines()
+        .find(|l| l.starts_with(start))
+        .unwrap_or_else(|| panic!("{start} in {csv}"));
+    row.split(',').nth(at).unwrap().parse().unwrap()
+}
+
+/// The PGLS-BM estimate of `term` in `model` in a run's models.csv
+/// (`model,response,method,n,term,estimate,...`).
+fn coefficient(dir: &tempfile::TempDir, model: &str, term: &str) -> f64 {
+    let csv = std::fs::read_to_string(dir.path().join("out/models.csv")).unwrap();
+    let row: Vec<&str> = csv
+        .lines()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|r| r[0] == model && r[2] == "pgls_bm" && r[4] == term)
+        .unwrap_or_else(|| panic!("{model} {term} in {csv}"));
+    row[5].parse().unwrap()
+}
+
+#[test]
+fn known_variance_fits_and_models_are_run_on_every_tree() {
+    let trees = three();
+    let model = ["--model", "difference ~ diet_breadth + body_length_cm"];
+    // Each tree alone: the known-variance slope (regressions.csv) and the PGLS-BM
+    // coefficients of the models (models.csv: model,response,method,n,term,estimate,...).
+    let mut single: Vec<[f64; 3]> = Vec::new();
+    for t in &trees {
+        let (code, _, stderr, dir) = decouple(t, &model);
+        assert_eq!(code, Some(0), "{stderr}");
+        single.push([
+            cell(
+                &dir,
+                "regressions.csv",
+                "difference,diet_breadth,pgls_bm_me,",
+                4,
+            ),
+            coefficient(&dir, "difference ~ 1", "(intercept)"),
+            coefficient(
+                &dir,
+                "difference ~ diet_breadth + body_length_cm",
+                "body_length_cm",
+            ),
+        ]);
+    }
+    let (code, stdout, stderr, dir) = decouple(&trees.join("\n"), &model);
+    assert_eq!(code, Some(0), "{stderr}");
+    let rows = [
+        "difference,diet_breadth,pgls_bm_me,slope,3,3,",
+        "difference,1,pgls_bm,(intercept),3,3,",
+        "difference,diet_breadth + body_length_cm,pgls_bm,body_length_cm,3,3,",
+    ];
+    for (i, start) in rows.iter().enumerate() {
+        let mean = single.iter().map(|s| s[i]).sum::<f64>() / 3.0;
+        let got = cell(&dir, "trees.csv", start, 6);
+        assert!(
+            (got - mean).abs() <= 1e-12 * mean.abs().max(1.0),
+            "{start}: {got} vs {mean}"
+        );
+        // The three trees give three different values: the refit is not the first tree's.
+        assert!(
+            single[0][i] != single[1][i] && single[1][i] != single[2][i],
+            "{single:?}"
+        );
+    }
+    // The SE and p of every coefficient, and the fit's AIC, are there too.
+    let csv = std::fs::read_to_string(dir.path().join("out/trees.csv")).unwrap();
+    for start in [
+        "difference,1,pgls_bm,(intercept)_se,3,3,",
+        "difference,1,pgls_bm,(intercept)_p,3,3,",
+        "difference,diet_breadth + body_length_cm,pic,diet_breadth,3,3,",
+        "difference,diet_breadth + body_length_cm,pgls_bm,aic,3,3,",
+        "difference,diet_breadth,pgls_bm_me,p,3,3,",
+    ] {
+        assert!(csv.contains(&format!("\n{start}")), "{start} in {csv}");
+    }
+    assert!(!csv.contains(",ols,"), "{csv}");
+    // The table shows the models' coefficients over the trees.
+    assert!(
+        stdout.contains("  difference ~ 1 pgls_bm (intercept): "),
+        "{stdout}"
+    );
+}
+
 #[test]
 fn zero_length_branches_as_published() {
     // A zero-length internal branch: the same fits as the polytomy it stands for.
