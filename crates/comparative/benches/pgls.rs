@@ -2,10 +2,11 @@
 //! pseudo-random binary tree (not ultrametric), then the Cholesky solve. PGLS with Pagel's λ
 //! by maximum likelihood on the tree itself, every likelihood in linear time by the
 //! three-point algorithm (issue 22: 1,000 species ≤ 0.1 s, 10,000 ≤ 2 s), its profile
-//! interval included; and Pagel's λ of one trait (the signal) the same way.
+//! interval included; Pagel's λ of one trait (the signal) the same way; and Blomberg's K
+//! with 999 permutations from the tree (linear time per permutation).
 
 use comparative::regression::{pgls, pgls_lambda_tree};
-use comparative::signal::pagel_lambda_tree;
+use comparative::signal::{blomberg_k_tree, pagel_lambda_tree};
 use comparative::three_point::PhyloCovariance;
 use comparative::tree::Tree;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -60,6 +61,15 @@ fn lambda(c: &mut Criterion) {
                 b.iter(|| {
                     let pc = PhyloCovariance::new(&tree, &tips).unwrap();
                     pagel_lambda_tree(&pc, &y).unwrap()
+                })
+            },
+        );
+        c.bench_function(
+            &format!("blomberg_k_999_permutations_{n}_species_three_point"),
+            |b| {
+                b.iter(|| {
+                    let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+                    blomberg_k_tree(&pc, &y, 999, 1).unwrap()
                 })
             },
         );

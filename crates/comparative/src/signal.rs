@@ -80,7 +80,8 @@ fn check(y: &[f64]) -> Result<usize, RegressionError> {
 /// drawn from ChaCha8 seeded with `seed`:
 ///
 /// K = [(y − â)ᵀ(y − â) / (y − â)ᵀV⁻¹(y − â)] / [(tr V − n/(1ᵀV⁻¹1)) / (n − 1)],
-/// â = 1ᵀV⁻¹y / 1ᵀV⁻¹1 (phytools' `phylosig(method = "K")`).
+/// â = 1ᵀV⁻¹y / 1ᵀV⁻¹1 (phytools' `phylosig(method = "K")`). Dense: O(n³) and n² memory;
+/// [`blomberg_k_tree`] gives the same from the tree in linear time.
 ///
 /// ```
 /// use comparative::signal::blomberg_k;
@@ -102,22 +103,93 @@ pub fn blomberg_k(
     let uu: f64 = u.iter().map(|a| a * a).sum();
     let trace: f64 = (0..n).map(|i| v[(i, i)]).sum();
     let expected = (trace - n as f64 / uu) / (n as f64 - 1.0);
-    // K of each column of `ys` (n × m), whitened in one triangular solve.
-    let k_of = |ys: Mat<f64>| -> Vec<f64> {
-        let mut z = ys.clone();
+    // K of each column of `ys` (n values a column, one after another), whitened in one
+    // triangular solve.
+    let k_of = |ys: &[f64]| -> Result<Vec<f64>, RegressionError> {
+        let m = ys.len() / n;
+        let mut z = Mat::from_fn(n, m, |i, j| ys[j * n + i]);
         solve_lower_triangular_in_place(l.as_ref(), z.as_mut(), Par::Seq);
-        (0..ys.ncols())
+        Ok((0..m)
             .map(|j| {
                 let uz: f64 = (0..n).map(|i| u[i] * z[(i, j)]).sum();
                 let zz: f64 = (0..n).map(|i| z[(i, j)] * z[(i, j)]).sum();
-                let a = uz / uu;
-                let raw: f64 = (0..n).map(|i| (ys[(i, j)] - a).powi(2)).sum();
-                let gls = zz - uz * uz / uu;
-                raw / gls / expected
+                k_from(&ys[j * n..(j + 1) * n], uu, uz, zz, expected)
             })
-            .collect()
+            .collect())
     };
-    let k = k_of(Mat::from_fn(n, 1, |i, _| y[i]))[0];
+    with_permutations(y, permutations, seed, k_of)
+}
+
+/// [`blomberg_k`] with the covariance kept as the tree: 1ᵀV⁻¹y and yᵀV⁻¹y of the trait and
+/// of every permutation by [`PhyloCovariance::intercept_forms`], so time O(n · permutations)
+/// and memory O(n), where the dense K needs the n × n covariance (800 MB at 10,000
+/// species). Equal to [`blomberg_k`] to rounding, with the same permutations for the same
+/// seed; the dense computation where a tip branch is 0.
+///
+/// ```
+/// use comparative::signal::{blomberg_k, blomberg_k_tree};
+/// use comparative::three_point::PhyloCovariance;
+/// use comparative::tree::Tree;
+/// let t = Tree::parse("((a:1,b:3):2,(c:0.5,d:1.5):1);").unwrap();
+/// let tips = t.match_species(&["a", "b", "c", "d"]).unwrap();
+/// let y = [1.2, 3.4, 2.2, 2.9];
+/// let tree = blomberg_k_tree(&PhyloCovariance::new(&t, &tips).unwrap(), &y, 99, 1).unwrap();
+/// let dense = blomberg_k(&t.covariance(&tips), &y, 99, 1).unwrap();
+/// assert!((tree.k - dense.k).abs() < 1e-12 && tree.p == dense.p);
+/// ```
+pub fn blomberg_k_tree(
+    pc: &PhyloCovariance,
+    y: &[f64],
+    permutations: usize,
+    seed: u64,
+) -> Result<BlombergK, RegressionError> {
+    let n = check(y)?;
+    if pc.len() != n {
+        return Err(RegressionError::Mismatch {
+            what: "values",
+            got: n,
+            want: pc.len(),
+        });
+    }
+    let Some(first) = pc.intercept_forms(&[y])? else {
+        return blomberg_k(&pc.dense(1.0, None), y, permutations, seed);
+    };
+    let uu = first.one;
+    let expected = (pc.trace() - n as f64 / uu) / (n as f64 - 1.0);
+    let k_of = |ys: &[f64]| -> Result<Vec<f64>, RegressionError> {
+        let cols: Vec<&[f64]> = ys.chunks(n).collect();
+        let f = pc
+            .intercept_forms(&cols)?
+            .ok_or(RegressionError::NotPositiveDefinite)?;
+        Ok(cols
+            .iter()
+            .zip(f.one_z.iter().zip(&f.z_z))
+            .map(|(c, (&uz, &zz))| k_from(c, uu, uz, zz, expected))
+            .collect())
+    };
+    with_permutations(y, permutations, seed, k_of)
+}
+
+/// K of one column `y` from 1ᵀV⁻¹1 = `uu`, 1ᵀV⁻¹y = `uz`, yᵀV⁻¹y = `zz` and the expected
+/// ratio under Brownian motion.
+fn k_from(y: &[f64], uu: f64, uz: f64, zz: f64, expected: f64) -> f64 {
+    let a = uz / uu;
+    let raw: f64 = y.iter().map(|v| (v - a).powi(2)).sum();
+    let gls = zz - uz * uz / uu;
+    raw / gls / expected
+}
+
+/// K of `y` and its permutation p: `k_of` gives K of each of a batch of columns (n values a
+/// column, one after another); the shuffles are Fisher–Yates from ChaCha8 seeded with
+/// `seed`, in batches of 256.
+fn with_permutations(
+    y: &[f64],
+    permutations: usize,
+    seed: u64,
+    k_of: impl Fn(&[f64]) -> Result<Vec<f64>, RegressionError>,
+) -> Result<BlombergK, RegressionError> {
+    let n = y.len();
+    let k = k_of(y)?[0];
     if !k.is_finite() {
         return Err(RegressionError::ConstantPredictor);
     }
@@ -125,22 +197,20 @@ pub fn blomberg_k(
     let mut work = y.to_vec();
     let mut at_least = 0usize;
     let mut left = permutations;
+    let mut cols = Vec::with_capacity(n * permutations.min(256));
     while left > 0 {
         let m = left.min(256);
-        let mut cols = Mat::<f64>::zeros(n, m);
-        for j in 0..m {
-            // Fisher–Yates.
+        cols.clear();
+        for _ in 0..m {
             for i in (1..n).rev() {
                 let r = rng.random_range(0..=i);
                 work.swap(i, r);
             }
-            for (i, w) in work.iter().enumerate() {
-                cols[(i, j)] = *w;
-            }
+            cols.extend_from_slice(&work);
         }
         // A tie at K's own value counts (an exact permutation of y gives K again).
         let tol = 1e-12 * k.abs();
-        at_least += k_of(cols).into_iter().filter(|s| *s >= k - tol).count();
+        at_least += k_of(&cols)?.into_iter().filter(|s| *s >= k - tol).count();
         left -= m;
     }
     Ok(BlombergK {

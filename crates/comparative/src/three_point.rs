@@ -288,6 +288,124 @@ impl PhyloCovariance {
     }
 }
 
+/// The quadratic forms of an intercept-only GLS of many columns (Blomberg's K of a trait
+/// and its permutations): 1ᵀV⁻¹1 and, per column zⱼ, 1ᵀV⁻¹zⱼ and zⱼᵀV⁻¹zⱼ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InterceptForms {
+    /// 1ᵀV⁻¹1.
+    pub one: f64,
+    /// 1ᵀV⁻¹zⱼ per column.
+    pub one_z: Vec<f64>,
+    /// zⱼᵀV⁻¹zⱼ per column.
+    pub z_z: Vec<f64>,
+}
+
+impl PhyloCovariance {
+    /// The trace of V: the sum of the tips' depths (each species' variance).
+    pub fn trace(&self) -> f64 {
+        self.tips.iter().map(|&t| self.depth[t]).sum()
+    }
+
+    /// [`InterceptForms`] of `cols` under the tree's Brownian covariance (λ = 1, nothing
+    /// added): the intercept row and the diagonal of [`PhyloCovariance::gram`] of
+    /// [1, z₁, …, z_m] without its cross terms zⱼᵀV⁻¹zₗ, so in time O(n·m) rather than
+    /// O(n·m²). The recursion of the module doc keeps these entries closed: a node's
+    /// zⱼᵀV⁻¹zⱼ needs only its own 1ᵀW⁻¹zⱼ. `None` where a tip branch is 0 (no inverse to
+    /// pass up): use the dense covariance then.
+    ///
+    /// ```
+    /// use comparative::three_point::PhyloCovariance;
+    /// use comparative::tree::Tree;
+    /// let tree = Tree::parse("((A:1,B:1):1,C:2);").unwrap();
+    /// let pc = PhyloCovariance::new(&tree, &tree.match_species(&["A", "B", "C"]).unwrap()).unwrap();
+    /// let y = [1.0, 2.0, 4.0];
+    /// let f = pc.intercept_forms(&[&y]).unwrap().unwrap();
+    /// let g = pc.gram(1.0, None, &[&[1.0; 3], &y]).unwrap();
+    /// assert!((f.one - g.at(0, 0)).abs() < 1e-14 && (f.one_z[0] - g.at(0, 1)).abs() < 1e-14);
+    /// assert!((f.z_z[0] - g.at(1, 1)).abs() < 1e-14);
+    /// ```
+    pub fn intercept_forms(
+        &self,
+        cols: &[&[f64]],
+    ) -> Result<Option<InterceptForms>, RegressionError> {
+        let n = self.len();
+        if let Some(c) = cols.iter().find(|c| c.len() != n) {
+            return Err(RegressionError::Mismatch {
+                what: "values",
+                got: c.len(),
+                want: n,
+            });
+        }
+        if n == 0 {
+            return Err(RegressionError::TooFewSpecies { n });
+        }
+        let nodes = self.parent.len();
+        // The column-free part of the sweep, once: each node's branch t and 1 + tP (a tip's
+        // t is its branch, its 1 + tP unused).
+        let mut p = vec![0.0; nodes];
+        let mut t = vec![0.0; nodes];
+        let mut den = vec![1.0; nodes];
+        let mut one = None;
+        for i in (0..nodes).rev() {
+            let up = self.parent[i];
+            let pi = if self.row[i] != usize::MAX {
+                t[i] = self.length[i];
+                if !(t[i] > 0.0 && t[i].is_finite()) {
+                    return Ok(None);
+                }
+                1.0 / t[i]
+            } else {
+                t[i] = if up == usize::MAX {
+                    0.0
+                } else {
+                    self.length[i]
+                };
+                den[i] = 1.0 + t[i] * p[i];
+                if !(den[i] > 0.0 && den[i].is_finite()) {
+                    return Ok(None);
+                }
+                p[i] / den[i]
+            };
+            if up == usize::MAX {
+                one = Some(pi);
+                break;
+            }
+            p[up] += pi;
+        }
+        let Some(one) = one else {
+            return Err(RegressionError::TooFewSpecies { n });
+        };
+        // Then one sweep per column, carrying 1ᵀW⁻¹z and zᵀW⁻¹z only.
+        let mut q = vec![0.0; nodes];
+        let mut r = vec![0.0; nodes];
+        let mut one_z = Vec::with_capacity(cols.len());
+        let mut z_z = Vec::with_capacity(cols.len());
+        for c in cols {
+            q.fill(0.0);
+            r.fill(0.0);
+            for i in (0..nodes).rev() {
+                let up = self.parent[i];
+                if self.row[i] != usize::MAX {
+                    let z = c[self.row[i]];
+                    q[i] = z / t[i];
+                    r[i] = z * z / t[i];
+                } else {
+                    r[i] -= t[i] * q[i] * q[i] / den[i];
+                    q[i] /= den[i];
+                }
+                if up == usize::MAX {
+                    one_z.push(q[i]);
+                    z_z.push(r[i]);
+                    break;
+                }
+                q[up] += q[i];
+                r[up] += r[i];
+            }
+        }
+        Ok(Some(InterceptForms { one, one_z, z_z }))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

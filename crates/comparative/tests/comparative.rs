@@ -577,7 +577,8 @@ mod three_point {
         lambda_transform, pgls, pgls_lambda, pgls_lambda_tree, pgls_tree,
     };
     use comparative::signal::{
-        intercept_log_likelihood, lambda_max, pagel_lambda, pagel_lambda_tree,
+        blomberg_k, blomberg_k_tree, intercept_log_likelihood, lambda_max, pagel_lambda,
+        pagel_lambda_tree,
     };
     use comparative::three_point::{PhyloCovariance, dense_gram};
     use comparative::tree::Tree;
@@ -726,6 +727,37 @@ mod three_point {
         assert!(above_one > 0, "no interval passes 1");
     }
 
+    /// Blomberg's K from the tree in linear time equals the dense one on random trees
+    /// (polytomies, ultrametric or not), with the same permutation p for the same seed; a
+    /// trait and its permutations' quadratic forms equal the dense Gram's entries.
+    #[test]
+    fn blomberg_k_from_the_tree_equals_the_dense_one() {
+        let mut ps = Vec::new();
+        for seed in 0..40 {
+            let (tree, tips, x, y, _) = setup(seed, seed % 2 == 0);
+            let v = tree.covariance(&tips);
+            let pc = PhyloCovariance::new(&tree, &tips).unwrap();
+            let one = vec![1.0; x.len()];
+            let forms = pc.intercept_forms(&[&x, &y]).unwrap().unwrap();
+            let g = dense_gram(&v, &[&one, &x, &y]).unwrap();
+            close(forms.one, g.at(0, 0), "1'V⁻¹1");
+            for (j, c) in [1, 2].into_iter().enumerate() {
+                close(forms.one_z[j], g.at(0, c), "1'V⁻¹z");
+                close(forms.z_z[j], g.at(c, c), "z'V⁻¹z");
+            }
+            close(pc.trace(), (0..x.len()).map(|i| v[(i, i)]).sum(), "trace");
+            let (a, b) = (
+                blomberg_k_tree(&pc, &y, 199, seed).unwrap(),
+                blomberg_k(&v, &y, 199, seed).unwrap(),
+            );
+            close(a.k, b.k, "K");
+            assert_eq!((a.p, a.permutations), (b.p, b.permutations), "seed {seed}");
+            ps.push(a.p);
+        }
+        // The p values are not all the same (the permutations are drawn and counted).
+        assert!(ps.iter().any(|p| *p != ps[0]), "{ps:?}");
+    }
+
     /// A zero-length tip beside a sister (capability 10): the contrasts, the tree algorithm
     /// (dense where the tip's branch is 0) and the dense fit agree.
     #[test]
@@ -756,6 +788,13 @@ mod three_point {
         );
         close(a.lambda.unwrap(), b.lambda.unwrap(), "lambda");
         close(a.slope, b.slope, "lambda slope");
+        // K falls back to the dense covariance there.
+        assert!(pc.intercept_forms(&[&y]).unwrap().is_none());
+        let (a, b) = (
+            blomberg_k_tree(&pc, &y, 99, 5).unwrap(),
+            blomberg_k(&v, &y, 99, 5).unwrap(),
+        );
+        assert_eq!(a, b);
     }
 
     /// The ends of the profile interval, checked with the dense likelihood: where the

@@ -74,17 +74,13 @@ pub fn signal_of(
         .and_then(|tips| tree.pruned(&tips))
         .and_then(|p| p.match_species(&names).map(|t| (p, t)))
         .map_err(|e| e.to_string());
-    let k = pruned.as_ref().map_err(Clone::clone).and_then(|(p, t)| {
-        signal::blomberg_k(&p.covariance(t), &y, permutations, seed).map_err(|e| e.to_string())
+    // K and λ's likelihoods in linear time on the tree itself.
+    let pc = pruned.and_then(|(p, t)| PhyloCovariance::new(&p, &t).map_err(|e| e.to_string()));
+    let k = pc.as_ref().map_err(Clone::clone).and_then(|pc| {
+        signal::blomberg_k_tree(pc, &y, permutations, seed).map_err(|e| e.to_string())
     });
-    // λ's likelihoods in linear time on the tree itself.
-    let lambda = lambda.then(|| {
-        pruned.and_then(|(p, t)| {
-            PhyloCovariance::new(&p, &t)
-                .and_then(|pc| signal::pagel_lambda_tree(&pc, &y))
-                .map_err(|e| e.to_string())
-        })
-    });
+    let lambda = lambda
+        .then(|| pc.and_then(|pc| signal::pagel_lambda_tree(&pc, &y).map_err(|e| e.to_string())));
     SignalRow {
         quantity: quantity.to_owned(),
         n: points.len(),
