@@ -1463,7 +1463,12 @@ pub fn run(ctx: &mut Context, args: &DecoupleArgs) -> Status {
         if !other_trees.is_empty() {
             let mut all = vec![t.clone()];
             all.extend(other_trees);
-            result.across_trees = tree_sample::across_trees(&result, &all, args.lambda);
+            result.across_trees = tree_sample::across_trees(
+                &result,
+                &all,
+                (args.permutations, args.seed),
+                args.lambda,
+            );
         }
     }
     let errs: Vec<_> = errors

@@ -29,7 +29,7 @@ pub struct TreeEstimate {
     /// Method key.
     pub method: &'static str,
     /// Estimate: `slope`, `slope_se`, `p`, `intercept`, `r_squared`, `aic` or `lambda` of
-    /// a fit; `k` or `lambda` of the signal; for a `--model`, `<term>`, `<term>_se` and
+    /// a fit; `k`, its permutation `p`, or `lambda` of the signal; for a `--model`, `<term>`, `<term>_se` and
     /// `<term>_p` of each coefficient (`(intercept)` among them), `r_squared`, `aic` and
     /// `lambda`.
     pub estimate: String,
@@ -98,10 +98,16 @@ fn right_hand_side(f: &Formula) -> String {
 type EstimateKey = (String, String, &'static str, String);
 
 /// Every fit of `d` that uses the tree (all but OLS: those of each analysis, the
-/// known-variance PGLS and every `--model`), and the signal of each quantity (Blomberg's K;
+/// known-variance PGLS and every `--model`), and the signal of each quantity (Blomberg's K
+/// and its p from `permutations` shuffles seeded by `seed`;
 /// Pagel's λ with `lambda`; predictor empty, methods `blomberg_k` and `pagel_lambda`), run
 /// on each of `trees`, summarized.
-pub fn across_trees(d: &Decoupling, trees: &[Tree], lambda: bool) -> Vec<TreeEstimate> {
+pub fn across_trees(
+    d: &Decoupling,
+    trees: &[Tree],
+    (permutations, seed): (usize, u64),
+    lambda: bool,
+) -> Vec<TreeEstimate> {
     // (response, predictor, method, estimate) -> values, in the order first met.
     let mut order: Vec<(EstimateKey, bool)> = Vec::new();
     let mut values: Vec<Vec<f64>> = Vec::new();
@@ -145,13 +151,18 @@ pub fn across_trees(d: &Decoupling, trees: &[Tree], lambda: bool) -> Vec<TreeEst
         }
     };
     for tree in trees {
-        // The signal of each quantity: K (its permutation p is the first tree's) and λ.
-        for r in super::signal_output::signal_all(d, tree, 1, 0, lambda) {
+        // The signal of each quantity: K with its permutation p, and λ.
+        for r in super::signal_output::signal_all(d, tree, permutations, seed, lambda) {
             if let Ok(k) = &r.k {
                 push(
                     (r.quantity.clone(), String::new(), "blomberg_k", "k".into()),
                     true,
                     k.k,
+                );
+                push(
+                    (r.quantity.clone(), String::new(), "blomberg_k", "p".into()),
+                    false,
+                    k.p,
                 );
             }
             if let Some(Ok(l)) = &r.lambda {

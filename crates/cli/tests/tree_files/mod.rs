@@ -101,6 +101,7 @@ fn several_trees_give_each_estimate_s_distribution() {
     assert!(!csv.contains(",ols,"));
     // And the signal of each quantity (no predictor).
     assert!(csv.contains("\ndifference,,blomberg_k,k,3,3,"), "{csv}");
+    assert!(csv.contains("\ndifference,,blomberg_k,p,3,3,"), "{csv}");
     assert!(
         csv.contains("\ndifference,,pagel_lambda,lambda,3,3,"),
         "{csv}"
