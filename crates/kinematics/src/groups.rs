@@ -4,7 +4,8 @@
 //!
 //! The per-strike quantities ([`strike_values`]) are each series' range (`<series>_range`:
 //! the excursion of a gape or a rotation within the strike), each ratio of ranges by its
-//! name (the in-vivo KT), and with a four-bar its `kt_range`, `kt_slope` and `model_kt`.
+//! name (the in-vivo KT), and with a four-bar its `kt_range`, `kt_slope` and `model_kt`;
+//! [`summarize_values`] takes any others (the CLI adds a modelling mechanism's KT).
 //!
 //! ```
 //! use kinematics::groups::{summarize, GroupRow};
@@ -74,10 +75,32 @@ pub fn strike_values(k: &StrikeKinematics) -> Vec<(String, Option<Unit>, Option<
 pub fn summarize<'a>(
     strikes: impl IntoIterator<Item = (Vec<String>, &'a StrikeKinematics)>,
 ) -> Vec<GroupRow> {
+    summarize_values(
+        strikes
+            .into_iter()
+            .map(|(group, k)| (group, strike_values(k))),
+    )
+}
+
+/// [`summarize`] of any per-strike quantities (name, unit, value), such as
+/// [`strike_values`] with the KT of a mechanism that models the strikes: groups in order of
+/// first appearance, quantities in order of first appearance within each.
+///
+/// ```
+/// use kinematics::groups::summarize_values;
+/// let rows = summarize_values([
+///     (vec!["bass".to_owned()], vec![("mechanism_kt".to_owned(), None, Some(0.5))]),
+///     (vec!["bass".to_owned()], vec![("mechanism_kt".to_owned(), None, Some(0.7))]),
+/// ]);
+/// assert_eq!((rows[0].n, rows[0].mean), (2, Some(0.6)));
+/// ```
+pub fn summarize_values(
+    strikes: impl IntoIterator<Item = (Vec<String>, Vec<(String, Option<Unit>, Option<f64>)>)>,
+) -> Vec<GroupRow> {
     // (group, quantities: (name, unit, values))
     type Quantities = Vec<(String, Option<Unit>, Vec<f64>)>;
     let mut groups: Vec<(Vec<String>, Quantities)> = Vec::new();
-    for (group, k) in strikes {
+    for (group, values) in strikes {
         let i = match groups.iter().position(|(g, _)| *g == group) {
             Some(i) => i,
             None => {
@@ -86,7 +109,7 @@ pub fn summarize<'a>(
             }
         };
         let quantities = &mut groups[i].1;
-        for (name, unit, value) in strike_values(k) {
+        for (name, unit, value) in values {
             let q = match quantities.iter().position(|(n, _, _)| *n == name) {
                 Some(q) => q,
                 None => {

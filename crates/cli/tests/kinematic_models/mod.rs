@@ -153,6 +153,38 @@ fn a_declared_mechanism_models_each_strike_as_run_does() {
     }
 }
 
+#[test]
+fn groups_summarize_the_mechanism_kt_too() {
+    let dir = scratch("groups");
+    let rows = modelled(&dir.join("out"), &[STRIKES], &["--by", "file"]);
+    let kts: Vec<f64> = rows
+        .values()
+        .map(|r| r["mechanism_kt"].parse().unwrap())
+        .collect();
+    let mean = kts.iter().sum::<f64>() / kts.len() as f64;
+    let groups = std::fs::read_to_string(dir.join("out/groups.csv")).unwrap();
+    let row = csv_rows(&groups)
+        .into_iter()
+        .find(|r| r["measurement"] == "mechanism_kt")
+        .unwrap_or_else(|| panic!("no mechanism_kt in {groups}"));
+    assert_eq!(row["n"], kts.len().to_string());
+    let got: f64 = row["mean"].parse().unwrap();
+    assert!((got - mean).abs() <= 1e-12 * mean.abs(), "{got} vs {mean}");
+    // After the strike's own quantities.
+    let measurements: Vec<String> = csv_rows(&groups)
+        .into_iter()
+        .map(|r| r["measurement"].clone())
+        .collect();
+    assert_eq!(
+        measurements.last().map(String::as_str),
+        Some("mechanism_kt")
+    );
+    assert!(
+        measurements.iter().any(|m| m == "model_kt"),
+        "{measurements:?}"
+    );
+}
+
 /// The strike file mirrored (x negated): a left-facing fish filmed as a right-facing one.
 fn mirrored(dir: &Path) -> String {
     let text = std::fs::read_to_string(root().join(STRIKES)).unwrap();

@@ -595,15 +595,20 @@ pub fn table(strikes: &[Measured], units: &str) -> String {
     out
 }
 
-/// Per-group summaries of the strikes by the groups `by` (see [`kinematics::groups`]): a
-/// strike without a value for a group counts under an empty one.
+/// Per-group summaries of the strikes by the groups `by` (see [`kinematics::groups`]), with
+/// a modelling mechanism's `mechanism_kt` after the strike's own quantities: a strike
+/// without a value for a group counts under an empty one.
 pub fn by_groups(strikes: &[Measured], by: &[String]) -> Vec<GroupRow> {
-    groups::summarize(strikes.iter().map(|m| {
+    groups::summarize_values(strikes.iter().map(|m| {
         let key = by
             .iter()
             .map(|b| m.group(b).unwrap_or("").to_owned())
             .collect();
-        (key, &m.kinematics)
+        let mut values = groups::strike_values(&m.kinematics);
+        if let Some(mk) = &m.mechanism {
+            values.push(("mechanism_kt".to_owned(), None, mk.kt));
+        }
+        (key, values)
     }))
 }
 
