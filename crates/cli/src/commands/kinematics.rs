@@ -690,7 +690,7 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
         let groups = by
             .as_ref()
             .map(|rows| out::groups_csv(&args.by, rows, units));
-        let written = write_out(dir, &measured, scheme, units, &doc(), args)
+        let written = write_out(dir, &measured, scheme, units, model.is_some(), &doc(), args)
             .and_then(|()| match &windows {
                 Some(w) => crate::atomic::write(dir.join("windows.csv"), w),
                 None => Ok(()),
@@ -706,19 +706,24 @@ pub fn run(ctx: &mut Context, args: &KinematicsArgs) -> Status {
     ctx.status
 }
 
-/// Writes the tables, the JSON document and the figures into `dir`, each atomically.
+/// Writes the tables, the JSON document and the figures into `dir`, each atomically;
+/// `modelled` when a mechanism models the strikes.
 fn write_out(
     dir: &Path,
     measured: &[Measured],
     scheme: &kinematics::scheme::Scheme,
     units: &str,
+    modelled: bool,
     json: &[u8],
     args: &KinematicsArgs,
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
     crate::atomic::write(dir.join("frames.csv"), &out::frames_csv(measured, units))?;
     crate::atomic::write(dir.join("summary.csv"), &out::summary_csv(measured, units))?;
-    crate::atomic::write(dir.join("strikes.csv"), &out::strikes_csv(measured, scheme))?;
+    crate::atomic::write(
+        dir.join("strikes.csv"),
+        &out::strikes_csv(measured, scheme, modelled),
+    )?;
     crate::atomic::write(dir.join("kinematics.json"), json)?;
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures)?;

@@ -185,6 +185,32 @@ fn groups_summarize_the_mechanism_kt_too() {
     );
 }
 
+#[test]
+fn the_model_s_columns_are_in_the_header_when_no_strike_was_measured() {
+    let dir = scratch("none-measured");
+    let strikes = dir.join("one-landmark.csv");
+    std::fs::write(
+        &strikes,
+        "strike,frame,landmark,x,y\ns1,1,quadrate_articular,0,0\n",
+    )
+    .unwrap();
+    let (code, _, stderr) = output(
+        jawlink()
+            .arg("kinematics")
+            .arg(&strikes)
+            .args(["--scheme", SCHEME, "--linkage", LINKAGE, "-o"])
+            .arg(dir.join("out")),
+    );
+    assert_eq!(code, Some(2), "{stderr}");
+    let csv = std::fs::read_to_string(dir.join("out/strikes.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with(",mechanism,mechanism_kt,mechanism_input_rotation_deg"),
+        "{header}"
+    );
+    assert_eq!(csv.lines().count(), 1, "{csv}");
+}
+
 /// The strike file mirrored (x negated): a left-facing fish filmed as a right-facing one.
 fn mirrored(dir: &Path) -> String {
     let text = std::fs::read_to_string(root().join(STRIKES)).unwrap();

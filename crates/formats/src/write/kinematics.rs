@@ -253,8 +253,9 @@ fn rigid(k: &StrikeKinematics) -> bool {
         .any(|w| matches!(w, Warning::NotRigid { .. }))
 }
 
-/// `strikes.csv`: one row per strike.
-pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
+/// `strikes.csv`: one row per strike; `modelled` when a mechanism models the strikes (its
+/// columns are then in the header even when no strike could be measured).
+pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme, modelled: bool) -> Vec<u8> {
     // `individual` has its column already.
     let names: Vec<&str> = group_names(strikes)
         .into_iter()
@@ -266,7 +267,7 @@ pub fn strikes_csv(strikes: &[Measured], scheme: &Scheme) -> Vec<u8> {
         csv_field(&mut out, &c);
     }
     // A model's columns follow the fixed ones: every strike has them when one is set.
-    let model = strikes.iter().any(|m| m.mechanism.is_some());
+    let model = modelled || strikes.iter().any(|m| m.mechanism.is_some());
     if model {
         group_header(&mut out, &MECHANISM_COLUMNS);
     }
