@@ -1993,6 +1993,54 @@ fn imported_set_runs_like_its_source() {
     assert_eq!(strip(&a.stdout), strip(&b.stdout));
 }
 
+#[test]
+fn import_keeps_each_row_s_species_and_groups() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("calipers.csv");
+    std::fs::write(
+        &table,
+        "specimen,species,site,quality,suspensorium_length,opercle_length,interopercle_length,lower_jaw_length,diagonal\n\
+         f1,Gasterosteus aculeatus,Myvatn,good,7.309,4.7918,6.91,0.895,7.2\n\
+         f2,Gasterosteus aculeatus,,poor,7.4,4.8,6.95,0.9,7.25\n\
+         f3,Pungitius pungitius,Thingvallavatn,good,7.2,4.75,6.9,0.89,7.15\n",
+    )
+    .unwrap();
+    let set = dir.path().join("imported.toml");
+    let (code, _, stderr) = output(
+        jawlink()
+            .arg("import")
+            .arg(&table)
+            .args(["-m", "opercular", "--out"])
+            .arg(&set),
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    let text = std::fs::read_to_string(&set).unwrap();
+    assert!(text.contains("species = \"Pungitius pungitius\""), "{text}");
+    assert!(
+        text.contains("[specimens.groups]\nsite = \"Myvatn\"\nquality = \"good\""),
+        "{text}"
+    );
+    let run = |path: &std::path::Path| {
+        let (code, stdout, stderr) =
+            output(
+                jawlink()
+                    .arg("run")
+                    .arg(path)
+                    .args(["-m", "opercular", "-f", "csv"]),
+            );
+        assert_eq!(code, Some(0), "{stderr}");
+        // Every column but the set's name.
+        stdout
+            .lines()
+            .map(|l| l.split_once(',').map_or(l, |(_, rest)| rest).to_owned())
+            .collect::<Vec<_>>()
+    };
+    let (imported, source) = (run(&set), run(&table));
+    assert_eq!(imported, source);
+    assert!(source[0].contains(",site,quality"), "{}", source[0]);
+    assert!(source[3].contains("Pungitius pungitius"), "{}", source[3]);
+}
+
 /// Reads `text` as `name` through every reader and, for readable sets, validates and
 /// simulates its specimens: must never panic.
 fn read_anything(name: &str, text: &[u8]) {

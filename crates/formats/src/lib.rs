@@ -284,7 +284,9 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         let text = std::fs::read_to_string(path).map_err(unreadable)?;
         let source = SourceFile::with_text(path, text);
         let (mut header, mut specimens) = toml_set::parse(&source)?;
-        header.group_columns = tps::record_columns(specimens.iter_mut().flatten().collect());
+        // After the set's own `[specimens.groups]` columns.
+        let records = tps::record_columns(specimens.iter_mut().flatten().collect());
+        header.group_columns.extend(records);
         header.species = header.species.or_else(|| opts.species.clone());
         let specimens = declared_set(&mut header, specimens, opts.units.as_deref())?;
         return Ok(Input {

@@ -32,9 +32,11 @@ const MAP_FILE_KEYS: &[&str] = &["name", "source", "input", "map"];
 /// Keys of one `[[specimens]]` entry.
 const SPECIMEN_KEYS: &[&str] = &[
     "id",
+    "species",
     "replicate",
     "landmarks",
     "parameters",
+    "groups",
     "image",
     "tps_scale",
 ];
@@ -60,7 +62,7 @@ pub fn parse(source: &Arc<SourceFile>) -> Result<ParsedSet, Failure> {
     }
     let doc = DeTable::parse(text).map_err(|e| syntax(source, &e))?;
     let cx = Cx { source, offset: 0 };
-    let header = header(&cx, doc.get_ref())?;
+    let mut header = header(&cx, doc.get_ref())?;
     let specimens = match doc.get_ref().get("specimens") {
         None => Vec::new(),
         Some(v) => match v.get_ref() {
@@ -77,7 +79,52 @@ pub fn parse(source: &Arc<SourceFile>) -> Result<ParsedSet, Failure> {
             }
         },
     };
+    let specimens = with_groups(&mut header, specimens);
     Ok((header, specimens))
+}
+
+/// A specimen as read, with its `[specimens.groups]` (name, value) in the file's order.
+type Grouped = (RawSpecimen, Vec<(String, String)>);
+
+/// The specimens with their groups aligned to the set's group columns: every name some
+/// specimen's `[specimens.groups]` gives, in order of first appearance (empty where a
+/// specimen lacks one); the species of a specimen that names its own marks the set's
+/// species as per specimen.
+fn with_groups(
+    header: &mut SetHeader,
+    specimens: Vec<Result<Grouped, Failure>>,
+) -> Vec<Result<RawSpecimen, Failure>> {
+    let mut names: Vec<String> = Vec::new();
+    for (_, groups) in specimens.iter().flatten() {
+        for (name, _) in groups {
+            if !names.contains(name) {
+                names.push(name.clone());
+            }
+        }
+    }
+    header.species_column |= specimens
+        .iter()
+        .flatten()
+        .any(|(raw, _)| raw.species.is_some());
+    header.group_columns.extend(names.iter().cloned());
+    specimens
+        .into_iter()
+        .map(|r| {
+            r.map(|(mut raw, groups)| {
+                raw.groups = names
+                    .iter()
+                    .map(|n| {
+                        groups
+                            .iter()
+                            .find(|(g, _)| g == n)
+                            .map(|(_, v)| v.clone())
+                            .unwrap_or_default()
+                    })
+                    .collect();
+                raw
+            })
+        })
+        .collect()
 }
 
 pub(crate) fn syntax(source: &Arc<SourceFile>, e: &toml::de::Error) -> Failure {
@@ -133,7 +180,7 @@ fn parse_pieces(
             _ => return None,
         }
     }
-    let header = match header(&Cx { source, offset: 0 }, head.get_ref()) {
+    let mut header = match header(&Cx { source, offset: 0 }, head.get_ref()) {
         Ok(h) => h,
         Err(e) => return Some(Err(e)),
     };
@@ -143,12 +190,13 @@ fn parse_pieces(
         bases.push(n);
         n += a.len();
     }
-    let specimens: Vec<Vec<Result<RawSpecimen, Failure>>> = items
+    let specimens: Vec<Vec<Result<Grouped, Failure>>> = items
         .par_iter()
         .zip(bases)
         .map(|(&(offset, a), base)| specimens(&Cx { source, offset }, a, base))
         .collect();
-    Some(Ok((header, specimens.into_iter().flatten().collect())))
+    let specimens = with_groups(&mut header, specimens.into_iter().flatten().collect());
+    Some(Ok((header, specimens)))
 }
 
 /// The set's header from the top-level table.
@@ -566,7 +614,7 @@ fn table_of<'a, 'i>(
     }
 }
 
-fn specimens(cx: &Cx<'_>, items: &DeArray<'_>, base: usize) -> Vec<Result<RawSpecimen, Failure>> {
+fn specimens(cx: &Cx<'_>, items: &DeArray<'_>, base: usize) -> Vec<Result<Grouped, Failure>> {
     items
         .iter()
         .enumerate()
@@ -574,11 +622,7 @@ fn specimens(cx: &Cx<'_>, items: &DeArray<'_>, base: usize) -> Vec<Result<RawSpe
         .collect()
 }
 
-fn specimen(
-    cx: &Cx<'_>,
-    index: usize,
-    item: &Spanned<DeValue<'_>>,
-) -> Result<RawSpecimen, Failure> {
+fn specimen(cx: &Cx<'_>, index: usize, item: &Spanned<DeValue<'_>>) -> Result<Grouped, Failure> {
     let ordinal = format!("#{}", index + 1);
     let table = table_of(cx, item, "specimens").map_err(|f| f.for_specimen(&ordinal))?;
     let id_value = table.get("id").ok_or_else(|| {
@@ -605,10 +649,27 @@ fn specimen(
         ..RawSpecimen::default()
     };
     let err = |f: Failure| f.for_specimen(&id);
+    let mut groups = Vec::new();
     for (key, value) in table.iter() {
         let k: &str = key.get_ref();
         match k {
             "id" => {}
+            "species" => match value.get_ref() {
+                DeValue::String(s) if !s.trim().is_empty() => {
+                    raw.species = Some(s.trim().to_owned());
+                }
+                other => {
+                    return Err(err(Failure::new(
+                        cx.source,
+                        cx.span(value),
+                        format!(
+                            "`species` must be a non-empty string, found {}",
+                            other.type_str()
+                        ),
+                    )));
+                }
+            },
+            "groups" => groups = specimen_groups(cx, value).map_err(err)?,
             "landmarks" => raw.landmarks = landmarks(cx, value).map_err(err)?,
             "parameters" => raw.parameters = params(cx, value).map_err(err)?,
             "image" => match value.get_ref() {
@@ -647,7 +708,41 @@ fn specimen(
             }
         }
     }
-    Ok(raw)
+    Ok((raw, groups))
+}
+
+/// A specimen's `[specimens.groups]`: the values of its grouping columns by name (strings,
+/// numbers or booleans, passed through as written).
+fn specimen_groups(
+    cx: &Cx<'_>,
+    v: &Spanned<DeValue<'_>>,
+) -> Result<Vec<(String, String)>, Failure> {
+    let table = table_of(cx, v, "groups")?;
+    let mut out = Vec::with_capacity(table.len());
+    // In the order written (the table iterates by name): the set's columns keep it.
+    let mut entries: Vec<_> = table.iter().collect();
+    entries.sort_by_key(|(key, _)| key.span().start);
+    for (key, value) in entries {
+        let text = match value.get_ref() {
+            DeValue::String(s) => s.trim().to_owned(),
+            DeValue::Integer(i) => i.to_string(),
+            DeValue::Float(f) => f.to_string(),
+            DeValue::Boolean(b) => b.to_string(),
+            other => {
+                return Err(Failure::new(
+                    cx.source,
+                    cx.span(value),
+                    format!(
+                        "group `{}` must be a string or a number, found {}",
+                        key.get_ref(),
+                        other.type_str()
+                    ),
+                ));
+            }
+        };
+        out.push((key.get_ref().to_string(), text));
+    }
+    Ok(out)
 }
 
 fn landmarks(cx: &Cx<'_>, v: &Spanned<DeValue<'_>>) -> Result<Vec<RawLandmark>, Failure> {
@@ -762,6 +857,37 @@ mod tests {
     }
 
     #[test]
+    fn specimens_may_name_their_species_and_groups() {
+        let (header, specimens) = parse_text(
+            "mechanism = \"m\"\nspecies = \"S\"\n\
+             [[specimens]]\nid = \"a\"\n[specimens.groups]\nsite = \"reef\"\nyear = 2024\n\
+             [[specimens]]\nid = \"b\"\nspecies = \" T \"\n[specimens.groups]\nsex = \"f\"\nsite = \"lagoon\"\n\
+             [[specimens]]\nid = \"c\"\n[specimens.groups]\nsite = [1]\n",
+        )
+        .unwrap();
+        assert_eq!(header.group_columns, ["site", "year", "sex"]);
+        assert!(header.species_column);
+        let a = specimens[0].as_ref().unwrap();
+        assert_eq!(
+            (a.species.as_deref(), &a.groups[..]),
+            (None, &["reef", "2024", ""].map(String::from)[..])
+        );
+        let b = specimens[1].as_ref().unwrap();
+        assert_eq!(
+            (b.species.as_deref(), &b.groups[..]),
+            (Some("T"), &["lagoon", "", "f"].map(String::from)[..])
+        );
+        let c = specimens[2].as_ref().unwrap_err();
+        assert!(
+            c.message
+                .contains("group `site` must be a string or a number"),
+            "{}",
+            c.message
+        );
+        assert_eq!(c.specimen.as_deref(), Some("c"));
+    }
+
+    #[test]
     fn syntax_error_is_fatal_with_span() {
         let f = parse_text("mechanism = \n").err().unwrap();
         assert_eq!(f.severity, crate::error::Severity::Fatal);
@@ -869,6 +995,10 @@ mod tests {
             items,
             0,
         );
+        let expected: Vec<_> = expected
+            .into_iter()
+            .map(|r| r.map(|(raw, _)| raw))
+            .collect();
         assert_eq!(format!("{split:?}"), format!("{expected:?}"));
     }
 

@@ -62,6 +62,24 @@ fn params(s: &mut String, table: &str, ps: &[(String, ParamValue)]) {
     }
 }
 
+/// A specimen's grouping cells as `[specimens.groups]`, but for the image and replicate,
+/// which are specimen keys of their own (and come back as groups from them).
+fn groups(s: &mut String, columns: &[String], cells: &[String]) {
+    let record = [formats::tps::IMAGE, formats::group_columns::REPLICATE];
+    let named: Vec<(&String, &String)> = columns
+        .iter()
+        .zip(cells)
+        .filter(|(c, _)| !record.contains(&c.as_str()))
+        .collect();
+    if named.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "[specimens.groups]");
+    for (c, v) in named {
+        let _ = writeln!(s, "{} = {}", key(c), string(v));
+    }
+}
+
 fn raw_params(ps: &[RawParam]) -> Vec<(String, ParamValue)> {
     ps.iter()
         .map(|p| (p.key.value.to_string(), p.value.clone()))
@@ -200,6 +218,9 @@ fn set_text(
             }
         };
         let _ = writeln!(text, "\n[[specimens]]\nid = {}", string(&raw.id));
+        if let Some(species) = &raw.species {
+            let _ = writeln!(text, "species = {}", string(species));
+        }
         if let Some(replicate) = &raw.replicate {
             let _ = writeln!(text, "replicate = {}", string(replicate));
         }
@@ -218,6 +239,7 @@ fn set_text(
             "specimens.parameters",
             &raw_params(&raw.parameters),
         );
+        groups(&mut text, &set.header.group_columns, &raw.groups);
         let _ = writeln!(text, "[specimens.landmarks]");
         let mut defs: Vec<_> = m.landmarks().iter().collect();
         defs.sort_by_key(|l| l.number);
