@@ -141,6 +141,19 @@ impl PhyloCovariance {
         })
     }
 
+    /// The number of rows, when every column has one value a row.
+    fn check_rows(&self, cols: &[&[f64]]) -> Result<usize, RegressionError> {
+        let n = self.len();
+        match cols.iter().find(|c| c.len() != n) {
+            Some(c) => Err(RegressionError::Mismatch {
+                what: "values",
+                got: c.len(),
+                want: n,
+            }),
+            None => Ok(n),
+        }
+    }
+
     /// Species (rows).
     pub fn len(&self) -> usize {
         self.tips.len()
@@ -205,14 +218,7 @@ impl PhyloCovariance {
         extra: Option<&[f64]>,
         cols: &[&[f64]],
     ) -> Result<Gram, RegressionError> {
-        let n = self.len();
-        if let Some(c) = cols.iter().find(|c| c.len() != n) {
-            return Err(RegressionError::Mismatch {
-                what: "values",
-                got: c.len(),
-                want: n,
-            });
-        }
+        let n = self.check_rows(cols)?;
         if let Some(e) = extra.filter(|e| e.len() != n) {
             return Err(RegressionError::Mismatch {
                 what: "known variances",
@@ -328,14 +334,7 @@ impl PhyloCovariance {
         &self,
         cols: &[&[f64]],
     ) -> Result<Option<InterceptForms>, RegressionError> {
-        let n = self.len();
-        if let Some(c) = cols.iter().find(|c| c.len() != n) {
-            return Err(RegressionError::Mismatch {
-                what: "values",
-                got: c.len(),
-                want: n,
-            });
-        }
+        let n = self.check_rows(cols)?;
         if n == 0 {
             return Err(RegressionError::TooFewSpecies { n });
         }
