@@ -110,6 +110,7 @@ fn simulate_bite_with(
         first.lp_length,
         &maker.rest_geometric,
     );
+    summary.set_link_lengths(lm);
     if per_step {
         summary.set_reactions(step_reactions[0], step_reactions[step_reactions.len() - 1]);
     } else {
@@ -236,6 +237,7 @@ fn bite_report_with(
         rest_row.lp_length,
         &maker.rest_geometric,
     );
+    summary.set_link_lengths(lm);
     add_reactions(&mut summary, params, [&rest, &end])?;
     finish_report(
         &mut report,

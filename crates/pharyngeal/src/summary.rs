@@ -152,6 +152,12 @@ summary_keys! {
     joint_force_pb3_anterior_tip_direction_end_deg: "deg", None, "Direction of the joint force at 2 (skull on PB3, its pivot), at the end: degrees from the fixed line 8->2, positive toward the side of the tooth 7 at rest (joint_reactions = ends or steps)";
     joint_reaction_bite_force_initial: "N", None, "Bite force at 7 along the closing direction from the joint statics at rest (joint_reactions = ends or steps; equals bite_force_static_lp + _le + _od by virtual work)";
     joint_reaction_bite_force_end: "N", None, "Bite force at 7 from the joint statics at the end (joint_reactions = ends or steps; equals bite_force_static_lp + _le + _od)";
+    lp_length: "length", None, "LP length |1-4| at rest: the muscle whose shortening drives the bite";
+    op_length: "length", None, "OP length |8-5| at rest: the isometric strut, the link of the model's four-bar 8-5-3-2 from CB5 to the EB4 fulcrum";
+    eb4_arm_length: "length", None, "EB4 arm |5-3| at rest: from the fulcrum 5 to the PB3 joint 3, the four-bar's coupler";
+    pb3_length: "length", None, "PB3 link |3-2| at rest: from the EB4 joint 3 to the skull articulation 2, the four-bar's output";
+    fixed_length: "length", None, "Fixed link |2-8| at rest: skull articulation 2 to the OP origin 8 on CB5, both held fixed";
+    diagonal: "length", None, "Diagonal |5-2| of the four-bar at rest: the EB4 fulcrum to the PB3 pivot";
     @labels
     insertion_angles: "The insertion-angle bookkeeping of the paper-compatible forces: pharyngomodel or geometric (the parameter)";
     occlusion: "Present when the tooth 7 crosses the CB5 line 8-10 during the bite: the step where it does";
@@ -203,6 +209,20 @@ impl Summary {
         self.joint_force_pb3_anterior_tip_direction_end_deg = end.direction_deg[3];
         self.joint_reaction_bite_force_initial = rest.bite;
         self.joint_reaction_bite_force_end = end.bite;
+    }
+}
+
+impl Summary {
+    /// Sets the link lengths at rest from the resting landmarks (Table 2 numbering).
+    pub fn set_link_lengths(&mut self, lm: &crate::landmarks::Landmarks) {
+        use crate::landmarks::*;
+        let d = |a, b| (lm.at(a) - lm.at(b)).norm();
+        self.lp_length = d(LP_ORIGIN, LP_INSERTION);
+        self.op_length = d(OP_ORIGIN, EB4_FULCRUM);
+        self.eb4_arm_length = d(EB4_FULCRUM, EB4_PB3_JOINT);
+        self.pb3_length = d(EB4_PB3_JOINT, PB3_ANTERIOR_TIP);
+        self.fixed_length = d(PB3_ANTERIOR_TIP, OP_ORIGIN);
+        self.diagonal = d(EB4_FULCRUM, PB3_ANTERIOR_TIP);
     }
 }
 

@@ -1209,3 +1209,34 @@ fn per_step_joint_reactions_match_the_ends_and_the_virtual_work() {
     }
     assert_eq!(declared.len(), r.step_keys.len());
 }
+
+/// The link lengths at rest are the distances between Table 3's landmarks (the model's
+/// four-bar 8-5-3-2, the LP 1-4, the diagonal 5-2), and the LP length is the one the
+/// published 10 % shortening is a fraction of.
+#[test]
+fn link_lengths_at_rest_are_table_3_distances() {
+    for f in table3() {
+        let r = simulate(&f);
+        let at = |n: usize| f.landmarks[n - 1];
+        let d =
+            |a: usize, b: usize| ((at(a).0 - at(b).0).powi(2) + (at(a).1 - at(b).1).powi(2)).sqrt();
+        for (key, expected) in [
+            ("lp_length", d(1, 4)),
+            ("op_length", d(8, 5)),
+            ("eb4_arm_length", d(5, 3)),
+            ("pb3_length", d(3, 2)),
+            ("fixed_length", d(2, 8)),
+            ("diagonal", d(5, 2)),
+        ] {
+            let got = r.summary_value(key).expect(key);
+            assert!(
+                (got - expected).abs() < 1e-12,
+                "fish {} {key}: {got} vs {expected}",
+                f.fish
+            );
+        }
+        let lp = r.summary_value("lp_length").unwrap();
+        let shortening = r.summary_value("lp_contraction").unwrap();
+        assert!((shortening / lp - r.summary_value("lp_percent").unwrap()).abs() < 1e-12);
+    }
+}
