@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use linkage_core::error::LinkageError;
 use linkage_core::geometry::Point;
 use linkage_core::mechanism::{
-    Key, Mechanism, MechanismError, ParamValue, Specimen, SpecimenError,
+    Key, Mechanism, MechanismError, ParamValue, ReplicateEvaluator, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 use rand::SeedableRng;
@@ -365,25 +365,56 @@ pub fn simulate_replicates(
         .map(|_| StandardNormal.sample(&mut rng))
         .collect();
     let keys: Vec<Key> = estimate.summary.iter().map(|(k, _)| k.clone()).collect();
-    // One row of values per replicate, written in place (NaN where absent); each worker
-    // reuses its perturbed specimen and its report.
+    let length_keys: Vec<&str> = targets
+        .iter()
+        .filter_map(|t| match t {
+            Perturbed::Length { key, .. } => Some(key.as_str()),
+            Perturbed::Landmark { .. } => None,
+        })
+        .collect();
+    // One row of values per replicate, written in place (NaN where absent). Each worker
+    // prepares the specimen's replicates once when the mechanism offers it (its values are
+    // those of `summarize_keys_into`, bit for bit), else reuses a perturbed specimen and a
+    // report.
     let stride = keys.len().max(1);
     let mut rows = vec![f64::NAN; mc.replicates * stride];
     let errors: Vec<Option<MechanismError>> = rows
         .par_chunks_mut(stride)
         .enumerate()
         .map_init(
-            || (specimen.clone(), Report::default()),
-            |(work, report), (r, row)| {
-                perturb(work, specimen, &targets, &noise[r * width..(r + 1) * width]);
-                match mechanism.summarize_keys_into(work, &|k| keys.iter().any(|q| q == k), report)
-                {
-                    Ok(()) => {
-                        aligned_values(&keys, report, row);
-                        None
+            || match mechanism.prepare_replicates(specimen, &length_keys, &keys) {
+                Some(evaluator) => Worker::Prepared {
+                    evaluator,
+                    landmarks: specimen.landmarks.values().copied().collect(),
+                    lengths: length_keys
+                        .iter()
+                        .map(|k| specimen.number_or(k, 0.0).unwrap_or(0.0))
+                        .collect(),
+                },
+                None => Worker::General {
+                    work: specimen.clone(),
+                    report: Report::default(),
+                },
+            },
+            |worker, (r, row)| {
+                let z = &noise[r * width..(r + 1) * width];
+                let result = match worker {
+                    Worker::Prepared {
+                        evaluator,
+                        landmarks,
+                        lengths,
+                    } => {
+                        perturbed_values(specimen, &targets, z, landmarks, lengths);
+                        evaluator.evaluate(landmarks, lengths, &mut row[..keys.len()])
                     }
-                    Err(e) => Some(e),
-                }
+                    Worker::General { work, report } => {
+                        perturb(work, specimen, &targets, z);
+                        mechanism
+                            .summarize_keys_into(work, &|k| keys.iter().any(|q| q == k), report)
+                            .map(|()| aligned_values(&keys, report, row))
+                    }
+                };
+                result.err()
             },
         )
         .collect();
@@ -411,6 +442,52 @@ pub fn simulate_replicates(
         failures,
         replicates: mc.replicates,
     })
+}
+
+/// What one worker of [`simulate_replicates`] evaluates replicates with.
+enum Worker<'a> {
+    /// The mechanism's prepared replicates, and the perturbed landmark positions (in the
+    /// specimen's order) and lengths it reads.
+    Prepared {
+        evaluator: Box<dyn ReplicateEvaluator + 'a>,
+        landmarks: Vec<Point>,
+        lengths: Vec<f64>,
+    },
+    /// A perturbed copy of the specimen and a report, for `summarize_keys_into`.
+    General { work: Specimen, report: Report },
+}
+
+/// The base specimen's landmarks and lengths plus `sd · z` for each target, as [`perturb`]
+/// sets them, into `landmarks` (the specimen's order) and `lengths` (the targets' order).
+fn perturbed_values(
+    base: &Specimen,
+    targets: &[Perturbed],
+    z: &[f64],
+    landmarks: &mut [Point],
+    lengths: &mut [f64],
+) {
+    let mut z = z.iter();
+    let mut next = || z.next().copied().unwrap_or(0.0);
+    let mut points = landmarks.iter_mut().zip(base.landmarks.values());
+    let mut lengths = lengths.iter_mut();
+    for t in targets {
+        match t {
+            Perturbed::Landmark { sd, .. } => {
+                let (dx, dy) = (sd * next(), sd * next());
+                if let Some((p, b)) = points.next() {
+                    *p = Point::new(b.x + dx, b.y + dy);
+                }
+            }
+            Perturbed::Length { key, sd } => {
+                let dl = sd * next();
+                if let (Some(v), Some(ParamValue::Number(b))) =
+                    (lengths.next(), base.parameters.get(key))
+                {
+                    *v = b + dl;
+                }
+            }
+        }
+    }
 }
 
 /// Sets the working specimen to the base specimen plus `sd · z` for each target.

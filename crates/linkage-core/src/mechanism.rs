@@ -441,6 +441,40 @@ pub trait Mechanism: Send + Sync {
         self.summarize_into(specimen, report)
     }
 
+    /// The Monte Carlo replicates of `specimen` (digitization error: its landmarks and the
+    /// length parameters `lengths` perturbed) with everything that does not change between
+    /// replicates resolved once: the parameters, which landmark is which joint, which of the
+    /// summary keys `keys` are wanted. Each replicate then costs only its mechanics
+    /// ([`ReplicateEvaluator::evaluate`]), where [`Mechanism::summarize_keys_into`] would
+    /// re-read the specimen by name. `None` (the default) when the mechanism offers no such
+    /// shortcut, or not for this specimen: the caller then runs `summarize_keys_into` on
+    /// each perturbed specimen.
+    ///
+    /// ```
+    /// # use linkage_core::mechanism::*;
+    /// # use linkage_core::report::Report;
+    /// struct Null;
+    /// impl Mechanism for Null {
+    ///     fn id(&self) -> &str { "null" }
+    ///     fn description(&self) -> &str { "does nothing" }
+    ///     fn landmarks(&self) -> &[LandmarkDef] { &[] }
+    ///     fn parameters(&self) -> &[ParameterDef] { &[] }
+    ///     fn summary_quantities(&self) -> &[Quantity] { &[] }
+    ///     fn step_quantities(&self) -> &[Quantity] { &[] }
+    ///     fn simulate(&self, _: &Specimen) -> Result<Report, MechanismError> { Ok(Report::default()) }
+    /// }
+    /// assert!(Null.prepare_replicates(&Specimen::new("1"), &[], &["kt".into()]).is_none());
+    /// ```
+    fn prepare_replicates<'a>(
+        &'a self,
+        specimen: &'a Specimen,
+        lengths: &[&str],
+        keys: &[Key],
+    ) -> Option<Box<dyn ReplicateEvaluator + 'a>> {
+        let _ = (specimen, lengths, keys);
+        None
+    }
+
     /// The specimen at rest, without its motion: a report whose drawing shows the resting
     /// configuration and whose summary and labels hold what the resting pose alone
     /// determines (link lengths, Grashof type). `jawlink check` shows it when
@@ -479,6 +513,29 @@ pub trait Mechanism: Send + Sync {
     fn landmark_by_name(&self, name: &str) -> Option<&LandmarkDef> {
         self.landmarks().iter().find(|l| l.name == name)
     }
+}
+
+/// One specimen's Monte Carlo replicates, prepared by [`Mechanism::prepare_replicates`]:
+/// each call evaluates one perturbed copy of the specimen.
+///
+/// The contract that keeps it a pure shortcut: [`ReplicateEvaluator::evaluate`] gives, bit
+/// for bit, the values [`Mechanism::summarize_keys_into`] gives the specimen with those
+/// landmark positions and lengths (the wanted keys being `keys`), and the same error when
+/// that fails. Mechanism crates test this on every bundled specimen;
+/// [`conformance_problems`] checks it on the unperturbed specimen.
+pub trait ReplicateEvaluator: Send {
+    /// The summary values of one replicate: the specimen with every landmark at
+    /// `landmarks` (all of the specimen's landmarks, in its order: that of
+    /// [`Specimen::landmarks`]) and the length parameters named at preparation set to
+    /// `lengths` (in that order). Writes the value of each key asked for at preparation into
+    /// `values` (same order and length), NaN where the replicate gives no value; after an
+    /// error `values` is all NaN.
+    fn evaluate(
+        &mut self,
+        landmarks: &[Point],
+        lengths: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), MechanismError>;
 }
 
 /// Whether `unit` is a length: the specimen's length unit `"length"`, or a length unit named
@@ -684,6 +741,33 @@ pub fn conformance_problems(mechanism: &dyn Mechanism, specimen: &Specimen) -> V
         }
         if reused.labels != report.labels {
             problems.push("summarize_keys_into differs from simulate's labels".into());
+        }
+    }
+    // Replicates prepared once, when offered, give the unperturbed specimen's values exactly.
+    let positions: Vec<Point> = specimen.landmarks.values().copied().collect();
+    let all: Vec<Key> = report.summary.iter().map(|(k, _)| k.clone()).collect();
+    let selections = all
+        .iter()
+        .map(|k| vec![k.clone()])
+        .chain([all.clone(), all.iter().step_by(2).cloned().collect()]);
+    for keys in selections {
+        let Some(mut prepared) = mechanism.prepare_replicates(specimen, &[], &keys) else {
+            break;
+        };
+        let mut values = vec![0.0; keys.len()];
+        if let Err(e) = prepared.evaluate(&positions, &[], &mut values) {
+            problems.push(format!(
+                "prepare_replicates fails where simulate does not: {e}"
+            ));
+            continue;
+        }
+        for (k, v) in keys.iter().zip(&values) {
+            let want = report.summary_value(k).unwrap_or(f64::NAN);
+            if v.to_bits() != want.to_bits() {
+                problems.push(format!(
+                    "prepare_replicates `{k}` gives {v}, simulate {want}"
+                ));
+            }
         }
     }
     problems

@@ -2,7 +2,7 @@
 //! (caliper data, published tables) when no coordinates were digitized.
 
 use linkage_core::fourbar::{AssemblyMode, FourBar, LinkLengths};
-use linkage_core::geometry::wrap_angle;
+use linkage_core::geometry::{Point, wrap_angle};
 use linkage_core::mechanism::{Key, ParamValue, ParameterDef, Specimen, SpecimenError};
 
 use crate::error::{OralHyoidError, bad_parameter};
@@ -103,15 +103,23 @@ pub fn four_bar(
     joints: &[Key; 4],
     specimen: &Specimen,
 ) -> Result<(FourBar, Geometry), OralHyoidError> {
-    if has_lengths(specimen) {
+    four_bar_from(specimen, has_lengths(specimen), |i| {
+        specimen.landmark(&joints[i])
+    })
+}
+
+/// [`four_bar`] with the choice of link lengths made ([`has_lengths`] of `specimen`) and
+/// the joints read by `joint` (0 to 3, loop order): by name, or at a Monte Carlo
+/// replicate's positions.
+pub(crate) fn four_bar_from(
+    specimen: &Specimen,
+    lengths: bool,
+    joint: impl Fn(usize) -> Result<Point, SpecimenError>,
+) -> Result<(FourBar, Geometry), OralHyoidError> {
+    if lengths {
         return from_lengths(specimen).map(|fb| (fb, Geometry::Lengths));
     }
-    let p = [
-        specimen.landmark(&joints[0])?,
-        specimen.landmark(&joints[1])?,
-        specimen.landmark(&joints[2])?,
-        specimen.landmark(&joints[3])?,
-    ];
+    let p = [joint(0)?, joint(1)?, joint(2)?, joint(3)?];
     FourBar::from_joints(p[0], p[1], p[2], p[3])
         .map(|fb| (fb, Geometry::Landmarks))
         .map_err(|e| OralHyoidError::linkage("building the four-bar from its joints", e))

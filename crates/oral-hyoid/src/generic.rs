@@ -6,8 +6,8 @@ use std::sync::LazyLock;
 
 use linkage_core::fourbar::Link;
 use linkage_core::mechanism::{
-    LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterDef, Quantity, Specimen,
-    SpecimenError,
+    Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterDef, Quantity,
+    ReplicateEvaluator, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 
@@ -100,6 +100,7 @@ static MODEL: LazyLock<FourBarModel> = LazyLock::new(|| {
         points: Vec::new(),
         kt_magnitude: false,
         frame: None,
+        outputs: Vec::new(),
     }
     .with_quantities()
 });
@@ -158,6 +159,16 @@ impl Mechanism for GenericFourBar {
         MODEL
             .summarize_keys_into(specimen, wanted, report)
             .map_err(Into::into)
+    }
+
+    fn prepare_replicates<'a>(
+        &'a self,
+        specimen: &'a Specimen,
+        lengths: &[&str],
+        keys: &[Key],
+    ) -> Option<Box<dyn ReplicateEvaluator + 'a>> {
+        let prepared = MODEL.prepare_replicates(Cow::Borrowed(specimen), lengths, keys)?;
+        Some(Box::new(prepared))
     }
 
     fn declare(

@@ -42,8 +42,8 @@ use std::sync::OnceLock;
 
 pub use linkage_core::fourbar::Link;
 use linkage_core::mechanism::{
-    LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef, Quantity,
-    QuantityAlias, Specimen, SpecimenError,
+    Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef, Quantity,
+    QuantityAlias, ReplicateEvaluator, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 
@@ -448,6 +448,14 @@ impl Mechanism for Preset {
         report: &mut Report,
     ) -> Result<(), MechanismError> {
         self.engine().summarize_keys_into(specimen, wanted, report)
+    }
+    fn prepare_replicates<'a>(
+        &'a self,
+        specimen: &'a Specimen,
+        lengths: &[&str],
+        keys: &[Key],
+    ) -> Option<Box<dyn ReplicateEvaluator + 'a>> {
+        self.engine().prepare_replicates(specimen, lengths, keys)
     }
 }
 

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use linkage_core::fourbar::Link;
 use linkage_core::mechanism::{
     Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef,
-    Quantity, QuantityAlias, Specimen, SpecimenError,
+    Quantity, QuantityAlias, ReplicateEvaluator, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 
@@ -488,6 +488,7 @@ impl UserFourBar {
             points,
             kt_magnitude,
             frame: None,
+            outputs: Vec::new(),
         }
         .with_quantities();
         let name = d.text("name")?.unwrap_or("user-declared four-bar");
@@ -769,5 +770,17 @@ impl Mechanism for UserFourBar {
         self.model
             .summarize_keys_into(&specimen, wanted, report)
             .map_err(Into::into)
+    }
+
+    fn prepare_replicates<'a>(
+        &'a self,
+        specimen: &'a Specimen,
+        lengths: &[&str],
+        keys: &[Key],
+    ) -> Option<Box<dyn ReplicateEvaluator + 'a>> {
+        // A specimen the aliases or driver reject fails every replicate the general way.
+        let specimen = self.canonical(specimen).ok()?;
+        let prepared = self.model.prepare_replicates(specimen, lengths, keys)?;
+        Some(Box::new(prepared))
     }
 }

@@ -12,12 +12,15 @@ use linkage_core::report::Report;
 use crate::construct;
 use crate::error::OralHyoidError;
 
+mod layout;
 mod outputs;
 mod quantities;
 pub(crate) mod reactions;
+mod replicates;
 mod run;
 
 pub(crate) use outputs::RunView;
+pub use replicates::PreparedReplicates;
 pub(crate) use run::steps_of;
 
 /// Which sense of input rotation opens the mouth, so that a positive `input_rotation_deg`
@@ -191,6 +194,9 @@ pub struct FourBarModel {
     pub kt_magnitude: bool,
     /// The frame of one reported link's rotation, when a parameter chooses it (the hyoid).
     pub frame: Option<FrameChoice>,
+    /// The summary values in report order, each with its quantity's index in `summary`
+    /// (made with them by [`FourBarModel::with_quantities`]).
+    pub(crate) outputs: Vec<(layout::Output, usize)>,
 }
 
 /// Parameter key of the input rotation.
@@ -297,12 +303,16 @@ impl FourBarModel {
             fix(&mut p.name);
             fix(&mut p.displacement);
         }
+        // Reports take their summary keys from the quantities.
+        for q in &mut self.summary {
+            fix(&mut q.key);
+        }
     }
 
     /// Runs the model on one specimen.
     pub fn simulate(&self, specimen: &Specimen) -> Result<Report, OralHyoidError> {
-        let steps = run::steps_of(specimen)?;
-        let run = self.run(specimen, steps, true)?;
+        let settings = self.settings(specimen)?;
+        let run = self.run(&settings, &run::Input::named(specimen), true)?;
         Ok(self.report(&run))
     }
 
@@ -319,11 +329,7 @@ impl FourBarModel {
         specimen: &Specimen,
         report: &mut Report,
     ) -> Result<(), OralHyoidError> {
-        let steps = run::steps_of(specimen)?;
-        let run = self.run(specimen, steps, false)?;
-        report.clear();
-        self.summary_into(&run, report, &|_| true);
-        Ok(())
+        self.summarize_keys_into(specimen, &|_| true, report)
     }
 
     /// [`FourBarModel::summarize_into`] of the summary keys for which `wanted` is true (and
@@ -335,8 +341,8 @@ impl FourBarModel {
         wanted: &dyn Fn(&str) -> bool,
         report: &mut Report,
     ) -> Result<(), OralHyoidError> {
-        let steps = run::steps_of(specimen)?;
-        let run = self.run(specimen, steps, false)?;
+        let settings = self.settings(specimen)?;
+        let run = self.run(&settings, &run::Input::named(specimen), false)?;
         report.clear();
         self.summary_into(&run, report, wanted);
         Ok(())

@@ -7,7 +7,7 @@ use linkage_core::fourbar::{AngularVelocities, FourBar, Link, PointId};
 use linkage_core::mechanism::Key;
 use linkage_core::report::Report;
 
-use super::quantities;
+use super::layout::Output;
 use super::reactions::{self, JointReactions};
 use super::run::Run;
 use super::{FourBarModel, ROTATION_KEY, TRANSMISSION};
@@ -93,7 +93,15 @@ impl FourBarModel {
             }
             report.push_step(row.iter().copied());
         }
-        self.summary_with(run, &mut report, Some((first_w, last_w)), &|_| true);
+        self.summary_with(
+            run,
+            &mut ReportSink {
+                report: &mut report,
+                wanted: &|_| true,
+            },
+            Some((first_w, last_w)),
+        );
+        self.push_labels(run, &mut report);
         report.drawing = Some(draw::drawing(
             self,
             run_view(run),
@@ -111,32 +119,51 @@ impl FourBarModel {
         report: &mut Report,
         wanted: &dyn Fn(&str) -> bool,
     ) {
-        self.summary_with(run, report, None, wanted);
+        self.summary_with(run, &mut ReportSink { report, wanted }, None);
+        self.push_labels(run, report);
     }
 
-    /// Adds the wanted summary keys and every label of a run to `report`, from the angular
-    /// velocities at the first and last poses when already solved (`w`), else solving them
-    /// only when a wanted key needs them.
-    fn summary_with(
+    /// Gives `sink` the summary values it wants of a run, in [`FourBarModel::outputs`]
+    /// order, from the angular velocities at the first and last poses when already solved
+    /// (`w`), else solving them only when a wanted value needs them.
+    pub(super) fn summary_with(
         &self,
         run: &Run,
-        report: &mut Report,
+        sink: &mut impl SummarySink,
         w: Option<(Option<AngularVelocities>, Option<AngularVelocities>)>,
-        wanted: &dyn Fn(&str) -> bool,
     ) {
         let Run {
             fb, motion, sense, ..
         } = run;
         let sense = *sense;
         let n = motion.poses.len();
-        let start_difference = sweep::coupler_output_difference(&motion.poses[0]);
+        let first = &motion.poses[0];
+        let last = &motion.poses[n - 1];
+        // Joint reactions only when the run computes them.
+        let active = |o: Output| run.reactions != JointReactions::None || !o.is_reaction();
+        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
+        let (first_w, last_w) = match w {
+            Some(w) => w,
+            None if self
+                .outputs
+                .iter()
+                .enumerate()
+                .any(|(at, &(o, q))| o.needs_velocities() && active(o) && sink.wants(at, &self.summary[q].key)) =>
+            {
+                let w = |pose| fb.angular_velocities(pose).ok();
+                (w(first), w(last))
+            }
+            None => (None, None),
+        };
         let total = |l: Link| {
             sense * (motion.total_rotation(l) - motion.total_rotation(reference_of(run.frame, l)))
         };
-        let input = run
-            .requested_deg
-            .map_or_else(|| total(Link::Input), f64::to_radians);
+        let input = || {
+            run.requested_deg
+                .map_or_else(|| total(Link::Input), f64::to_radians)
+        };
         let kt = |l: Link| {
+            let input = input();
             self.kt_value(if input.abs() > 1e-12 {
                 total(l) / input
             } else {
@@ -146,108 +173,110 @@ impl FourBarModel {
         let kt_at = |w: Option<AngularVelocities>, l: Link| {
             self.kt_value(kt_of(w, l, reference_of(run.frame, l)))
         };
-        let first = &motion.poses[0];
-        let last = &motion.poses[n - 1];
-        // The reaction keys (run-time strings) only when the run computes reactions.
-        let reaction_keys: Vec<[String; 2]> = if run.reactions == JointReactions::None {
-            Vec::new()
-        } else {
-            let mut keys = Vec::with_capacity(2 * self.joints.len() + 2);
-            for when in ["initial", "end"] {
-                for j in &self.joints {
-                    keys.push([
-                        format!("joint_force_{j}_{when}"),
-                        format!("joint_force_{j}_direction_{when}_deg"),
-                    ]);
+        let transmission = |i: usize| {
+            let start_difference = sweep::coupler_output_difference(first);
+            sweep::transmission_angle(start_difference, &motion.rotations[i]).to_degrees()
+        };
+        let headline = || self.reported[0].link;
+        // The reactions at each end, solved at the first value that needs them.
+        let mut reactions: [Option<reactions::Reactions>; 2] = [None, None];
+        for (at, &(o, q)) in self.outputs.iter().enumerate() {
+            if !active(o) || !sink.wants(at, &self.summary[q].key) {
+                continue;
+            }
+            let mut reaction = |end: bool| {
+                *reactions[usize::from(end)].get_or_insert_with(|| {
+                    let (pose, w) = if end { (last, last_w) } else { (first, first_w) };
+                    reactions::at(fb, pose, w, sense)
+                })
+            };
+            let value = match o {
+                Output::HeadlineKt => kt(headline()),
+                Output::HeadlineKtStart => kt_at(first_w, headline()),
+                Output::HeadlineKtEnd => kt_at(last_w, headline()),
+                Output::InputRotation => run.requested_deg.unwrap_or(input().to_degrees()),
+                Output::Rotation(i) => total(self.reported[i].link).to_degrees(),
+                Output::Kt(i) => kt(self.reported[i].link),
+                Output::KtStart(i) => kt_at(first_w, self.reported[i].link),
+                Output::KtEnd(i) => kt_at(last_w, self.reported[i].link),
+                Output::TransmissionInitial => transmission(0),
+                Output::TransmissionEnd => transmission(n - 1),
+                Output::JointForce { end, joint } => reaction(end).magnitude[joint],
+                Output::JointForceDirection { end, joint } => reaction(end).direction_deg[joint],
+                Output::InputForce { end } => reaction(end).input_force,
+                Output::Displacement(i) => {
+                    let id = run.tracked[i];
+                    (fb.position(last, id) - fb.position(first, id)).norm()
                 }
-                keys.push([format!("input_force_{when}"), String::new()]);
-            }
-            keys
-        };
-        let reactions_wanted = reaction_keys.iter().flatten().any(|k| wanted(k));
-        let headline = self.headline_alias.then(|| self.reported[0].link);
-        let headline_instantaneous = headline.is_some()
-            && (wanted("kt_instantaneous_start") || wanted("kt_instantaneous_end"));
-        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
-        let (first_w, last_w) = match w {
-            Some(w) => w,
-            None if reactions_wanted
-                || headline_instantaneous
-                || self
-                    .reported
-                    .iter()
-                    .any(|r| wanted(&r.kt_start) || wanted(&r.kt_end)) =>
-            {
-                let w = |pose| fb.angular_velocities(pose).ok();
-                (w(first), w(last))
-            }
-            None => (None, None),
-        };
-        let mut push = |key: Key, value: &dyn Fn() -> f64| {
-            if wanted(&key) {
-                report.push_summary(key, value());
-            }
-        };
-        if let Some(h) = headline {
-            push(Cow::Borrowed("kt"), &|| kt(h));
-            push(Cow::Borrowed("kt_instantaneous_start"), &|| {
-                kt_at(first_w, h)
-            });
-            push(Cow::Borrowed("kt_instantaneous_end"), &|| kt_at(last_w, h));
-        }
-        push(Cow::Borrowed(ROTATION_KEY), &|| {
-            run.requested_deg.unwrap_or(input.to_degrees())
-        });
-        for r in &self.reported {
-            push(r.rotation.clone(), &|| total(r.link).to_degrees());
-            push(r.kt.clone(), &|| kt(r.link));
-            push(r.kt_start.clone(), &|| kt_at(first_w, r.link));
-            push(r.kt_end.clone(), &|| kt_at(last_w, r.link));
-        }
-        push(Cow::Borrowed("transmission_angle_initial_deg"), &|| {
-            sweep::transmission_angle(start_difference, &motion.rotations[0]).to_degrees()
-        });
-        push(Cow::Borrowed("transmission_angle_end_deg"), &|| {
-            sweep::transmission_angle(start_difference, &motion.rotations[n - 1]).to_degrees()
-        });
-        if reactions_wanted {
-            let mut keys = reaction_keys.into_iter();
-            for (pose, w) in [(first, first_w), (last, last_w)] {
-                let r = reactions::at(fb, pose, w, sense);
-                for (m, d) in r.magnitude.iter().zip(&r.direction_deg) {
-                    let [mk, dk] = keys.next().unwrap_or_default();
-                    push(Cow::Owned(mk), &|| *m);
-                    push(Cow::Owned(dk), &|| *d);
+                Output::LinkLength(i) => {
+                    let l = fb.lengths();
+                    [l.input, l.coupler, l.output, l.ground][i]
                 }
-                let [fk, _] = keys.next().unwrap_or_default();
-                push(Cow::Owned(fk), &|| r.input_force);
-            }
+                Output::Diagonal => (first.joints[1] - first.joints[3]).norm(),
+            };
+            sink.put(at, &self.summary[q].key, value);
         }
-        for (p, id) in self.points.iter().zip(&run.tracked) {
-            push(p.displacement.clone(), &|| {
-                (fb.position(last, *id) - fb.position(first, *id)).norm()
-            });
-        }
-        let lengths = fb.lengths();
-        let at_rest = [
-            lengths.input,
-            lengths.coupler,
-            lengths.output,
-            lengths.ground,
-        ];
-        for (q, length) in quantities::link_length_keys(&self.summary)
-            .unwrap_or_default()
-            .iter()
-            .zip(at_rest)
-        {
-            push(q.key.clone(), &|| length);
-        }
-        push(Cow::Borrowed(quantities::DIAGONAL_KEY), &|| {
-            (first.joints[1] - first.joints[3]).norm()
-        });
-        report.push_label("grashof_type", lengths.grashof_type().label());
+    }
+
+    /// Adds a run's labels to `report`: the Grashof type, and the frame chosen.
+    fn push_labels(&self, run: &Run, report: &mut Report) {
+        report.push_label("grashof_type", run.fb.lengths().grashof_type().label());
         if let (Some(f), Some((_, _, i))) = (&self.frame, run.frame) {
             report.push_label(f.parameter.clone(), f.options[i].0.clone());
+        }
+    }
+}
+
+/// Where a run's summary values go: a report, or a replicate's row of values.
+pub(super) trait SummarySink {
+    /// Whether it wants the value at position `at` of [`FourBarModel::outputs`], of key
+    /// `key`.
+    fn wants(&self, at: usize, key: &Key) -> bool;
+    /// Takes that value (non-finite: absent).
+    fn put(&mut self, at: usize, key: &Key, value: f64);
+}
+
+/// A report's summary, of the keys `wanted` is true for.
+pub(super) struct ReportSink<'a> {
+    /// The report.
+    pub report: &'a mut Report,
+    /// Which keys.
+    pub wanted: &'a dyn Fn(&str) -> bool,
+}
+
+impl SummarySink for ReportSink<'_> {
+    #[inline]
+    fn wants(&self, _: usize, key: &Key) -> bool {
+        (self.wanted)(key)
+    }
+
+    #[inline]
+    fn put(&mut self, _: usize, key: &Key, value: f64) {
+        self.report.push_summary(key.clone(), value);
+    }
+}
+
+/// A row of values, one per key a caller asked for: `slots[at]` is where the value at
+/// position `at` of [`FourBarModel::outputs`] goes, if wanted. The row is NaN where no
+/// value came.
+pub(super) struct RowSink<'a> {
+    /// Where each output goes.
+    pub slots: &'a [Option<usize>],
+    /// The row.
+    pub row: &'a mut [f64],
+}
+
+impl SummarySink for RowSink<'_> {
+    #[inline]
+    fn wants(&self, at: usize, _: &Key) -> bool {
+        self.slots.get(at).is_some_and(Option::is_some)
+    }
+
+    #[inline]
+    fn put(&mut self, at: usize, _: &Key, value: f64) {
+        // As a report stores it: a non-finite value is absent.
+        if let (Some(Some(i)), true) = (self.slots.get(at), value.is_finite()) {
+            self.row[*i] = value;
         }
     }
 }

@@ -246,6 +246,7 @@ impl FourBarModel {
                 ),
             ));
         }
+        self.outputs = super::layout::layout(&self, &summary);
         self.summary = summary;
         self.steps = steps;
         self
@@ -254,17 +255,19 @@ impl FourBarModel {
 
 /// Summary key of a link's length at rest: `opercle` → `opercle_length` (the anatomical
 /// name of a parameter table's column for it). Made once per model and borrowed by every
-/// report ([`link_length_keys`]): a model lives for the run (presets for the process), and an
+/// report ([`link_lengths_at`]): a model lives for the run (presets for the process), and an
 /// owned key would be one allocation per key per specimen.
 fn link_length_key(link: &str) -> Key {
     Cow::Borrowed(Box::leak(format!("{link}_length").into_boxed_str()))
 }
 
-/// The link-length keys of `summary` (a model's quantities), input, coupler, output, fixed:
-/// the four before [`DIAGONAL_KEY`].
-pub(crate) fn link_length_keys(summary: &[Quantity]) -> Option<&[Quantity]> {
-    let at = summary.iter().position(|q| q.key == DIAGONAL_KEY)?;
-    summary.get(at.checked_sub(4)?..at)
+/// Where the link-length keys start in `summary` (a model's quantities): the four before
+/// [`DIAGONAL_KEY`], input, coupler, output, fixed.
+pub(crate) fn link_lengths_at(summary: &[Quantity]) -> Option<usize> {
+    summary
+        .iter()
+        .position(|q| q.key == DIAGONAL_KEY)?
+        .checked_sub(4)
 }
 
 /// Summary key of the diagonal at rest, as the parameter of the same name.

@@ -7,7 +7,11 @@ use linkage_core::geometry::cross;
 use linkage_core::mechanism::Specimen;
 use linkage_core::motion::Motion;
 
-use super::{FourBarModel, Opening, ROTATION_KEY, STEPS_KEY, Shortening};
+use linkage_core::geometry::Point;
+use linkage_core::mechanism::SpecimenError;
+
+use super::reactions::JointReactions;
+use super::{FourBarModel, Opening, ROTATION_KEY, STEPS_KEY, Shortening, ShorteningDriver};
 
 use crate::construct::{self, Geometry};
 use crate::error::{OralHyoidError, bad_parameter};
@@ -46,7 +50,90 @@ pub(super) struct Run {
     pub reactions: super::reactions::JointReactions,
 }
 
+/// What a specimen's parameters ask of a run, read once: the Monte Carlo replicates of a
+/// specimen share them. The input rotation and the shortening are kept as read, error
+/// included, because a run reports them only after the four-bar is built (a specimen whose
+/// joints fail and whose rotation is bad reports the joints).
+pub(super) struct Settings<'m> {
+    /// Number of steps of the motion.
+    pub steps: usize,
+    /// The chosen frame of [`FourBarModel::frame`]: the measured link, its reference link
+    /// and the option's index.
+    pub frame: Option<(Link, Link, usize)>,
+    /// Which outputs carry joint reactions.
+    pub reactions: JointReactions,
+    /// The input rotation (deg, opening positive), checked.
+    rotation_deg: Result<f64, OralHyoidError>,
+    /// The shortening driver and its fraction, when the motion shortens it.
+    shortening: Result<Option<(&'m ShorteningDriver, f64)>, OralHyoidError>,
+}
+
 impl FourBarModel {
+    /// The settings of `specimen`: its steps, frame and joint reactions (their errors
+    /// first, in that order), its input rotation and shortening.
+    pub(super) fn settings(&self, specimen: &Specimen) -> Result<Settings<'_>, OralHyoidError> {
+        let steps = steps_of(specimen)?;
+        let frame = self.frame_of(specimen)?;
+        let reactions = JointReactions::of(specimen)?;
+        let rotation_deg = specimen
+            .number_or(ROTATION_KEY, self.default_rotation_deg)
+            .map_err(OralHyoidError::from)
+            .and_then(|deg| {
+                if !deg.is_finite() || deg.abs() >= 360.0 {
+                    Err(bad_parameter(
+                        ROTATION_KEY,
+                        format!("the input rotation must be less than a full turn (±360°), found {deg}°"),
+                    )
+                    .into())
+                } else {
+                    Ok(deg)
+                }
+            });
+        // A zero shortening of the output link itself is a plain rotation (a muscle
+        // driver still tracks its length, so it keeps its own path).
+        let shortening = match &self.shortening {
+            Some(driver) => specimen
+                .number_or(&driver.parameter, driver.default)
+                .map_err(OralHyoidError::from)
+                .and_then(|fraction| {
+                    if fraction.is_nan() || fraction >= 1.0 {
+                        Err(bad_parameter(
+                            &driver.parameter,
+                            format!("a shortening fraction must be below 1, found {fraction}"),
+                        )
+                        .into())
+                    } else {
+                        Ok((fraction != 0.0 || driver.kind != Shortening::OutputLink)
+                            .then_some((driver, fraction)))
+                    }
+                }),
+            None => Ok(None),
+        };
+        Ok(Settings {
+            steps,
+            frame,
+            reactions,
+            rotation_deg,
+            shortening,
+        })
+    }
+
+    /// The landmarks a run reads, in the order of [`Input::landmark`]'s `read`: the four
+    /// joints, the tracked points, then a muscle driver's origin and insertion.
+    pub(super) fn reads(&self) -> impl Iterator<Item = &str> {
+        let muscle = match self.shortening.as_ref().map(|s| &s.kind) {
+            Some(Shortening::Muscle {
+                origin, insertion, ..
+            }) => [Some(origin.as_ref()), Some(insertion.as_ref())],
+            _ => [None, None],
+        };
+        self.joints
+            .iter()
+            .map(|j| j.as_ref())
+            .chain(self.points.iter().map(|p| p.name.as_ref()))
+            .chain(muscle.into_iter().flatten())
+    }
+
     /// The frame a specimen asks for (its parameter, else the default).
     fn frame_of(&self, specimen: &Specimen) -> Result<Option<(Link, Link, usize)>, OralHyoidError> {
         let Some(f) = &self.frame else {
@@ -70,27 +157,27 @@ impl FourBarModel {
         }
     }
 
-    /// The motion of `specimen` in `steps` steps; `full: false` keeps only its first and
-    /// last poses where the driver allows (a rotation: [`FourBar::sweep_ends`]).
+    /// The motion of the specimen `input` reads, with its `settings`; `full: false` keeps
+    /// only its first and last poses where the driver allows (a rotation:
+    /// [`FourBar::sweep_ends`]).
     pub(super) fn run(
         &self,
-        specimen: &Specimen,
-        steps: usize,
+        settings: &Settings<'_>,
+        input: &Input<'_>,
         full: bool,
     ) -> Result<Run, OralHyoidError> {
-        let frame = self.frame_of(specimen)?;
-        let reactions = super::reactions::JointReactions::of(specimen)?;
-        let (mut fb, geometry) = construct::four_bar(&self.joints, specimen)?;
+        let Settings {
+            steps,
+            frame,
+            reactions,
+            ..
+        } = *settings;
+        let (mut fb, geometry) = construct::four_bar_from(input.specimen, input.lengths, |i| {
+            input.landmark(i, &self.joints[i])
+        })?;
         let start = fb.start_pose();
         let sense = self.opening_sense(&fb, &start)?;
-        let rotation_deg = specimen.number_or(ROTATION_KEY, self.default_rotation_deg)?;
-        if !rotation_deg.is_finite() || rotation_deg.abs() >= 360.0 {
-            return Err(bad_parameter(
-                ROTATION_KEY,
-                format!("the input rotation must be less than a full turn (±360°), found {rotation_deg}°"),
-            )
-            .into());
-        }
+        let rotation_deg = settings.rotation_deg.clone()?;
         let rotation = rotation_deg.to_radians();
         let needs_landmarks = |what: &str| -> Result<(), OralHyoidError> {
             if geometry == Geometry::Lengths {
@@ -106,29 +193,12 @@ impl FourBarModel {
             }
         };
         let mut tracked = Vec::with_capacity(self.points.len());
-        for p in &self.points {
+        for (i, p) in self.points.iter().enumerate() {
             needs_landmarks(&format!("tracked point `{}`", p.name))?;
-            let at = specimen.landmark(&p.name)?;
+            let at = input.landmark(4 + i, &p.name)?;
             tracked.push(fb.attach(p.name.clone().into_owned(), p.link, at));
         }
-        // A zero shortening of the output link itself is a plain rotation (a muscle
-        // driver still tracks its length, so it keeps its own path).
-        let shortening = match &self.shortening {
-            Some(driver) => {
-                let fraction = specimen.number_or(&driver.parameter, driver.default)?;
-                if fraction.is_nan() || fraction >= 1.0 {
-                    return Err(bad_parameter(
-                        &driver.parameter,
-                        format!("a shortening fraction must be below 1, found {fraction}"),
-                    )
-                    .into());
-                }
-                (fraction != 0.0 || driver.kind != Shortening::OutputLink)
-                    .then_some((driver, fraction))
-            }
-            None => None,
-        };
-        let Some((driver, fraction)) = shortening else {
+        let Some((driver, fraction)) = settings.shortening.clone()? else {
             let motion = if full {
                 fb.sweep(sense * rotation, steps)
             } else {
@@ -165,8 +235,9 @@ impl FourBarModel {
                 insertion_link,
             } => {
                 needs_landmarks(&format!("the muscle driver `{}`", driver.label))?;
-                let origin = specimen.landmark(origin)?;
-                let at = specimen.landmark(insertion)?;
+                let muscle_at = 4 + self.points.len();
+                let origin = input.landmark(muscle_at, origin)?;
+                let at = input.landmark(muscle_at + 1, insertion)?;
                 let id = fb.attach(insertion.clone().into_owned(), *insertion_link, at);
                 let muscle = LengthDriver {
                     origin,
@@ -284,6 +355,45 @@ impl FourBarModel {
             .into());
         }
         Ok(side.signum())
+    }
+}
+
+/// Where a run reads its specimen: the parameters (of a four-bar given by lengths) and the
+/// landmarks, by name, or at positions already placed (a Monte Carlo replicate's).
+pub(super) struct Input<'a> {
+    /// The specimen's parameters, and its landmarks unless `placed`.
+    pub specimen: &'a Specimen,
+    /// Whether the four-bar is built from link lengths ([`construct::has_lengths`]).
+    pub lengths: bool,
+    /// The landmark positions, in the specimen's order, and the position of each landmark
+    /// the run reads ([`FourBarModel::reads`]; `None`: the specimen lacks it).
+    pub placed: Option<(&'a [Point], &'a [Option<usize>])>,
+}
+
+impl<'a> Input<'a> {
+    /// The specimen as it is: landmarks by name.
+    pub fn named(specimen: &'a Specimen) -> Self {
+        Self {
+            specimen,
+            lengths: construct::has_lengths(specimen),
+            placed: None,
+        }
+    }
+
+    /// The landmark `name`, the run's `read`-th.
+    #[inline]
+    pub fn landmark(&self, read: usize, name: &str) -> Result<Point, SpecimenError> {
+        match self.placed {
+            None => self.specimen.landmark(name),
+            Some((positions, slots)) => slots
+                .get(read)
+                .copied()
+                .flatten()
+                .and_then(|i| positions.get(i).copied())
+                .ok_or_else(|| SpecimenError::MissingLandmark {
+                    landmark: name.to_owned(),
+                }),
+        }
     }
 }
 
