@@ -1095,6 +1095,107 @@ mod tests {
         );
     }
 
+    /// A mechanism as it is, but without prepared replicates: every replicate through
+    /// `summarize_keys_into`.
+    struct Unprepared<'a>(&'a dyn Mechanism);
+
+    impl Mechanism for Unprepared<'_> {
+        fn id(&self) -> &str {
+            self.0.id()
+        }
+        fn description(&self) -> &str {
+            self.0.description()
+        }
+        fn landmarks(&self) -> &[linkage_core::mechanism::LandmarkDef] {
+            self.0.landmarks()
+        }
+        fn parameters(&self) -> &[ParameterDef] {
+            self.0.parameters()
+        }
+        fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            self.0.summary_quantities()
+        }
+        fn step_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            self.0.step_quantities()
+        }
+        fn simulate(&self, s: &Specimen) -> Result<Report, MechanismError> {
+            self.0.simulate(s)
+        }
+        fn summarize_keys_into(
+            &self,
+            s: &Specimen,
+            wanted: &dyn Fn(&str) -> bool,
+            report: &mut Report,
+        ) -> Result<(), MechanismError> {
+            self.0.summarize_keys_into(s, wanted, report)
+        }
+    }
+
+    fn bits(r: &Replicates) -> Vec<Vec<u64>> {
+        r.values
+            .iter()
+            .map(|v| v.iter().map(|x| x.to_bits()).collect())
+            .collect()
+    }
+
+    /// The replicates a mechanism prepares are those of the general path: the same values
+    /// bit for bit and the same failures, for every preset on its fixture joints, link
+    /// lengths near a limit position (many failures) and a key subset.
+    #[test]
+    fn prepared_replicates_are_the_general_replicates() {
+        use jawlink_fixtures::oral_hyoid as fx;
+        let named = |m: &dyn Mechanism, joints: [[f64; 2]; 4]| {
+            let mut s = Specimen::new("1");
+            for (l, [x, y]) in m.landmarks().iter().zip(joints) {
+                s.landmarks.insert(l.name.to_string(), Point::new(x, y));
+            }
+            s
+        };
+        let mut cases: Vec<(&dyn Mechanism, Specimen)> = vec![
+            (&oral_hyoid::ORAL_JAW, named(&oral_hyoid::ORAL_JAW, fx::SCIAENOPS_ORAL_JOINTS)),
+            (&oral_hyoid::OPERCULAR, named(&oral_hyoid::OPERCULAR, fx::SCIAENOPS_OPERCULAR_JOINTS)),
+            (&oral_hyoid::HYOID, named(&oral_hyoid::HYOID, fx::SCIAENOPS_HYOID_JOINTS)),
+            (&GenericFourBar, crank_rocker()),
+        ];
+        let ([g, i, c, o], angle) = jawlink_fixtures::four_bars::NEAR_TOGGLE;
+        let mut lengths = Specimen::new("near-toggle");
+        for (k, v) in [
+            ("ground_length", g),
+            ("input_length", i),
+            ("coupler_length", c),
+            ("output_length", o),
+            ("input_angle_deg", angle.to_degrees()),
+            ("input_rotation_deg", 4.0),
+        ] {
+            lengths.parameters.insert(k, ParamValue::Number(v));
+        }
+        cases.push((&GenericFourBar, lengths));
+        let mc = MonteCarlo {
+            replicates: 300,
+            seed: 22,
+        };
+        let mut failed = 0;
+        for (m, s) in &cases {
+            assert!(m.prepare_replicates(s, &[], &["kt".into()]).is_some(), "{}", m.id());
+            let full = m.simulate(s).unwrap();
+            let headline = Report {
+                summary: full.summary[..1].to_vec(),
+                ..Report::default()
+            };
+            for (estimate, sd) in [(&full, 0.05), (&headline, 0.3)] {
+                let model = ErrorModel::isotropic(sd).unwrap();
+                let fast = simulate_replicates(*m, s, estimate, &model, mc, 7).unwrap();
+                let general =
+                    simulate_replicates(&Unprepared(*m), s, estimate, &model, mc, 7).unwrap();
+                assert_eq!(fast.keys, general.keys, "{}", m.id());
+                assert_eq!(bits(&fast), bits(&general), "{} sd {sd}", m.id());
+                assert_eq!(fast.failures, general.failures, "{} sd {sd}", m.id());
+                failed += fast.n_failed();
+            }
+        }
+        assert!(failed > 0, "some replicates fail");
+    }
+
     #[test]
     fn per_landmark_table_needs_every_landmark() {
         let s = crank_rocker();

@@ -1467,3 +1467,153 @@ fn a_driver_lists_only_the_parameters_it_uses() {
         "{e}"
     );
 }
+
+// ---------------------------------------------------------------- prepared replicates
+
+/// The values of `keys` in a report (NaN where absent), as Monte Carlo reads them.
+fn values_of(r: &Report, keys: &[linkage_core::mechanism::Key]) -> Vec<u64> {
+    keys.iter()
+        .map(|k| r.summary_value(k).unwrap_or(f64::NAN).to_bits())
+        .collect()
+}
+
+/// The length parameters Monte Carlo perturbs: those of a length unit the specimen gives as
+/// a non-zero number.
+fn perturbed_lengths<'a>(m: &'a dyn Mechanism, s: &Specimen) -> Vec<&'a str> {
+    m.parameters()
+        .iter()
+        .filter(|d| linkage_core::mechanism::is_length_unit(&d.unit))
+        .filter(|d| matches!(s.parameters.get(&d.key), Some(ParamValue::Number(x)) if *x != 0.0))
+        .map(|d| d.key.as_ref())
+        .collect()
+}
+
+/// Checks that the prepared replicates of `base` give, for every draw of perturbed
+/// landmarks and lengths, exactly what `summarize_keys_into` gives the perturbed specimen
+/// (values bit for bit, or the same error); returns how many draws failed.
+fn prepared_equals_general(
+    m: &dyn Mechanism,
+    base: &Specimen,
+    keys: &[linkage_core::mechanism::Key],
+    spread: f64,
+    draws: usize,
+    what: &str,
+) -> usize {
+    let lengths = perturbed_lengths(m, base);
+    let Some(mut prepared) = m.prepare_replicates(base, &lengths, keys) else {
+        // Only a specimen whose parameters fail has none: every draw fails the general way.
+        let mut r = Report::default();
+        assert!(
+            m.summarize_keys_into(base, &|_| true, &mut r).is_err(),
+            "{what}: no prepared replicates for a specimen that simulates"
+        );
+        return draws;
+    };
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64 ^ (keys.len() as u64);
+    let mut jitter = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        spread * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+    };
+    let mut failed = 0;
+    let mut report = Report::default();
+    for draw in 0..draws {
+        let mut work = base.clone();
+        for p in work.landmarks.values_mut() {
+            *p = Point::new(p.x + jitter(), p.y + jitter());
+        }
+        let mut given = Vec::new();
+        for k in &lengths {
+            if let Some(ParamValue::Number(v)) = work.parameters.get_mut(k) {
+                *v += jitter();
+                given.push(*v);
+            }
+        }
+        let positions: Vec<Point> = work.landmarks.values().copied().collect();
+        let mut row = vec![0.0; keys.len()];
+        let fast = prepared.evaluate(&positions, &given, &mut row);
+        let general = m.summarize_keys_into(&work, &|k| keys.iter().any(|q| q == k), &mut report);
+        match (fast, general) {
+            (Ok(()), Ok(())) => assert_eq!(
+                row.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                values_of(&report, keys),
+                "{what}: draw {draw}"
+            ),
+            (Err(a), Err(b)) => {
+                assert_eq!(a, b, "{what}: draw {draw}");
+                assert!(row.iter().all(|v| v.is_nan()), "{what}: draw {draw}");
+                failed += 1;
+            }
+            (a, b) => panic!("{what}: draw {draw}: prepared {a:?}, general {b:?}"),
+        }
+    }
+    failed
+}
+
+/// `Mechanism::prepare_replicates` is a pure shortcut: on every bundled specimen of every
+/// four-bar mechanism (presets, the generic four-bar, user-declared ones, link lengths),
+/// with and without joint reactions, for the headline key alone, every key and every other
+/// key, with small perturbations and large ones that make replicates fail, its values are
+/// those of `summarize_keys_into` bit for bit and its errors the same.
+#[test]
+fn prepared_replicates_give_exactly_the_general_values_and_errors() {
+    let (mut runs, mut failures) = (0, 0);
+    for (file, text) in fx::ALL {
+        let set = load(text);
+        let m = set.mechanism;
+        for s in &set.specimens {
+            for reactions in ["none", "ends"] {
+                let mut s = s.clone();
+                s.parameters
+                    .insert("joint_reactions", ParamValue::Text(reactions.into()));
+                let all: Vec<linkage_core::mechanism::Key> = m
+                    .summarize(&s)
+                    .unwrap_or_else(|e| panic!("{file} {}: {e}", s.id))
+                    .summary
+                    .into_iter()
+                    .map(|(k, _)| k)
+                    .collect();
+                let every_other: Vec<_> = all.iter().skip(1).step_by(2).cloned().collect();
+                let headline = vec![all[0].clone()];
+                for keys in [&headline, &all, &every_other] {
+                    for spread in [0.01, 0.5, 3.0] {
+                        let what = format!("{file} {} {reactions} {} keys ±{spread}", s.id, keys.len());
+                        failures += prepared_equals_general(m, &s, keys, spread, 15, &what);
+                        runs += 15;
+                    }
+                }
+            }
+        }
+    }
+    // The large perturbations did make replicates fail (limit positions, degenerate links).
+    assert!(failures > 0 && failures < runs, "{failures} of {runs}");
+}
+
+/// Parameters that fail, and a missing landmark: prepared replicates fail exactly as the
+/// general path does (or leave it to the general path).
+#[test]
+fn prepared_replicates_fail_as_the_general_path_does() {
+    let set = load(fx::OPERCULAR_SCIAENOPS_OCELLATUS);
+    let m = set.mechanism;
+    let keys: Vec<linkage_core::mechanism::Key> = vec!["kt".into(), "opercular_kt".into()];
+    let base = set.specimens[0].clone();
+    let mut missing = base.clone();
+    let first = missing.landmarks.keys().next().unwrap().clone();
+    missing.landmarks.remove(&first);
+    let cases = [
+        with(base.clone(), "input_rotation_deg", 400.0),
+        with(base.clone(), "steps", 0.0),
+        with_text(base.clone(), "joint_reactions", "sometimes"),
+        missing,
+    ];
+    for (i, s) in cases.iter().enumerate() {
+        let failed = prepared_equals_general(m, s, &keys, 0.01, 5, &format!("case {i}"));
+        assert_eq!(failed, 5, "case {i}");
+    }
+    // A key asked for twice is left to the general path.
+    assert!(
+        m.prepare_replicates(&base, &[], &["kt".into(), "kt".into()])
+            .is_none()
+    );
+}

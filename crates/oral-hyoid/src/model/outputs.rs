@@ -100,6 +100,7 @@ impl FourBarModel {
                 wanted: &|_| true,
             },
             Some((first_w, last_w)),
+            None,
         );
         self.push_labels(run, &mut report);
         report.drawing = Some(draw::drawing(
@@ -119,18 +120,20 @@ impl FourBarModel {
         report: &mut Report,
         wanted: &dyn Fn(&str) -> bool,
     ) {
-        self.summary_with(run, &mut ReportSink { report, wanted }, None);
+        self.summary_with(run, &mut ReportSink { report, wanted }, None, None);
         self.push_labels(run, report);
     }
 
     /// Gives `sink` the summary values it wants of a run, in [`FourBarModel::outputs`]
     /// order, from the angular velocities at the first and last poses when already solved
-    /// (`w`), else solving them only when a wanted value needs them.
+    /// (`w`), else solving them only when a wanted value needs them. `positions` lists the
+    /// only positions of `outputs` the sink may want (ascending), when it knows them.
     pub(super) fn summary_with(
         &self,
         run: &Run,
         sink: &mut impl SummarySink,
         w: Option<(Option<AngularVelocities>, Option<AngularVelocities>)>,
+        positions: Option<&[usize]>,
     ) {
         let Run {
             fb, motion, sense, ..
@@ -142,13 +145,18 @@ impl FourBarModel {
         // Joint reactions only when the run computes them.
         let active = |o: Output| run.reactions != JointReactions::None || !o.is_reaction();
         // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
+        // The positions `sink` may want: the listed ones, else all.
+        let (listed, all) = match positions {
+            Some(p) => (p, 0..0),
+            None => (&[][..], 0..self.outputs.len()),
+        };
+        let candidates = || listed.iter().copied().chain(all.clone());
         let (first_w, last_w) = match w {
             Some(w) => w,
-            None if self
-                .outputs
-                .iter()
-                .enumerate()
-                .any(|(at, &(o, q))| o.needs_velocities() && active(o) && sink.wants(at, &self.summary[q].key)) =>
+            None if candidates().any(|at| {
+                let (o, q) = self.outputs[at];
+                o.needs_velocities() && active(o) && sink.wants(at, &self.summary[q].key)
+            }) =>
             {
                 let w = |pose| fb.angular_velocities(pose).ok();
                 (w(first), w(last))
@@ -180,7 +188,8 @@ impl FourBarModel {
         let headline = || self.reported[0].link;
         // The reactions at each end, solved at the first value that needs them.
         let mut reactions: [Option<reactions::Reactions>; 2] = [None, None];
-        for (at, &(o, q)) in self.outputs.iter().enumerate() {
+        for at in candidates() {
+            let (o, q) = self.outputs[at];
             if !active(o) || !sink.wants(at, &self.summary[q].key) {
                 continue;
             }

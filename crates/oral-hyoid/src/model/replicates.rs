@@ -34,6 +34,8 @@ pub struct PreparedReplicates<'a> {
     reads: Vec<Option<usize>>,
     /// Where the value at each position of [`FourBarModel::outputs`] goes in a row.
     slots: Vec<Option<usize>>,
+    /// The positions that have a slot, ascending.
+    positions: Vec<usize>,
 }
 
 impl FourBarModel {
@@ -66,6 +68,7 @@ impl FourBarModel {
             }
             slots.push(slot);
         }
+        let positions = (0..slots.len()).filter(|&at| slots[at].is_some()).collect();
         let reads = self
             .reads()
             .map(|name| specimen.landmarks.keys().position(|k| k == name))
@@ -82,6 +85,7 @@ impl FourBarModel {
             from_lengths,
             reads,
             slots,
+            positions,
         })
     }
 }
@@ -117,6 +121,7 @@ impl ReplicateEvaluator for PreparedReplicates<'_> {
                 row: values,
             },
             None,
+            Some(&self.positions),
         );
         Ok(())
     }
