@@ -109,7 +109,7 @@ impl FourBar {
         total_rotation: f64,
         steps: usize,
     ) -> Result<AngularVelocities, LinkageError> {
-        self.sweep_kernel(total_rotation, steps)
+        self.sweep_kernel(total_rotation, steps, true)
             .map(|(total, _)| total)
     }
 
@@ -129,7 +129,28 @@ impl FourBar {
     /// assert_eq!(ends.total_rotation(Link::Output), fb.sweep_total_rotations(0.5, 30).unwrap().output);
     /// ```
     pub fn sweep_ends(&self, total_rotation: f64, steps: usize) -> Result<Motion, LinkageError> {
-        let (total, end) = self.sweep_kernel(total_rotation, steps)?;
+        self.sweep_ends_for(total_rotation, steps, true)
+    }
+
+    /// [`FourBar::sweep_ends`] for a caller that does not read the coupler's rotation
+    /// (`coupler: false`): the closed form then skips its unwrapping, two `atan2`, and the
+    /// coupler's total may be NaN. Every other number is `sweep_ends`'s, bit for bit.
+    ///
+    /// ```
+    /// use linkage_core::fourbar::{AssemblyMode, FourBar, LinkLengths};
+    /// let l = LinkLengths { ground: 4.0, input: 1.0, coupler: 3.5, output: 3.0 };
+    /// let fb = FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap();
+    /// let (all, some) = (fb.sweep_ends(0.5, 30).unwrap(), fb.sweep_ends_for(0.5, 30, false).unwrap());
+    /// assert_eq!(all.poses, some.poses);
+    /// assert_eq!(all.rotations[1].output.to_bits(), some.rotations[1].output.to_bits());
+    /// ```
+    pub fn sweep_ends_for(
+        &self,
+        total_rotation: f64,
+        steps: usize,
+        coupler: bool,
+    ) -> Result<Motion, LinkageError> {
+        let (total, end) = self.sweep_kernel(total_rotation, steps, coupler)?;
         let still = AngularVelocities {
             input: 0.0,
             coupler: 0.0,
@@ -150,8 +171,9 @@ impl FourBar {
         &self,
         total_rotation: f64,
         steps: usize,
+        coupler: bool,
     ) -> Result<(AngularVelocities, Pose), LinkageError> {
-        if let Some(ends) = closed_form::sweep_ends(self, total_rotation, steps) {
+        if let Some(ends) = closed_form::sweep_ends(self, total_rotation, steps, coupler) {
             return Ok(ends);
         }
         let mut sweep = Sweep::new(self, total_rotation, steps)?;

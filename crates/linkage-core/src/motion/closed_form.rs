@@ -26,10 +26,12 @@ const MARGIN: f64 = 1e-9;
 ///
 /// The numbers are those of the stepped sweep, bit for bit: the same end angle, closed in
 /// the same way, and the same start-to-end angles plus whole turns.
+/// `coupler: false` leaves the coupler's total out (NaN), for callers that do not read it.
 pub(super) fn sweep_ends(
     fb: &FourBar,
     total_rotation: f64,
     steps: usize,
+    coupler: bool,
 ) -> Option<(AngularVelocities, Pose)> {
     if steps == 0 || !total_rotation.is_finite() || total_rotation.abs() >= TAU * (1.0 - MARGIN) {
         return None;
@@ -99,11 +101,15 @@ pub(super) fn sweep_ends(
     // The coupler's and output's angles to the diagonal keep their side of it, so each
     // changes by less than half a turn: one angle between the two ends' directions.
     let [_, a0, b0, q] = start.joints;
-    let coupler = Unwrapping::total_near(
-        b0 - a0,
-        last.coupler_scaled(),
-        diagonal + Unwrapping::within_a_turn(first.coupler_local(), last.coupler_local()),
-    );
+    let coupler = if coupler {
+        Unwrapping::total_near(
+            b0 - a0,
+            last.coupler_scaled(),
+            diagonal + Unwrapping::within_a_turn(first.coupler_local(), last.coupler_local()),
+        )
+    } else {
+        f64::NAN
+    };
     let output = Unwrapping::total_near(
         b0 - q,
         last.output_scaled(),
@@ -149,7 +155,7 @@ mod tests {
     fn a_sweep_far_from_its_limits_skips_the_steps() {
         let fb = crank_rocker();
         for rotation in [0.5, -0.5, 3.0, -6.0] {
-            let (total, end) = sweep_ends(&fb, rotation, 30).expect("closes all the way");
+            let (total, end) = sweep_ends(&fb, rotation, 30, true).expect("closes all the way");
             let stepped = fb.sweep(rotation, 30).unwrap();
             assert_eq!(Some(total), stepped.rotations.last().copied());
             assert_eq!(end, stepped.poses[30]);
@@ -167,7 +173,7 @@ mod tests {
         };
         let fb = FourBar::from_lengths(l, 0.3, AssemblyMode::Left).unwrap();
         let rotation = 5.5;
-        let (total, end) = sweep_ends(&fb, rotation, 400).expect("closes all the way");
+        let (total, end) = sweep_ends(&fb, rotation, 400, true).expect("closes all the way");
         let stepped = fb.sweep(rotation, 400).unwrap();
         assert_eq!(Some(total), stepped.rotations.last().copied());
         assert_eq!(end, stepped.poses[400]);
@@ -204,7 +210,7 @@ mod tests {
             tried += 1;
             let rotation = uniform(-6.2, 6.2);
             let steps = 400;
-            let Some((total, end)) = sweep_ends(&fb, rotation, steps) else {
+            let Some((total, end)) = sweep_ends(&fb, rotation, steps, true) else {
                 continue;
             };
             shortcut += 1;
@@ -217,6 +223,16 @@ mod tests {
                 "{l:?} {rotation}"
             );
             assert_eq!(end, stepped.poses[steps], "{l:?} {rotation}");
+            // Without the coupler: the same input, output and end pose, to the bit.
+            let (some, same_end) =
+                sweep_ends(&fb, rotation, steps, false).expect("closes without the coupler");
+            assert_eq!(same_end, end, "{l:?} {rotation}");
+            assert_eq!(
+                (some.input.to_bits(), some.output.to_bits()),
+                (total.input.to_bits(), total.output.to_bits()),
+                "{l:?} {rotation}"
+            );
+            assert!(some.coupler.is_nan());
         }
         assert!(
             shortcut > tried / 4,
@@ -235,17 +251,17 @@ mod tests {
         let fb = FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap();
         let (_, hi) = fb.input_limits();
         let to_limit = hi.unwrap() - fb.start_input_angle();
-        assert!(sweep_ends(&fb, 0.5 * to_limit, 30).is_some());
-        assert!(sweep_ends(&fb, to_limit, 30).is_none());
-        assert!(sweep_ends(&fb, 1.5 * to_limit, 30).is_none());
+        assert!(sweep_ends(&fb, 0.5 * to_limit, 30, true).is_some());
+        assert!(sweep_ends(&fb, to_limit, 30, true).is_none());
+        assert!(sweep_ends(&fb, 1.5 * to_limit, 30, true).is_none());
         // Both ends close but the middle does not: the input passes along the fixed link,
         // where the diagonal (f − a = 1) is shorter than the coupler and output can span.
         let middle = FourBar::from_lengths(l, -1.2, AssemblyMode::Left).unwrap();
         assert!(close_at(&middle, -1.2) && close_at(&middle, 1.2) && !close_at(&middle, 0.0));
-        assert!(sweep_ends(&middle, 2.4, 30).is_none());
+        assert!(sweep_ends(&middle, 2.4, 30, true).is_none());
         assert!(middle.sweep(2.4, 30).is_err());
         // A full turn or more, or no steps, is never shortcut.
-        assert!(sweep_ends(&crank_rocker(), TAU, 30).is_none());
-        assert!(sweep_ends(&crank_rocker(), 0.5, 0).is_none());
+        assert!(sweep_ends(&crank_rocker(), TAU, 30, true).is_none());
+        assert!(sweep_ends(&crank_rocker(), 0.5, 0, true).is_none());
     }
 }

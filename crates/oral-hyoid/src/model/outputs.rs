@@ -227,6 +227,21 @@ impl FourBarModel {
         }
     }
 
+    /// Whether output `o` reads the coupler's rotation over a motion whose frame is `frame`
+    /// (its rotation, finite KT or transmission angle; the input rotation and every KT where
+    /// a muscle drives the input and it is measured).
+    pub(super) fn reads_coupler(&self, o: Output, frame: Option<(Link, Link, usize)>) -> bool {
+        let turns = |l: Link| l == Link::Coupler || reference_of(frame, l) == Link::Coupler;
+        match o {
+            Output::HeadlineKt => turns(self.reported[0].link) || turns(Link::Input),
+            Output::Rotation(i) => turns(self.reported[i].link),
+            Output::Kt(i) => turns(self.reported[i].link) || turns(Link::Input),
+            Output::InputRotation => turns(Link::Input),
+            Output::TransmissionInitial | Output::TransmissionEnd => true,
+            _ => false,
+        }
+    }
+
     /// Adds a run's labels to `report`: the Grashof type, and the frame chosen.
     fn push_labels(&self, run: &Run, report: &mut Report) {
         report.push_label("grashof_type", run.fb.lengths().grashof_type().label());

@@ -50,7 +50,7 @@ impl FourBarModel {
         lengths: &[&str],
         keys: &[Key],
     ) -> Option<PreparedReplicates<'a>> {
-        let settings = self.settings(&specimen).ok()?;
+        let mut settings = self.settings(&specimen).ok()?;
         if keys.iter().enumerate().any(|(i, k)| keys[..i].contains(k)) {
             return None;
         }
@@ -68,7 +68,10 @@ impl FourBarModel {
             }
             slots.push(slot);
         }
-        let positions = (0..slots.len()).filter(|&at| slots[at].is_some()).collect();
+        let positions: Vec<usize> = (0..slots.len()).filter(|&at| slots[at].is_some()).collect();
+        settings.coupler = positions
+            .iter()
+            .any(|&at| self.reads_coupler(self.outputs[at].0, settings.frame));
         let reads = self
             .reads()
             .map(|name| specimen.landmarks.keys().position(|k| k == name))

@@ -62,6 +62,10 @@ pub(super) struct Settings<'m> {
     pub frame: Option<(Link, Link, usize)>,
     /// Which outputs carry joint reactions.
     pub reactions: JointReactions,
+    /// Whether the summary reads the coupler's rotation (when not, a rotation's sweep
+    /// skips it: [`FourBar::sweep_ends_for`]). True unless the caller knows the outputs it
+    /// wants ([`FourBarModel::reads_coupler`]).
+    pub coupler: bool,
     /// The input rotation (deg, opening positive), checked.
     rotation_deg: Result<f64, OralHyoidError>,
     /// The shortening driver and its fraction, when the motion shortens it.
@@ -113,6 +117,7 @@ impl FourBarModel {
             steps,
             frame,
             reactions,
+            coupler: true,
             rotation_deg,
             shortening,
         })
@@ -202,7 +207,7 @@ impl FourBarModel {
             let motion = if full {
                 fb.sweep(sense * rotation, steps)
             } else {
-                fb.sweep_ends(sense * rotation, steps)
+                fb.sweep_ends_for(sense * rotation, steps, settings.coupler)
             };
             let motion = motion.map_err(|e| {
                 let reached = self.reachable_deg(&fb, sense * rotation);
