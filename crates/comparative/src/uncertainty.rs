@@ -372,6 +372,7 @@ pub fn simulate_replicates(
             Perturbed::Landmark { .. } => None,
         })
         .collect();
+    let base = Base::of(specimen, &targets);
     // One row of values per replicate, written in place (NaN where absent). Each worker
     // prepares the specimen's replicates once when the mechanism offers it (its values are
     // those of `summarize_keys_into`, bit for bit), else reuses a perturbed specimen and a
@@ -385,11 +386,8 @@ pub fn simulate_replicates(
             || match mechanism.prepare_replicates(specimen, &length_keys, &keys) {
                 Some(evaluator) => Worker::Prepared {
                     evaluator,
-                    landmarks: specimen.landmarks.values().copied().collect(),
-                    lengths: length_keys
-                        .iter()
-                        .map(|k| specimen.number_or(k, 0.0).unwrap_or(0.0))
-                        .collect(),
+                    landmarks: base.points.clone(),
+                    lengths: base.lengths.clone(),
                 },
                 None => Worker::General {
                     work: specimen.clone(),
@@ -404,7 +402,7 @@ pub fn simulate_replicates(
                         landmarks,
                         lengths,
                     } => {
-                        perturbed_values(specimen, &targets, z, landmarks, lengths);
+                        base.perturbed(z, landmarks, lengths);
                         evaluator.evaluate(landmarks, lengths, &mut row[..keys.len()])
                     }
                     Worker::General { work, report } => {
@@ -457,35 +455,58 @@ enum Worker<'a> {
     General { work: Specimen, report: Report },
 }
 
-/// The base specimen's landmarks and lengths plus `sd · z` for each target, as [`perturb`]
-/// sets them, into `landmarks` (the specimen's order) and `lengths` (the targets' order).
-fn perturbed_values(
-    base: &Specimen,
-    targets: &[Perturbed],
-    z: &[f64],
-    landmarks: &mut [Point],
-    lengths: &mut [f64],
-) {
-    let mut z = z.iter();
-    let mut next = || z.next().copied().unwrap_or(0.0);
-    let mut points = landmarks.iter_mut().zip(base.landmarks.values());
-    let mut lengths = lengths.iter_mut();
-    for t in targets {
-        match t {
-            Perturbed::Landmark { sd, .. } => {
-                let (dx, dy) = (sd * next(), sd * next());
-                if let Some((p, b)) = points.next() {
-                    *p = Point::new(b.x + dx, b.y + dy);
+/// What a specimen's replicates perturb, as numbers: its landmark positions (in its order)
+/// and length values (in the targets' order), each with its SD.
+struct Base {
+    points: Vec<Point>,
+    point_sds: Vec<f64>,
+    lengths: Vec<f64>,
+    length_sds: Vec<f64>,
+}
+
+impl Base {
+    /// The base values of `targets` ([`perturbed`]'s for `specimen`).
+    fn of(specimen: &Specimen, targets: &[Perturbed]) -> Self {
+        let mut base = Base {
+            points: specimen.landmarks.values().copied().collect(),
+            point_sds: Vec::with_capacity(specimen.landmarks.len()),
+            lengths: Vec::new(),
+            length_sds: Vec::new(),
+        };
+        for t in targets {
+            match t {
+                Perturbed::Landmark { sd, .. } => base.point_sds.push(*sd),
+                Perturbed::Length { key, sd } => {
+                    base.lengths
+                        .push(specimen.number_or(key, 0.0).unwrap_or(0.0));
+                    base.length_sds.push(*sd);
                 }
             }
-            Perturbed::Length { key, sd } => {
-                let dl = sd * next();
-                if let (Some(v), Some(ParamValue::Number(b))) =
-                    (lengths.next(), base.parameters.get(key))
-                {
-                    *v = b + dl;
-                }
-            }
+        }
+        base
+    }
+
+    /// The base values plus `sd · z`, into `points` and `lengths`, as [`perturb`] sets them
+    /// in a specimen: `z` holds two draws per landmark, then one per length.
+    fn perturbed(&self, z: &[f64], points: &mut [Point], lengths: &mut [f64]) {
+        let (at_points, at_lengths) = z.split_at(2 * self.points.len());
+        for (((p, b), sd), z) in points
+            .iter_mut()
+            .zip(&self.points)
+            .zip(&self.point_sds)
+            .zip(at_points.chunks_exact(2))
+        {
+            let (dx, dy) = (sd * z[0], sd * z[1]);
+            *p = Point::new(b.x + dx, b.y + dy);
+        }
+        for (((v, b), sd), z) in lengths
+            .iter_mut()
+            .zip(&self.lengths)
+            .zip(&self.length_sds)
+            .zip(at_lengths)
+        {
+            let dl = sd * z;
+            *v = b + dl;
         }
     }
 }

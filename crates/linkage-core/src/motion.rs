@@ -129,28 +129,7 @@ impl FourBar {
     /// assert_eq!(ends.total_rotation(Link::Output), fb.sweep_total_rotations(0.5, 30).unwrap().output);
     /// ```
     pub fn sweep_ends(&self, total_rotation: f64, steps: usize) -> Result<Motion, LinkageError> {
-        self.sweep_ends_for(total_rotation, steps, true)
-    }
-
-    /// [`FourBar::sweep_ends`] for a caller that does not read the coupler's rotation
-    /// (`coupler: false`): the closed form then skips its unwrapping, two `atan2`, and the
-    /// coupler's total may be NaN. Every other number is `sweep_ends`'s, bit for bit.
-    ///
-    /// ```
-    /// use linkage_core::fourbar::{AssemblyMode, FourBar, LinkLengths};
-    /// let l = LinkLengths { ground: 4.0, input: 1.0, coupler: 3.5, output: 3.0 };
-    /// let fb = FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap();
-    /// let (all, some) = (fb.sweep_ends(0.5, 30).unwrap(), fb.sweep_ends_for(0.5, 30, false).unwrap());
-    /// assert_eq!(all.poses, some.poses);
-    /// assert_eq!(all.rotations[1].output.to_bits(), some.rotations[1].output.to_bits());
-    /// ```
-    pub fn sweep_ends_for(
-        &self,
-        total_rotation: f64,
-        steps: usize,
-        coupler: bool,
-    ) -> Result<Motion, LinkageError> {
-        let (total, end) = self.sweep_kernel(total_rotation, steps, coupler)?;
+        let (total, end) = self.sweep_end(total_rotation, steps, true)?;
         let still = AngularVelocities {
             input: 0.0,
             coupler: 0.0,
@@ -160,6 +139,31 @@ impl FourBar {
             poses: vec![self.start_pose(), end],
             rotations: vec![still, total],
         })
+    }
+
+    /// The totals and the last pose of [`FourBar::sweep_ends`], without a [`Motion`] (no
+    /// allocation: for loops over many sweeps, Monte Carlo replicates). With `coupler: false`
+    /// the caller does not read the coupler's rotation: the closed form then skips its
+    /// unwrapping, two `atan2`, and the coupler's total may be NaN; every other number is
+    /// `sweep_ends`'s, bit for bit.
+    ///
+    /// ```
+    /// use linkage_core::fourbar::{AssemblyMode, FourBar, LinkLengths};
+    /// let l = LinkLengths { ground: 4.0, input: 1.0, coupler: 3.5, output: 3.0 };
+    /// let fb = FourBar::from_lengths(l, 1.0, AssemblyMode::Left).unwrap();
+    /// let ends = fb.sweep_ends(0.5, 30).unwrap();
+    /// let (total, end) = fb.sweep_end(0.5, 30, false).unwrap();
+    /// assert_eq!(end, ends.poses[1]);
+    /// assert_eq!(total.output.to_bits(), ends.rotations[1].output.to_bits());
+    /// ```
+    #[inline]
+    pub fn sweep_end(
+        &self,
+        total_rotation: f64,
+        steps: usize,
+        coupler: bool,
+    ) -> Result<(AngularVelocities, Pose), LinkageError> {
+        self.sweep_kernel(total_rotation, steps, coupler)
     }
 
     /// The kernel of [`FourBar::sweep_total_rotations`] and [`FourBar::sweep_ends`]: the

@@ -136,12 +136,11 @@ impl FourBarModel {
         positions: Option<&[usize]>,
     ) {
         let Run {
-            fb, motion, sense, ..
+            fb, ends, sense, ..
         } = run;
         let sense = *sense;
-        let n = motion.poses.len();
-        let first = &motion.poses[0];
-        let last = &motion.poses[n - 1];
+        let first = &ends.first;
+        let last = &ends.last;
         // Joint reactions only when the run computes them.
         let active = |o: Output| run.reactions != JointReactions::None || !o.is_reaction();
         // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
@@ -164,7 +163,7 @@ impl FourBarModel {
             None => (None, None),
         };
         let total = |l: Link| {
-            sense * (motion.total_rotation(l) - motion.total_rotation(reference_of(run.frame, l)))
+            sense * (ends.total.of(l) - ends.total.of(reference_of(run.frame, l)))
         };
         let input = || {
             run.requested_deg
@@ -181,9 +180,9 @@ impl FourBarModel {
         let kt_at = |w: Option<AngularVelocities>, l: Link| {
             self.kt_value(kt_of(w, l, reference_of(run.frame, l)))
         };
-        let transmission = |i: usize| {
+        let transmission = |rotations: &AngularVelocities| {
             let start_difference = sweep::coupler_output_difference(first);
-            sweep::transmission_angle(start_difference, &motion.rotations[i]).to_degrees()
+            sweep::transmission_angle(start_difference, rotations).to_degrees()
         };
         let headline = || self.reported[0].link;
         // The reactions at each end, solved at the first value that needs them.
@@ -208,8 +207,8 @@ impl FourBarModel {
                 Output::Kt(i) => kt(self.reported[i].link),
                 Output::KtStart(i) => kt_at(first_w, self.reported[i].link),
                 Output::KtEnd(i) => kt_at(last_w, self.reported[i].link),
-                Output::TransmissionInitial => transmission(0),
-                Output::TransmissionEnd => transmission(n - 1),
+                Output::TransmissionInitial => transmission(&ends.start),
+                Output::TransmissionEnd => transmission(&ends.total),
                 Output::JointForce { end, joint } => reaction(end).magnitude[joint],
                 Output::JointForceDirection { end, joint } => reaction(end).direction_deg[joint],
                 Output::InputForce { end } => reaction(end).input_force,

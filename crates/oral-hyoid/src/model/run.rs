@@ -2,7 +2,9 @@
 //! driven sequence of poses.
 
 use linkage_core::driver::LengthDriver;
-use linkage_core::fourbar::{FourBar, Link, LinkLengths, PointId, Pose, close_loop};
+use linkage_core::fourbar::{
+    AngularVelocities, FourBar, Link, LinkLengths, PointId, Pose, close_loop,
+};
 use linkage_core::geometry::cross;
 use linkage_core::mechanism::Specimen;
 use linkage_core::motion::Motion;
@@ -29,10 +31,41 @@ pub(crate) fn steps_of(specimen: &Specimen) -> Result<usize, OralHyoidError> {
     }
 }
 
+/// The first and last poses of a run's motion and the cumulative rotations reaching them:
+/// all that its summary reads.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Ends {
+    /// The first pose.
+    pub first: Pose,
+    /// The last pose.
+    pub last: Pose,
+    /// The rotations at the first pose.
+    pub start: AngularVelocities,
+    /// The rotations at the last pose: the motion's totals.
+    pub total: AngularVelocities,
+}
+
+impl Ends {
+    /// The ends of `motion` (which has a pose).
+    fn of(motion: &Motion) -> Self {
+        let n = motion.poses.len();
+        Self {
+            first: motion.poses[0],
+            last: motion.poses[n - 1],
+            start: motion.rotations[0],
+            total: motion.rotations[n - 1],
+        }
+    }
+}
+
 /// The motion of one simulation, with the resting length of a shortening driver.
 pub(super) struct Run {
     pub fb: FourBar,
+    /// Every pose of the motion; empty where only its ends were computed (`full: false`
+    /// of a rotation).
     pub motion: Motion,
+    /// Its ends.
+    pub ends: Ends,
     /// World-frame sign of an opening input rotation.
     pub sense: f64,
     /// Resting length and shortening fraction of the shortening driver, if any.
@@ -63,7 +96,7 @@ pub(super) struct Settings<'m> {
     /// Which outputs carry joint reactions.
     pub reactions: JointReactions,
     /// Whether the summary reads the coupler's rotation (when not, a rotation's sweep
-    /// skips it: [`FourBar::sweep_ends_for`]). True unless the caller knows the outputs it
+    /// skips it: [`FourBar::sweep_end`]). True unless the caller knows the outputs it
     /// wants ([`FourBarModel::reads_coupler`]).
     pub coupler: bool,
     /// The input rotation (deg, opening positive), checked.
@@ -205,11 +238,31 @@ impl FourBarModel {
         }
         let Some((driver, fraction)) = settings.shortening.clone()? else {
             let motion = if full {
-                fb.sweep(sense * rotation, steps)
+                fb.sweep(sense * rotation, steps).map(|m| (Ends::of(&m), m))
             } else {
-                fb.sweep_ends_for(sense * rotation, steps, settings.coupler)
+                fb.sweep_end(sense * rotation, steps, settings.coupler)
+                    .map(|(total, last)| {
+                        let still = AngularVelocities {
+                            input: 0.0,
+                            coupler: 0.0,
+                            output: 0.0,
+                        };
+                        let ends = Ends {
+                            first: start,
+                            last,
+                            start: still,
+                            total,
+                        };
+                        (
+                            ends,
+                            Motion {
+                                poses: Vec::new(),
+                                rotations: Vec::new(),
+                            },
+                        )
+                    })
             };
-            let motion = motion.map_err(|e| {
+            let (ends, motion) = motion.map_err(|e| {
                 let reached = self.reachable_deg(&fb, sense * rotation);
                 let context = match reached {
                     Some(r) => format!(
@@ -224,6 +277,7 @@ impl FourBarModel {
             return Ok(Run {
                 fb,
                 motion,
+                ends,
                 sense,
                 shortening: None,
                 muscle: None,
@@ -263,6 +317,7 @@ impl FourBarModel {
                 })?;
                 Ok(Run {
                     fb,
+                    ends: Ends::of(&motion),
                     motion,
                     sense,
                     shortening: Some((rest, fraction)),
@@ -303,6 +358,7 @@ impl FourBarModel {
                 }
                 Ok(Run {
                     fb,
+                    ends: Ends::of(&motion),
                     motion,
                     sense,
                     shortening: Some((rest, fraction)),
