@@ -135,21 +135,18 @@ impl FourBarModel {
         w: Option<(Option<AngularVelocities>, Option<AngularVelocities>)>,
         positions: Option<&[usize]>,
     ) {
-        let Run {
-            fb, ends, sense, ..
-        } = run;
-        let sense = *sense;
+        let Run { fb, ends, .. } = run;
         let first = &ends.first;
         let last = &ends.last;
         // Joint reactions only when the run computes them.
         let active = |o: Output| run.reactions != JointReactions::None || !o.is_reaction();
-        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
         // The positions `sink` may want: the listed ones, else all.
         let (listed, all) = match positions {
             Some(p) => (p, 0..0),
             None => (&[][..], 0..self.outputs.len()),
         };
         let candidates = || listed.iter().copied().chain(all.clone());
+        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
         let (first_w, last_w) = match w {
             Some(w) => w,
             None if candidates().any(|at| {
@@ -162,6 +159,39 @@ impl FourBarModel {
             }
             None => (None, None),
         };
+        let mut values = Values {
+            run,
+            first_w,
+            last_w,
+            reactions: [None, None],
+        };
+        for at in candidates() {
+            let (o, q) = self.outputs[at];
+            if !active(o) || !sink.wants(at, &self.summary[q].key) {
+                continue;
+            }
+            let value = self.value(o, &mut values);
+            sink.put(at, &self.summary[q].key, value);
+        }
+    }
+
+    /// The value of output `o` of a run. Kept out of the loop over the wanted outputs on
+    /// purpose: inlined there, the compiler computes every output's arithmetic (pure, so it
+    /// may) for every run, wanted or not.
+    #[inline(never)]
+    fn value(&self, o: Output, values: &mut Values<'_>) -> f64 {
+        let Values {
+            run,
+            first_w,
+            last_w,
+            reactions,
+        } = values;
+        let (run, first_w, last_w) = (*run, *first_w, *last_w);
+        let Run {
+            fb, ends, sense, ..
+        } = run;
+        let sense = *sense;
+        let (first, last) = (&ends.first, &ends.last);
         let total = |l: Link| {
             sense * (ends.total.of(l) - ends.total.of(reference_of(run.frame, l)))
         };
@@ -186,43 +216,35 @@ impl FourBarModel {
         };
         let headline = || self.reported[0].link;
         // The reactions at each end, solved at the first value that needs them.
-        let mut reactions: [Option<reactions::Reactions>; 2] = [None, None];
-        for at in candidates() {
-            let (o, q) = self.outputs[at];
-            if !active(o) || !sink.wants(at, &self.summary[q].key) {
-                continue;
+        let mut reaction = |end: bool| {
+            *reactions[usize::from(end)].get_or_insert_with(|| {
+                let (pose, w) = if end { (last, last_w) } else { (first, first_w) };
+                reactions::at(fb, pose, w, sense)
+            })
+        };
+        match o {
+            Output::HeadlineKt => kt(headline()),
+            Output::HeadlineKtStart => kt_at(first_w, headline()),
+            Output::HeadlineKtEnd => kt_at(last_w, headline()),
+            Output::InputRotation => run.requested_deg.unwrap_or(input().to_degrees()),
+            Output::Rotation(i) => total(self.reported[i].link).to_degrees(),
+            Output::Kt(i) => kt(self.reported[i].link),
+            Output::KtStart(i) => kt_at(first_w, self.reported[i].link),
+            Output::KtEnd(i) => kt_at(last_w, self.reported[i].link),
+            Output::TransmissionInitial => transmission(&ends.start),
+            Output::TransmissionEnd => transmission(&ends.total),
+            Output::JointForce { end, joint } => reaction(end).magnitude[joint],
+            Output::JointForceDirection { end, joint } => reaction(end).direction_deg[joint],
+            Output::InputForce { end } => reaction(end).input_force,
+            Output::Displacement(i) => {
+                let id = run.tracked[i];
+                (fb.position(last, id) - fb.position(first, id)).norm()
             }
-            let mut reaction = |end: bool| {
-                *reactions[usize::from(end)].get_or_insert_with(|| {
-                    let (pose, w) = if end { (last, last_w) } else { (first, first_w) };
-                    reactions::at(fb, pose, w, sense)
-                })
-            };
-            let value = match o {
-                Output::HeadlineKt => kt(headline()),
-                Output::HeadlineKtStart => kt_at(first_w, headline()),
-                Output::HeadlineKtEnd => kt_at(last_w, headline()),
-                Output::InputRotation => run.requested_deg.unwrap_or(input().to_degrees()),
-                Output::Rotation(i) => total(self.reported[i].link).to_degrees(),
-                Output::Kt(i) => kt(self.reported[i].link),
-                Output::KtStart(i) => kt_at(first_w, self.reported[i].link),
-                Output::KtEnd(i) => kt_at(last_w, self.reported[i].link),
-                Output::TransmissionInitial => transmission(&ends.start),
-                Output::TransmissionEnd => transmission(&ends.total),
-                Output::JointForce { end, joint } => reaction(end).magnitude[joint],
-                Output::JointForceDirection { end, joint } => reaction(end).direction_deg[joint],
-                Output::InputForce { end } => reaction(end).input_force,
-                Output::Displacement(i) => {
-                    let id = run.tracked[i];
-                    (fb.position(last, id) - fb.position(first, id)).norm()
-                }
-                Output::LinkLength(i) => {
-                    let l = fb.lengths();
-                    [l.input, l.coupler, l.output, l.ground][i]
-                }
-                Output::Diagonal => (first.joints[1] - first.joints[3]).norm(),
-            };
-            sink.put(at, &self.summary[q].key, value);
+            Output::LinkLength(i) => {
+                let l = fb.lengths();
+                [l.input, l.coupler, l.output, l.ground][i]
+            }
+            Output::Diagonal => (first.joints[1] - first.joints[3]).norm(),
         }
     }
 
@@ -248,6 +270,16 @@ impl FourBarModel {
             report.push_label(f.parameter.clone(), f.options[i].0.clone());
         }
     }
+}
+
+/// What the values of one run are computed from: the run, the angular velocities at its
+/// ends (when solved) and its joint reactions at each end (solved at the first value that
+/// needs them).
+struct Values<'r> {
+    run: &'r Run,
+    first_w: Option<AngularVelocities>,
+    last_w: Option<AngularVelocities>,
+    reactions: [Option<reactions::Reactions>; 2],
 }
 
 /// Where a run's summary values go: a report, or a replicate's row of values.
