@@ -39,7 +39,8 @@ fn oral_specimens() -> Vec<(Specimen, Report)> {
 /// span, with their estimates of `kt` alone (what `--keys kt` hands the replicates).
 fn opercular_specimens() -> Vec<(Specimen, Report)> {
     let joints = jawlink_fixtures::oral_hyoid::SCIAENOPS_OPERCULAR_JOINTS;
-    let span = ((joints[0][0] - joints[3][0]).powi(2) + (joints[0][1] - joints[3][1]).powi(2)).sqrt();
+    let span =
+        ((joints[0][0] - joints[3][0]).powi(2) + (joints[0][1] - joints[3][1]).powi(2)).sqrt();
     let mut state = 0x853c_49e6_748f_ea9b_u64;
     let mut jitter = move || {
         state ^= state << 13;
@@ -51,12 +52,18 @@ fn opercular_specimens() -> Vec<(Specimen, Report)> {
         .map(|i| {
             let mut s = Specimen::new(format!("operculum-{i}"));
             for (joint, [x, y]) in OPERCULAR.landmarks().iter().zip(joints) {
-                s.landmarks
-                    .insert(joint.name.to_string(), Point::new(x + jitter(), y + jitter()));
+                s.landmarks.insert(
+                    joint.name.to_string(),
+                    Point::new(x + jitter(), y + jitter()),
+                );
             }
             let full = OPERCULAR.simulate(&s).expect("simulates");
             let kt = Report {
-                summary: full.summary.into_iter().filter(|(k, _)| k == "kt").collect(),
+                summary: full
+                    .summary
+                    .into_iter()
+                    .filter(|(k, _)| k == "kt")
+                    .collect(),
                 ..Report::default()
             };
             (s, kt)

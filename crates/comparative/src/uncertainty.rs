@@ -390,8 +390,7 @@ pub fn simulate_replicates(
                     lengths: base.lengths.clone(),
                 },
                 None => Worker::General {
-                    work: specimen.clone(),
-                    report: Report::default(),
+                    work: Box::new((specimen.clone(), Report::default())),
                 },
             },
             |worker, (r, row)| {
@@ -405,7 +404,8 @@ pub fn simulate_replicates(
                         base.perturbed(z, landmarks, lengths);
                         evaluator.evaluate(landmarks, lengths, &mut row[..keys.len()])
                     }
-                    Worker::General { work, report } => {
+                    Worker::General { work } => {
+                        let (work, report) = &mut **work;
                         perturb(work, specimen, &targets, z);
                         mechanism
                             .summarize_keys_into(work, &|k| keys.iter().any(|q| q == k), report)
@@ -452,7 +452,7 @@ enum Worker<'a> {
         lengths: Vec<f64>,
     },
     /// A perturbed copy of the specimen and a report, for `summarize_keys_into`.
-    General { work: Specimen, report: Report },
+    General { work: Box<(Specimen, Report)> },
 }
 
 /// What a specimen's replicates perturb, as numbers: its landmark positions (in its order)
@@ -1173,9 +1173,18 @@ mod tests {
             s
         };
         let mut cases: Vec<(&dyn Mechanism, Specimen)> = vec![
-            (&oral_hyoid::ORAL_JAW, named(&oral_hyoid::ORAL_JAW, fx::SCIAENOPS_ORAL_JOINTS)),
-            (&oral_hyoid::OPERCULAR, named(&oral_hyoid::OPERCULAR, fx::SCIAENOPS_OPERCULAR_JOINTS)),
-            (&oral_hyoid::HYOID, named(&oral_hyoid::HYOID, fx::SCIAENOPS_HYOID_JOINTS)),
+            (
+                &oral_hyoid::ORAL_JAW,
+                named(&oral_hyoid::ORAL_JAW, fx::SCIAENOPS_ORAL_JOINTS),
+            ),
+            (
+                &oral_hyoid::OPERCULAR,
+                named(&oral_hyoid::OPERCULAR, fx::SCIAENOPS_OPERCULAR_JOINTS),
+            ),
+            (
+                &oral_hyoid::HYOID,
+                named(&oral_hyoid::HYOID, fx::SCIAENOPS_HYOID_JOINTS),
+            ),
             (&GenericFourBar, crank_rocker()),
         ];
         let ([g, i, c, o], angle) = jawlink_fixtures::four_bars::NEAR_TOGGLE;
@@ -1197,7 +1206,11 @@ mod tests {
         };
         let mut failed = 0;
         for (m, s) in &cases {
-            assert!(m.prepare_replicates(s, &[], &["kt".into()]).is_some(), "{}", m.id());
+            assert!(
+                m.prepare_replicates(s, &[], &["kt".into()]).is_some(),
+                "{}",
+                m.id()
+            );
             let full = m.simulate(s).unwrap();
             let headline = Report {
                 summary: full.summary[..1].to_vec(),

@@ -42,8 +42,8 @@ use std::sync::OnceLock;
 
 pub use linkage_core::fourbar::Link;
 use linkage_core::mechanism::{
-    Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef, Quantity,
-    QuantityAlias, ReplicateEvaluator, Specimen, SpecimenError,
+    Key, LandmarkDef, Mechanism, MechanismError, ParamValue, ParameterAlias, ParameterDef,
+    Quantity, QuantityAlias, ReplicateEvaluator, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 

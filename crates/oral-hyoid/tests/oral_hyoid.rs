@@ -1578,7 +1578,8 @@ fn prepared_replicates_give_exactly_the_general_values_and_errors() {
                 let headline = vec![all[0].clone()];
                 for keys in [&headline, &all, &every_other] {
                     for spread in [0.01, 0.5, 3.0] {
-                        let what = format!("{file} {} {reactions} {} keys ±{spread}", s.id, keys.len());
+                        let what =
+                            format!("{file} {} {reactions} {} keys ±{spread}", s.id, keys.len());
                         failures += prepared_equals_general(m, &s, keys, spread, 15, &what);
                         runs += 15;
                     }

@@ -62,7 +62,9 @@ impl Output {
     pub fn is_reaction(self) -> bool {
         matches!(
             self,
-            Output::JointForce { .. } | Output::JointForceDirection { .. } | Output::InputForce { .. }
+            Output::JointForce { .. }
+                | Output::JointForceDirection { .. }
+                | Output::InputForce { .. }
         )
     }
 
@@ -100,7 +102,10 @@ pub(super) fn layout(model: &FourBarModel, summary: &[Quantity]) -> Vec<(Output,
         add(Output::KtStart(i), &r.kt_start);
         add(Output::KtEnd(i), &r.kt_end);
     }
-    add(Output::TransmissionInitial, "transmission_angle_initial_deg");
+    add(
+        Output::TransmissionInitial,
+        "transmission_angle_initial_deg",
+    );
     add(Output::TransmissionEnd, "transmission_angle_end_deg");
     for (end, when) in [(false, "initial"), (true, "end")] {
         for (joint, j) in model.joints.iter().enumerate() {

@@ -141,19 +141,19 @@ impl FourBarModel {
         // Joint reactions only when the run computes them.
         let active = |o: Output| run.reactions != JointReactions::None || !o.is_reaction();
         // The positions `sink` may want: the listed ones, else all.
-        let (listed, all) = match positions {
-            Some(p) => (p, 0..0),
-            None => (&[][..], 0..self.outputs.len()),
-        };
-        let candidates = || listed.iter().copied().chain(all.clone());
+        let n = self.outputs.len();
         // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
+        let needs_velocities = |at: usize| {
+            let (o, q) = self.outputs[at];
+            o.needs_velocities() && active(o) && sink.wants(at, &self.summary[q].key)
+        };
+        let solve = || match positions {
+            Some(p) => p.iter().any(|&at| needs_velocities(at)),
+            None => (0..n).any(needs_velocities),
+        };
         let (first_w, last_w) = match w {
             Some(w) => w,
-            None if candidates().any(|at| {
-                let (o, q) = self.outputs[at];
-                o.needs_velocities() && active(o) && sink.wants(at, &self.summary[q].key)
-            }) =>
-            {
+            None if solve() => {
                 let w = |pose| fb.angular_velocities(pose).ok();
                 (w(first), w(last))
             }
@@ -165,13 +165,16 @@ impl FourBarModel {
             last_w,
             reactions: [None, None],
         };
-        for at in candidates() {
+        let mut emit = |at: usize| {
             let (o, q) = self.outputs[at];
-            if !active(o) || !sink.wants(at, &self.summary[q].key) {
-                continue;
+            if active(o) && sink.wants(at, &self.summary[q].key) {
+                let value = self.value(o, &mut values);
+                sink.put(at, &self.summary[q].key, value);
             }
-            let value = self.value(o, &mut values);
-            sink.put(at, &self.summary[q].key, value);
+        };
+        match positions {
+            Some(p) => p.iter().for_each(|&at| emit(at)),
+            None => (0..n).for_each(emit),
         }
     }
 
@@ -192,9 +195,8 @@ impl FourBarModel {
         } = run;
         let sense = *sense;
         let (first, last) = (&ends.first, &ends.last);
-        let total = |l: Link| {
-            sense * (ends.total.of(l) - ends.total.of(reference_of(run.frame, l)))
-        };
+        let total =
+            |l: Link| sense * (ends.total.of(l) - ends.total.of(reference_of(run.frame, l)));
         let input = || {
             run.requested_deg
                 .map_or_else(|| total(Link::Input), f64::to_radians)
@@ -218,7 +220,11 @@ impl FourBarModel {
         // The reactions at each end, solved at the first value that needs them.
         let mut reaction = |end: bool| {
             *reactions[usize::from(end)].get_or_insert_with(|| {
-                let (pose, w) = if end { (last, last_w) } else { (first, first_w) };
+                let (pose, w) = if end {
+                    (last, last_w)
+                } else {
+                    (first, first_w)
+                };
                 reactions::at(fb, pose, w, sense)
             })
         };

@@ -8,9 +8,7 @@
 use std::borrow::Cow;
 
 use linkage_core::geometry::Point;
-use linkage_core::mechanism::{
-    Key, MechanismError, ParamValue, ReplicateEvaluator, Specimen,
-};
+use linkage_core::mechanism::{Key, MechanismError, ParamValue, ReplicateEvaluator, Specimen};
 
 use super::FourBarModel;
 use super::outputs::RowSink;
@@ -76,10 +74,8 @@ impl FourBarModel {
             .reads()
             .map(|name| specimen.landmarks.keys().position(|k| k == name))
             .collect();
-        let from_lengths = (!lengths
-            .iter()
-            .any(|k| construct::LENGTH_KEYS.contains(k)))
-        .then(|| construct::has_lengths(&specimen));
+        let from_lengths = (!lengths.iter().any(|k| construct::LENGTH_KEYS.contains(k)))
+            .then(|| construct::has_lengths(&specimen));
         Some(PreparedReplicates {
             model: self,
             settings,
@@ -116,9 +112,14 @@ impl ReplicateEvaluator for PreparedReplicates<'_> {
                 .unwrap_or_else(|| construct::has_lengths(&self.specimen)),
             placed: Some((landmarks, &self.reads)),
         };
-        let run = self.model.run(&self.settings, &input, false)?;
+        // Read in place: a run is a few hundred bytes, and moving it out costs a copy.
+        let result = self.model.run(&self.settings, &input, false);
+        let run = match &result {
+            Ok(run) => run,
+            Err(e) => return Err(e.clone().into()),
+        };
         self.model.summary_with(
-            &run,
+            run,
             &mut RowSink {
                 slots: &self.slots,
                 row: values,

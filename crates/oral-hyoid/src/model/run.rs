@@ -119,7 +119,9 @@ impl FourBarModel {
                 if !deg.is_finite() || deg.abs() >= 360.0 {
                     Err(bad_parameter(
                         ROTATION_KEY,
-                        format!("the input rotation must be less than a full turn (±360°), found {deg}°"),
+                        format!(
+                            "the input rotation must be less than a full turn (±360°), found {deg}°"
+                        ),
                     )
                     .into())
                 } else {
