@@ -1589,6 +1589,24 @@ fn prepared_replicates_give_exactly_the_general_values_and_errors() {
     }
     // The large perturbations did make replicates fail (limit positions, degenerate links).
     assert!(failures > 0 && failures < runs, "{failures} of {runs}");
+    // The hyoid's other frame, and its sternohyoideus shortening with no input rotation.
+    let hyoid = load(fx::HYOID_SCIAENOPS_OCELLATUS);
+    let all: Vec<linkage_core::mechanism::Key> = hyoid
+        .mechanism
+        .summary_quantities()
+        .iter()
+        .map(|q| q.key.clone())
+        .collect();
+    for s in &hyoid.specimens {
+        let girdle = with_text(s.clone(), "hyoid_kt_frame", "pectoral_girdle");
+        let shortening = with(s.clone(), "input_rotation_deg", 0.0);
+        for (case, s) in [("pectoral girdle", girdle), ("shortening alone", shortening)] {
+            for keys in [&all[..1], &all[..]] {
+                let what = format!("hyoid {} {case} {} keys", s.id, keys.len());
+                prepared_equals_general(hyoid.mechanism, &s, keys, 0.5, 15, &what);
+            }
+        }
+    }
 }
 
 /// Parameters that fail, and a missing landmark: prepared replicates fail exactly as the
