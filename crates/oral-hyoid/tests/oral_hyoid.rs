@@ -1600,7 +1600,10 @@ fn prepared_replicates_give_exactly_the_general_values_and_errors() {
     for s in &hyoid.specimens {
         let girdle = with_text(s.clone(), "hyoid_kt_frame", "pectoral_girdle");
         let shortening = with(s.clone(), "input_rotation_deg", 0.0);
-        for (case, s) in [("pectoral girdle", girdle), ("shortening alone", shortening)] {
+        for (case, s) in [
+            ("pectoral girdle", girdle),
+            ("shortening alone", shortening),
+        ] {
             for keys in [&all[..1], &all[..]] {
                 let what = format!("hyoid {} {case} {} keys", s.id, keys.len());
                 prepared_equals_general(hyoid.mechanism, &s, keys, 0.5, 15, &what);
