@@ -379,7 +379,8 @@ pub fn simulate_replicates(
     // report.
     let stride = keys.len().max(1);
     let mut rows = vec![f64::NAN; mc.replicates * stride];
-    let errors: Vec<Option<MechanismError>> = rows
+    // The failures only, in replicate order (rayon's collect keeps it).
+    let errors: Vec<MechanismError> = rows
         .par_chunks_mut(stride)
         .enumerate()
         .map_init(
@@ -415,12 +416,17 @@ pub fn simulate_replicates(
                 result.err()
             },
         )
+        .flatten()
         .collect();
-    let values: Vec<Vec<f64>> = (0..keys.len())
-        .map(|k| rows.iter().skip(k).step_by(stride).copied().collect())
-        .collect();
+    let values: Vec<Vec<f64>> = if keys.len() == 1 {
+        vec![rows]
+    } else {
+        (0..keys.len())
+            .map(|k| rows.iter().skip(k).step_by(stride).copied().collect())
+            .collect()
+    };
     let mut failures: Vec<FailureCount> = Vec::new();
-    for e in errors.into_iter().flatten() {
+    for e in errors {
         let (reason, limit_position) = reason_of(&e);
         match failures.iter_mut().find(|f| f.reason == reason) {
             Some(f) => f.count += 1,
