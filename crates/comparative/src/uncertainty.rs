@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use linkage_core::error::LinkageError;
 use linkage_core::geometry::Point;
 use linkage_core::mechanism::{
-    Key, Mechanism, MechanismError, ParamValue, Specimen, SpecimenError,
+    Key, Mechanism, MechanismError, ParamValue, ReplicateEvaluator, Specimen, SpecimenError,
 };
 use linkage_core::report::Report;
 use rand::SeedableRng;
@@ -365,33 +365,68 @@ pub fn simulate_replicates(
         .map(|_| StandardNormal.sample(&mut rng))
         .collect();
     let keys: Vec<Key> = estimate.summary.iter().map(|(k, _)| k.clone()).collect();
-    // One row of values per replicate, written in place (NaN where absent); each worker
-    // reuses its perturbed specimen and its report.
+    let length_keys: Vec<&str> = targets
+        .iter()
+        .filter_map(|t| match t {
+            Perturbed::Length { key, .. } => Some(key.as_str()),
+            Perturbed::Landmark { .. } => None,
+        })
+        .collect();
+    let base = Base::of(specimen, &targets);
+    // One row of values per replicate, written in place (NaN where absent). Each worker
+    // prepares the specimen's replicates once when the mechanism offers it (its values are
+    // those of `summarize_keys_into`, bit for bit), else reuses a perturbed specimen and a
+    // report.
     let stride = keys.len().max(1);
     let mut rows = vec![f64::NAN; mc.replicates * stride];
-    let errors: Vec<Option<MechanismError>> = rows
+    // The failures only, in replicate order (rayon's collect keeps it).
+    let errors: Vec<MechanismError> = rows
         .par_chunks_mut(stride)
         .enumerate()
         .map_init(
-            || (specimen.clone(), Report::default()),
-            |(work, report), (r, row)| {
-                perturb(work, specimen, &targets, &noise[r * width..(r + 1) * width]);
-                match mechanism.summarize_keys_into(work, &|k| keys.iter().any(|q| q == k), report)
-                {
-                    Ok(()) => {
-                        aligned_values(&keys, report, row);
-                        None
+            || match mechanism.prepare_replicates(specimen, &length_keys, &keys) {
+                Some(evaluator) => Worker::Prepared {
+                    evaluator,
+                    landmarks: base.points.clone(),
+                    lengths: base.lengths.clone(),
+                },
+                None => Worker::General {
+                    work: Box::new((specimen.clone(), Report::default())),
+                },
+            },
+            |worker, (r, row)| {
+                let z = &noise[r * width..(r + 1) * width];
+                let result = match worker {
+                    Worker::Prepared {
+                        evaluator,
+                        landmarks,
+                        lengths,
+                    } => {
+                        base.perturbed(z, landmarks, lengths);
+                        evaluator.evaluate(landmarks, lengths, &mut row[..keys.len()])
                     }
-                    Err(e) => Some(e),
-                }
+                    Worker::General { work } => {
+                        let (work, report) = &mut **work;
+                        perturb(work, specimen, &targets, z);
+                        mechanism
+                            .summarize_keys_into(work, &|k| keys.iter().any(|q| q == k), report)
+                            .map(|()| aligned_values(&keys, report, row))
+                    }
+                };
+                result.err()
             },
         )
+        .flatten()
         .collect();
-    let values: Vec<Vec<f64>> = (0..keys.len())
-        .map(|k| rows.iter().skip(k).step_by(stride).copied().collect())
-        .collect();
+    let values: Vec<Vec<f64>> = if keys.len() == 1 {
+        vec![rows]
+    } else {
+        (0..keys.len())
+            .map(|k| rows.iter().skip(k).step_by(stride).copied().collect())
+            .collect()
+    };
     let mut failures: Vec<FailureCount> = Vec::new();
-    for e in errors.into_iter().flatten() {
+    for e in errors {
         let (reason, limit_position) = reason_of(&e);
         match failures.iter_mut().find(|f| f.reason == reason) {
             Some(f) => f.count += 1,
@@ -411,6 +446,75 @@ pub fn simulate_replicates(
         failures,
         replicates: mc.replicates,
     })
+}
+
+/// What one worker of [`simulate_replicates`] evaluates replicates with.
+enum Worker<'a> {
+    /// The mechanism's prepared replicates, and the perturbed landmark positions (in the
+    /// specimen's order) and lengths it reads.
+    Prepared {
+        evaluator: Box<dyn ReplicateEvaluator + 'a>,
+        landmarks: Vec<Point>,
+        lengths: Vec<f64>,
+    },
+    /// A perturbed copy of the specimen and a report, for `summarize_keys_into`.
+    General { work: Box<(Specimen, Report)> },
+}
+
+/// What a specimen's replicates perturb, as numbers: its landmark positions (in its order)
+/// and length values (in the targets' order), each with its SD.
+struct Base {
+    points: Vec<Point>,
+    point_sds: Vec<f64>,
+    lengths: Vec<f64>,
+    length_sds: Vec<f64>,
+}
+
+impl Base {
+    /// The base values of `targets` ([`perturbed`]'s for `specimen`).
+    fn of(specimen: &Specimen, targets: &[Perturbed]) -> Self {
+        let mut base = Base {
+            points: specimen.landmarks.values().copied().collect(),
+            point_sds: Vec::with_capacity(specimen.landmarks.len()),
+            lengths: Vec::new(),
+            length_sds: Vec::new(),
+        };
+        for t in targets {
+            match t {
+                Perturbed::Landmark { sd, .. } => base.point_sds.push(*sd),
+                Perturbed::Length { key, sd } => {
+                    base.lengths
+                        .push(specimen.number_or(key, 0.0).unwrap_or(0.0));
+                    base.length_sds.push(*sd);
+                }
+            }
+        }
+        base
+    }
+
+    /// The base values plus `sd · z`, into `points` and `lengths`, as [`perturb`] sets them
+    /// in a specimen: `z` holds two draws per landmark, then one per length.
+    fn perturbed(&self, z: &[f64], points: &mut [Point], lengths: &mut [f64]) {
+        let (at_points, at_lengths) = z.split_at(2 * self.points.len());
+        for (((p, b), sd), z) in points
+            .iter_mut()
+            .zip(&self.points)
+            .zip(&self.point_sds)
+            .zip(at_points.chunks_exact(2))
+        {
+            let (dx, dy) = (sd * z[0], sd * z[1]);
+            *p = Point::new(b.x + dx, b.y + dy);
+        }
+        for (((v, b), sd), z) in lengths
+            .iter_mut()
+            .zip(&self.lengths)
+            .zip(&self.length_sds)
+            .zip(at_lengths)
+        {
+            let dl = sd * z;
+            *v = b + dl;
+        }
+    }
 }
 
 /// Sets the working specimen to the base specimen plus `sd · z` for each target.
@@ -1016,6 +1120,120 @@ mod tests {
             stream_in_set("a.toml", "1", Some("1")),
             stream_in_set("a.toml", "1", None)
         );
+    }
+
+    /// A mechanism as it is, but without prepared replicates: every replicate through
+    /// `summarize_keys_into`.
+    struct Unprepared<'a>(&'a dyn Mechanism);
+
+    impl Mechanism for Unprepared<'_> {
+        fn id(&self) -> &str {
+            self.0.id()
+        }
+        fn description(&self) -> &str {
+            self.0.description()
+        }
+        fn landmarks(&self) -> &[linkage_core::mechanism::LandmarkDef] {
+            self.0.landmarks()
+        }
+        fn parameters(&self) -> &[ParameterDef] {
+            self.0.parameters()
+        }
+        fn summary_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            self.0.summary_quantities()
+        }
+        fn step_quantities(&self) -> &[linkage_core::mechanism::Quantity] {
+            self.0.step_quantities()
+        }
+        fn simulate(&self, s: &Specimen) -> Result<Report, MechanismError> {
+            self.0.simulate(s)
+        }
+        fn summarize_keys_into(
+            &self,
+            s: &Specimen,
+            wanted: &dyn Fn(&str) -> bool,
+            report: &mut Report,
+        ) -> Result<(), MechanismError> {
+            self.0.summarize_keys_into(s, wanted, report)
+        }
+    }
+
+    fn bits(r: &Replicates) -> Vec<Vec<u64>> {
+        r.values
+            .iter()
+            .map(|v| v.iter().map(|x| x.to_bits()).collect())
+            .collect()
+    }
+
+    /// The replicates a mechanism prepares are those of the general path: the same values
+    /// bit for bit and the same failures, for every preset on its fixture joints, link
+    /// lengths near a limit position (many failures) and a key subset.
+    #[test]
+    fn prepared_replicates_are_the_general_replicates() {
+        use jawlink_fixtures::oral_hyoid as fx;
+        let named = |m: &dyn Mechanism, joints: [[f64; 2]; 4]| {
+            let mut s = Specimen::new("1");
+            for (l, [x, y]) in m.landmarks().iter().zip(joints) {
+                s.landmarks.insert(l.name.to_string(), Point::new(x, y));
+            }
+            s
+        };
+        let mut cases: Vec<(&dyn Mechanism, Specimen)> = vec![
+            (
+                &oral_hyoid::ORAL_JAW,
+                named(&oral_hyoid::ORAL_JAW, fx::SCIAENOPS_ORAL_JOINTS),
+            ),
+            (
+                &oral_hyoid::OPERCULAR,
+                named(&oral_hyoid::OPERCULAR, fx::SCIAENOPS_OPERCULAR_JOINTS),
+            ),
+            (
+                &oral_hyoid::HYOID,
+                named(&oral_hyoid::HYOID, fx::SCIAENOPS_HYOID_JOINTS),
+            ),
+            (&GenericFourBar, crank_rocker()),
+        ];
+        let ([g, i, c, o], angle) = jawlink_fixtures::four_bars::NEAR_TOGGLE;
+        let mut lengths = Specimen::new("near-toggle");
+        for (k, v) in [
+            ("ground_length", g),
+            ("input_length", i),
+            ("coupler_length", c),
+            ("output_length", o),
+            ("input_angle_deg", angle.to_degrees()),
+            ("input_rotation_deg", 4.0),
+        ] {
+            lengths.parameters.insert(k, ParamValue::Number(v));
+        }
+        cases.push((&GenericFourBar, lengths));
+        let mc = MonteCarlo {
+            replicates: 300,
+            seed: 22,
+        };
+        let mut failed = 0;
+        for (m, s) in &cases {
+            assert!(
+                m.prepare_replicates(s, &[], &["kt".into()]).is_some(),
+                "{}",
+                m.id()
+            );
+            let full = m.simulate(s).unwrap();
+            let headline = Report {
+                summary: full.summary[..1].to_vec(),
+                ..Report::default()
+            };
+            for (estimate, sd) in [(&full, 0.05), (&headline, 0.3)] {
+                let model = ErrorModel::isotropic(sd).unwrap();
+                let fast = simulate_replicates(*m, s, estimate, &model, mc, 7).unwrap();
+                let general =
+                    simulate_replicates(&Unprepared(*m), s, estimate, &model, mc, 7).unwrap();
+                assert_eq!(fast.keys, general.keys, "{}", m.id());
+                assert_eq!(bits(&fast), bits(&general), "{} sd {sd}", m.id());
+                assert_eq!(fast.failures, general.failures, "{} sd {sd}", m.id());
+                failed += fast.n_failed();
+            }
+        }
+        assert!(failed > 0, "some replicates fail");
     }
 
     #[test]

@@ -7,7 +7,7 @@ use linkage_core::fourbar::{AngularVelocities, FourBar, Link, PointId};
 use linkage_core::mechanism::Key;
 use linkage_core::report::Report;
 
-use super::quantities;
+use super::layout::Output;
 use super::reactions::{self, JointReactions};
 use super::run::Run;
 use super::{FourBarModel, ROTATION_KEY, TRANSMISSION};
@@ -93,7 +93,16 @@ impl FourBarModel {
             }
             report.push_step(row.iter().copied());
         }
-        self.summary_with(run, &mut report, Some((first_w, last_w)), &|_| true);
+        self.summary_with(
+            run,
+            &mut ReportSink {
+                report: &mut report,
+                wanted: &|_| true,
+            },
+            Some((first_w, last_w)),
+            None,
+        );
+        self.push_labels(run, &mut report);
         report.drawing = Some(draw::drawing(
             self,
             run_view(run),
@@ -111,32 +120,89 @@ impl FourBarModel {
         report: &mut Report,
         wanted: &dyn Fn(&str) -> bool,
     ) {
-        self.summary_with(run, report, None, wanted);
+        self.summary_with(run, &mut ReportSink { report, wanted }, None, None);
+        self.push_labels(run, report);
     }
 
-    /// Adds the wanted summary keys and every label of a run to `report`, from the angular
-    /// velocities at the first and last poses when already solved (`w`), else solving them
-    /// only when a wanted key needs them.
-    fn summary_with(
+    /// Gives `sink` the summary values it wants of a run, in [`FourBarModel::outputs`]
+    /// order, from the angular velocities at the first and last poses when already solved
+    /// (`w`), else solving them only when a wanted value needs them. `positions` lists the
+    /// only positions of `outputs` the sink may want (ascending), when it knows them.
+    pub(super) fn summary_with(
         &self,
         run: &Run,
-        report: &mut Report,
+        sink: &mut impl SummarySink,
         w: Option<(Option<AngularVelocities>, Option<AngularVelocities>)>,
-        wanted: &dyn Fn(&str) -> bool,
+        positions: Option<&[usize]>,
     ) {
+        let Run { fb, ends, .. } = run;
+        let first = &ends.first;
+        let last = &ends.last;
+        // Joint reactions only when the run computes them.
+        let active = |o: Output| run.reactions != JointReactions::None || !o.is_reaction();
+        // The positions `sink` may want: the listed ones, else all.
+        let n = self.outputs.len();
+        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
+        let needs_velocities = |at: usize| {
+            let (o, q) = self.outputs[at];
+            o.needs_velocities() && active(o) && sink.wants(at, &self.summary[q].key)
+        };
+        let solve = || match positions {
+            Some(p) => p.iter().any(|&at| needs_velocities(at)),
+            None => (0..n).any(needs_velocities),
+        };
+        let (first_w, last_w) = match w {
+            Some(w) => w,
+            None if solve() => {
+                let w = |pose| fb.angular_velocities(pose).ok();
+                (w(first), w(last))
+            }
+            None => (None, None),
+        };
+        let mut values = Values {
+            run,
+            first_w,
+            last_w,
+            reactions: [None, None],
+        };
+        let mut emit = |at: usize| {
+            let (o, q) = self.outputs[at];
+            if active(o) && sink.wants(at, &self.summary[q].key) {
+                let value = self.value(o, &mut values);
+                sink.put(at, &self.summary[q].key, value);
+            }
+        };
+        match positions {
+            Some(p) => p.iter().for_each(|&at| emit(at)),
+            None => (0..n).for_each(emit),
+        }
+    }
+
+    /// The value of output `o` of a run. Kept out of the loop over the wanted outputs on
+    /// purpose: inlined there, the compiler computes every output's arithmetic (pure, so it
+    /// may) for every run, wanted or not.
+    #[inline(never)]
+    fn value(&self, o: Output, values: &mut Values<'_>) -> f64 {
+        let Values {
+            run,
+            first_w,
+            last_w,
+            reactions,
+        } = values;
+        let (run, first_w, last_w) = (*run, *first_w, *last_w);
         let Run {
-            fb, motion, sense, ..
+            fb, ends, sense, ..
         } = run;
         let sense = *sense;
-        let n = motion.poses.len();
-        let start_difference = sweep::coupler_output_difference(&motion.poses[0]);
-        let total = |l: Link| {
-            sense * (motion.total_rotation(l) - motion.total_rotation(reference_of(run.frame, l)))
+        let (first, last) = (&ends.first, &ends.last);
+        let total =
+            |l: Link| sense * (ends.total.of(l) - ends.total.of(reference_of(run.frame, l)));
+        let input = || {
+            run.requested_deg
+                .map_or_else(|| total(Link::Input), f64::to_radians)
         };
-        let input = run
-            .requested_deg
-            .map_or_else(|| total(Link::Input), f64::to_radians);
         let kt = |l: Link| {
+            let input = input();
             self.kt_value(if input.abs() > 1e-12 {
                 total(l) / input
             } else {
@@ -146,108 +212,132 @@ impl FourBarModel {
         let kt_at = |w: Option<AngularVelocities>, l: Link| {
             self.kt_value(kt_of(w, l, reference_of(run.frame, l)))
         };
-        let first = &motion.poses[0];
-        let last = &motion.poses[n - 1];
-        // The reaction keys (run-time strings) only when the run computes reactions.
-        let reaction_keys: Vec<[String; 2]> = if run.reactions == JointReactions::None {
-            Vec::new()
-        } else {
-            let mut keys = Vec::with_capacity(2 * self.joints.len() + 2);
-            for when in ["initial", "end"] {
-                for j in &self.joints {
-                    keys.push([
-                        format!("joint_force_{j}_{when}"),
-                        format!("joint_force_{j}_direction_{when}_deg"),
-                    ]);
-                }
-                keys.push([format!("input_force_{when}"), String::new()]);
-            }
-            keys
+        let transmission = |rotations: &AngularVelocities| {
+            let start_difference = sweep::coupler_output_difference(first);
+            sweep::transmission_angle(start_difference, rotations).to_degrees()
         };
-        let reactions_wanted = reaction_keys.iter().flatten().any(|k| wanted(k));
-        let headline = self.headline_alias.then(|| self.reported[0].link);
-        let headline_instantaneous = headline.is_some()
-            && (wanted("kt_instantaneous_start") || wanted("kt_instantaneous_end"));
-        // The angular-velocity solves only when an instantaneous KT or a reaction is wanted.
-        let (first_w, last_w) = match w {
-            Some(w) => w,
-            None if reactions_wanted
-                || headline_instantaneous
-                || self
-                    .reported
-                    .iter()
-                    .any(|r| wanted(&r.kt_start) || wanted(&r.kt_end)) =>
-            {
-                let w = |pose| fb.angular_velocities(pose).ok();
-                (w(first), w(last))
-            }
-            None => (None, None),
+        let headline = || self.reported[0].link;
+        // The reactions at each end, solved at the first value that needs them.
+        let mut reaction = |end: bool| {
+            *reactions[usize::from(end)].get_or_insert_with(|| {
+                let (pose, w) = if end {
+                    (last, last_w)
+                } else {
+                    (first, first_w)
+                };
+                reactions::at(fb, pose, w, sense)
+            })
         };
-        let mut push = |key: Key, value: &dyn Fn() -> f64| {
-            if wanted(&key) {
-                report.push_summary(key, value());
+        match o {
+            Output::HeadlineKt => kt(headline()),
+            Output::HeadlineKtStart => kt_at(first_w, headline()),
+            Output::HeadlineKtEnd => kt_at(last_w, headline()),
+            Output::InputRotation => run.requested_deg.unwrap_or(input().to_degrees()),
+            Output::Rotation(i) => total(self.reported[i].link).to_degrees(),
+            Output::Kt(i) => kt(self.reported[i].link),
+            Output::KtStart(i) => kt_at(first_w, self.reported[i].link),
+            Output::KtEnd(i) => kt_at(last_w, self.reported[i].link),
+            Output::TransmissionInitial => transmission(&ends.start),
+            Output::TransmissionEnd => transmission(&ends.total),
+            Output::JointForce { end, joint } => reaction(end).magnitude[joint],
+            Output::JointForceDirection { end, joint } => reaction(end).direction_deg[joint],
+            Output::InputForce { end } => reaction(end).input_force,
+            Output::Displacement(i) => {
+                let id = run.tracked[i];
+                (fb.position(last, id) - fb.position(first, id)).norm()
             }
-        };
-        if let Some(h) = headline {
-            push(Cow::Borrowed("kt"), &|| kt(h));
-            push(Cow::Borrowed("kt_instantaneous_start"), &|| {
-                kt_at(first_w, h)
-            });
-            push(Cow::Borrowed("kt_instantaneous_end"), &|| kt_at(last_w, h));
-        }
-        push(Cow::Borrowed(ROTATION_KEY), &|| {
-            run.requested_deg.unwrap_or(input.to_degrees())
-        });
-        for r in &self.reported {
-            push(r.rotation.clone(), &|| total(r.link).to_degrees());
-            push(r.kt.clone(), &|| kt(r.link));
-            push(r.kt_start.clone(), &|| kt_at(first_w, r.link));
-            push(r.kt_end.clone(), &|| kt_at(last_w, r.link));
-        }
-        push(Cow::Borrowed("transmission_angle_initial_deg"), &|| {
-            sweep::transmission_angle(start_difference, &motion.rotations[0]).to_degrees()
-        });
-        push(Cow::Borrowed("transmission_angle_end_deg"), &|| {
-            sweep::transmission_angle(start_difference, &motion.rotations[n - 1]).to_degrees()
-        });
-        if reactions_wanted {
-            let mut keys = reaction_keys.into_iter();
-            for (pose, w) in [(first, first_w), (last, last_w)] {
-                let r = reactions::at(fb, pose, w, sense);
-                for (m, d) in r.magnitude.iter().zip(&r.direction_deg) {
-                    let [mk, dk] = keys.next().unwrap_or_default();
-                    push(Cow::Owned(mk), &|| *m);
-                    push(Cow::Owned(dk), &|| *d);
-                }
-                let [fk, _] = keys.next().unwrap_or_default();
-                push(Cow::Owned(fk), &|| r.input_force);
+            Output::LinkLength(i) => {
+                let l = fb.lengths();
+                [l.input, l.coupler, l.output, l.ground][i]
             }
+            Output::Diagonal => (first.joints[1] - first.joints[3]).norm(),
         }
-        for (p, id) in self.points.iter().zip(&run.tracked) {
-            push(p.displacement.clone(), &|| {
-                (fb.position(last, *id) - fb.position(first, *id)).norm()
-            });
+    }
+
+    /// Whether output `o` reads the coupler's rotation over a motion whose frame is `frame`
+    /// (its rotation, finite KT or transmission angle; the input rotation and every KT where
+    /// a muscle drives the input and it is measured).
+    pub(super) fn reads_coupler(&self, o: Output, frame: Option<(Link, Link, usize)>) -> bool {
+        let turns = |l: Link| l == Link::Coupler || reference_of(frame, l) == Link::Coupler;
+        match o {
+            Output::HeadlineKt => turns(self.reported[0].link) || turns(Link::Input),
+            Output::Rotation(i) => turns(self.reported[i].link),
+            Output::Kt(i) => turns(self.reported[i].link) || turns(Link::Input),
+            Output::InputRotation => turns(Link::Input),
+            Output::TransmissionInitial | Output::TransmissionEnd => true,
+            _ => false,
         }
-        let lengths = fb.lengths();
-        let at_rest = [
-            lengths.input,
-            lengths.coupler,
-            lengths.output,
-            lengths.ground,
-        ];
-        for (q, length) in quantities::link_length_keys(&self.summary)
-            .unwrap_or_default()
-            .iter()
-            .zip(at_rest)
-        {
-            push(q.key.clone(), &|| length);
-        }
-        push(Cow::Borrowed(quantities::DIAGONAL_KEY), &|| {
-            (first.joints[1] - first.joints[3]).norm()
-        });
-        report.push_label("grashof_type", lengths.grashof_type().label());
+    }
+
+    /// Adds a run's labels to `report`: the Grashof type, and the frame chosen.
+    fn push_labels(&self, run: &Run, report: &mut Report) {
+        report.push_label("grashof_type", run.fb.lengths().grashof_type().label());
         if let (Some(f), Some((_, _, i))) = (&self.frame, run.frame) {
             report.push_label(f.parameter.clone(), f.options[i].0.clone());
+        }
+    }
+}
+
+/// What the values of one run are computed from: the run, the angular velocities at its
+/// ends (when solved) and its joint reactions at each end (solved at the first value that
+/// needs them).
+struct Values<'r> {
+    run: &'r Run,
+    first_w: Option<AngularVelocities>,
+    last_w: Option<AngularVelocities>,
+    reactions: [Option<reactions::Reactions>; 2],
+}
+
+/// Where a run's summary values go: a report, or a replicate's row of values.
+pub(super) trait SummarySink {
+    /// Whether it wants the value at position `at` of [`FourBarModel::outputs`], of key
+    /// `key`.
+    fn wants(&self, at: usize, key: &Key) -> bool;
+    /// Takes that value (non-finite: absent).
+    fn put(&mut self, at: usize, key: &Key, value: f64);
+}
+
+/// A report's summary, of the keys `wanted` is true for.
+pub(super) struct ReportSink<'a> {
+    /// The report.
+    pub report: &'a mut Report,
+    /// Which keys.
+    pub wanted: &'a dyn Fn(&str) -> bool,
+}
+
+impl SummarySink for ReportSink<'_> {
+    #[inline]
+    fn wants(&self, _: usize, key: &Key) -> bool {
+        (self.wanted)(key)
+    }
+
+    #[inline]
+    fn put(&mut self, _: usize, key: &Key, value: f64) {
+        self.report.push_summary(key.clone(), value);
+    }
+}
+
+/// A row of values, one per key a caller asked for: `slots[at]` is where the value at
+/// position `at` of [`FourBarModel::outputs`] goes, if wanted. The row is NaN where no
+/// value came.
+pub(super) struct RowSink<'a> {
+    /// Where each output goes.
+    pub slots: &'a [Option<usize>],
+    /// The row.
+    pub row: &'a mut [f64],
+}
+
+impl SummarySink for RowSink<'_> {
+    #[inline]
+    fn wants(&self, at: usize, _: &Key) -> bool {
+        self.slots.get(at).is_some_and(Option::is_some)
+    }
+
+    #[inline]
+    fn put(&mut self, at: usize, _: &Key, value: f64) {
+        // As a report stores it: a non-finite value is absent.
+        if let (Some(Some(i)), true) = (self.slots.get(at), value.is_finite()) {
+            self.row[*i] = value;
         }
     }
 }
