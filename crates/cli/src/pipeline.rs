@@ -8,8 +8,8 @@ use linkage_core::mechanism::{MechanismError, SpecimenError};
 use rayon::prelude::*;
 
 use crate::validation::{self, PreparedSet};
-use formats::Failure;
 use formats::set::{Loc, RawSpecimen};
+use formats::{Failure, SpecimenStream};
 use formats::write::Outcome;
 
 /// Specimens per chunk: simulated in parallel, then written in order.
@@ -63,13 +63,17 @@ where
 /// A chunk of raw specimens with the 1-based position of its first one.
 type Chunk = (usize, Vec<Result<RawSpecimen, Failure>>);
 
+/// Blocks of records handed from the reading thread to the workers at a time: about
+/// [`CHUNK`] specimens.
+const CHUNK_BLOCKS: usize = CHUNK.div_ceil(formats::blocks::BLOCK_LINES);
+
 /// Simulates every specimen of `set`, calling `sink` with each chunk's outcomes in order.
 ///
 /// A reader thread reads (and checks for duplicate ids) the next chunk while this one is
 /// simulated.
 pub fn process<E>(
     set: &PreparedSet,
-    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send,
+    specimens: SpecimenStream,
     bar: &ProgressBar,
     sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
@@ -90,29 +94,82 @@ pub struct Extras<'a> {
 }
 
 /// [`process`], with the [`Extras`] asked for.
+///
+/// A stream of record blocks (a parameter table, a wide landmark table) is parsed on the
+/// workers: the reader thread only cuts the file into blocks, each chunk's blocks are
+/// parsed in parallel, checked for duplicate ids in order, then simulated in parallel.
+/// Other streams are read (and checked) on the reader thread.
 pub fn process_with<E>(
     set: &PreparedSet,
-    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send,
+    specimens: SpecimenStream,
     bar: &ProgressBar,
     extras: Extras<'_>,
     mut sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
-    std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
-        scope.spawn(move || read_chunks(set, specimens, |c| tx.send(c).is_ok()));
-        for (first, chunk) in rx {
-            let outcomes: Vec<Outcome> = chunk
-                .into_par_iter()
-                .enumerate()
-                .map(|(i, r)| run_one(set, r, first + i, extras))
-                .collect();
-            bar.inc(outcomes.len() as u64);
-            sink(&outcomes)?;
-            // Free the reports on the worker threads (cheaper than one thread freeing all).
-            outcomes.into_par_iter().for_each(drop);
-        }
+    let mut run = |first: usize, chunk: Vec<Result<RawSpecimen, Failure>>| {
+        let outcomes: Vec<Outcome> = chunk
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, r)| run_one(set, r, first + i, extras))
+            .collect();
+        bar.inc(outcomes.len() as u64);
+        sink(&outcomes)?;
+        // Free the reports on the worker threads (cheaper than one thread freeing all).
+        outcomes.into_par_iter().for_each(drop);
         Ok(())
-    })
+    };
+    match specimens {
+        SpecimenStream::Records(records) => std::thread::scope(|scope| {
+            let (blocks, parser) = records.into_parts();
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<_>>(1);
+            scope.spawn(move || {
+                let mut blocks = blocks;
+                loop {
+                    let chunk: Vec<_> = blocks.by_ref().take(CHUNK_BLOCKS).collect();
+                    if chunk.is_empty() || tx.send(chunk).is_err() {
+                        return;
+                    }
+                }
+            });
+            let mut seen = SeenIds::default();
+            let mut next = 1usize;
+            for chunk in rx {
+                let parsed: Vec<Vec<Result<RawSpecimen, Failure>>> = chunk
+                    .into_par_iter()
+                    .map(|block| match block {
+                        Ok(block) => block.specimens(parser.as_ref()),
+                        Err(f) => vec![Err(f)],
+                    })
+                    .collect();
+                // In file order, up to the fatal failure that ends the reading (as
+                // iterating the stream gives them).
+                let mut specimens = Vec::with_capacity(parsed.iter().map(Vec::len).sum());
+                let mut ended = false;
+                for items in parsed {
+                    ended = formats::blocks::ends_reading(&items);
+                    specimens.extend(items.into_iter().map(|r| seen.check(set, r)));
+                    if ended {
+                        break;
+                    }
+                }
+                let len = specimens.len();
+                run(next, specimens)?;
+                next += len;
+                if ended {
+                    break;
+                }
+            }
+            Ok(())
+        }),
+        serial => std::thread::scope(|scope| {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
+            scope.spawn(move || read_chunks(set, serial, |c| tx.send(c).is_ok()));
+            for (first, chunk) in rx {
+                run(first, chunk)?;
+            }
+            Ok(())
+        }),
+    }
 }
 
 /// Reads chunks of [`CHUNK`] specimens, turning repeated ids into failures, until `send`
@@ -122,30 +179,18 @@ fn read_chunks(
     specimens: impl Iterator<Item = Result<RawSpecimen, Failure>>,
     mut send: impl FnMut(Chunk) -> bool,
 ) {
-    // A specimen digitized several times (a `replicate` column) repeats its id, not the pair.
     let mut seen = SeenIds::default();
     let mut specimens = specimens.peekable();
     let mut next = 1usize;
     while specimens.peek().is_some() {
         // Sized up front: a growing vector would move its (large) items at every doubling.
         let mut chunk = Vec::with_capacity(CHUNK);
-        chunk.extend(specimens.by_ref().take(CHUNK).map(|r| {
-                let raw = r?;
-                if seen.insert(&raw.id, raw.replicate.as_deref()) {
-                    return Ok(raw);
-                }
-                let what = match &raw.replicate {
-                    Some(r) => format!("duplicate specimen id `{}` replicate `{r}`", raw.id),
-                    None => format!("duplicate specimen id `{}`", raw.id),
-                };
-                let f =
-                    Failure::new(&set.header.source, raw.loc.clone(), what).for_specimen(&raw.id);
-                Err(if set.header.source.text.is_none() {
-                    f.with_help("a specimen's CSV rows must be consecutive; a specimen measured or digitized more than once needs a `replicate` column")
-                } else {
-                    f
-                })
-            }));
+        chunk.extend(
+            specimens
+                .by_ref()
+                .take(CHUNK)
+                .map(|r| seen.check(set, r)),
+        );
         let len = chunk.len();
         if !send((next, chunk)) {
             return;
@@ -169,6 +214,29 @@ struct SeenIds {
 }
 
 impl SeenIds {
+    /// `raw`, or the failure of its id (and replicate) read before. A specimen digitized
+    /// several times (a `replicate` column) repeats its id, not the pair.
+    fn check(
+        &mut self,
+        set: &PreparedSet,
+        raw: Result<RawSpecimen, Failure>,
+    ) -> Result<RawSpecimen, Failure> {
+        let raw = raw?;
+        if self.insert(&raw.id, raw.replicate.as_deref()) {
+            return Ok(raw);
+        }
+        let what = match &raw.replicate {
+            Some(r) => format!("duplicate specimen id `{}` replicate `{r}`", raw.id),
+            None => format!("duplicate specimen id `{}`", raw.id),
+        };
+        let f = Failure::new(&set.header.source, raw.loc.clone(), what).for_specimen(&raw.id);
+        Err(if set.header.source.text.is_none() {
+            f.with_help("a specimen's CSV rows must be consecutive; a specimen measured or digitized more than once needs a `replicate` column")
+        } else {
+            f
+        })
+    }
+
     /// Records the pair; `false` when it was recorded before.
     fn insert(&mut self, id: &str, replicate: Option<&str>) -> bool {
         use std::hash::BuildHasher;

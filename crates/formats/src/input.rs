@@ -342,17 +342,55 @@ fn list(names: &[&str]) -> String {
 /// positive fails alone, naming its column.
 pub struct Declared<I> {
     inner: I,
+    declare: Declare,
+}
+
+impl<I> std::fmt::Debug for Declared<I> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Declared")
+            .field("source", &self.declare.source.name)
+            .finish_non_exhaustive()
+    }
+}
+
+/// What [`Declared`] does to each specimen: an `[input]` table's scale and y axis.
+#[derive(Debug, Clone)]
+pub struct Declare {
     source: Arc<SourceFile>,
     spec: Arc<InputSpec>,
     /// The scale column's position among the grouping cells.
     scale_group: Option<usize>,
 }
 
-impl<I> std::fmt::Debug for Declared<I> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Declared")
-            .field("source", &self.source.name)
-            .finish_non_exhaustive()
+/// A record parser with an `[input]` table applied to each specimen it reads (the
+/// [`Declared`] of a CSV body read in blocks).
+pub struct DeclaredRecords {
+    inner: Arc<dyn crate::blocks::RecordParser>,
+    declare: Declare,
+}
+
+impl DeclaredRecords {
+    /// `inner`'s specimens with `declare` applied.
+    pub fn new(inner: Arc<dyn crate::blocks::RecordParser>, declare: Declare) -> Self {
+        Self { inner, declare }
+    }
+}
+
+impl crate::blocks::RecordParser for DeclaredRecords {
+    fn source(&self) -> &Arc<SourceFile> {
+        self.inner.source()
+    }
+
+    fn specimen(
+        &self,
+        record: &csv::ByteRecord,
+        line: usize,
+    ) -> Option<Result<RawSpecimen, Failure>> {
+        Some(
+            self.inner
+                .specimen(record, line)?
+                .and_then(|raw| self.declare.apply(raw)),
+        )
     }
 }
 
@@ -362,6 +400,29 @@ impl<I> Declared<I> {
     /// column.
     pub fn new(
         inner: I,
+        source: &Arc<SourceFile>,
+        spec: &Arc<InputSpec>,
+        groups: &[String],
+        header: &[String],
+    ) -> Result<Self, Failure> {
+        Ok(Self {
+            inner,
+            declare: Declare::new(source, spec, groups, header)?,
+        })
+    }
+}
+
+impl<I> Declared<I> {
+    /// `inner` with `declare` applied.
+    pub fn with(inner: I, declare: Declare) -> Self {
+        Self { inner, declare }
+    }
+}
+
+impl Declare {
+    /// `spec` for a file whose grouping columns are `groups` (one of which is the scale
+    /// column, when the scale is a column). `Err` when the file lacks the scale column.
+    pub fn new(
         source: &Arc<SourceFile>,
         spec: &Arc<InputSpec>,
         groups: &[String],
@@ -377,7 +438,6 @@ impl<I> Declared<I> {
             ),
         };
         Ok(Self {
-            inner,
             source: Arc::clone(source),
             spec: Arc::clone(spec),
             scale_group,
@@ -429,7 +489,8 @@ impl<I> Declared<I> {
         Ok(Some(how.units_per_pixel(value)))
     }
 
-    fn apply(&self, mut raw: RawSpecimen) -> Result<RawSpecimen, Failure> {
+    /// `raw` scaled and turned y-up, or why its scale cell cannot scale it.
+    pub fn apply(&self, mut raw: RawSpecimen) -> Result<RawSpecimen, Failure> {
         let factor = self.factor(&raw).map_err(|f| f.for_specimen(&raw.id))?;
         if let Some(f) = factor {
             if raw.scale.is_some() {
@@ -466,7 +527,7 @@ impl<I: Iterator<Item = Result<RawSpecimen, Failure>>> Iterator for Declared<I> 
     type Item = Result<RawSpecimen, Failure>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        Some(self.inner.next()?.and_then(|raw| self.apply(raw)))
+        Some(self.inner.next()?.and_then(|raw| self.declare.apply(raw)))
     }
 
     fn size_hint(&self) -> (usize, Option<usize>) {

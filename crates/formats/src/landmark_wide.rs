@@ -221,8 +221,17 @@ fn same(a: &FileLandmark, b: &FileLandmark) -> bool {
 
 /// Specimens of a wide landmark CSV, one per row.
 pub struct WideSpecimens {
-    source: Arc<SourceFile>,
+    records: WideRecords,
     reader: csv::Reader<Box<dyn Read + Send>>,
+    record: ByteRecord,
+    done: bool,
+}
+
+/// How a wide table's records read: the part of [`WideSpecimens`] that turns one record
+/// into a specimen ([`crate::blocks::RecordParser`], for records parsed in blocks).
+#[derive(Debug)]
+pub struct WideRecords {
+    source: Arc<SourceFile>,
     specimen: usize,
     replicate: Option<usize>,
     /// (landmark key as the specimens carry it, x column, y column).
@@ -230,15 +239,13 @@ pub struct WideSpecimens {
     /// The header's column names, for errors.
     header: Vec<String>,
     extra: GroupColumns,
-    record: ByteRecord,
-    done: bool,
 }
 
 impl std::fmt::Debug for WideSpecimens {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("WideSpecimens")
-            .field("source", &self.source.name)
-            .field("landmarks", &self.pairs.len())
+            .field("source", &self.records.source.name)
+            .field("landmarks", &self.records.pairs.len())
             .finish_non_exhaustive()
     }
 }
@@ -285,13 +292,15 @@ impl WideSpecimens {
             })
             .collect();
         Ok(Self {
-            source: Arc::clone(source),
+            records: WideRecords {
+                source: Arc::clone(source),
+                specimen,
+                replicate: ColumnNames::find(original, &names.replicate),
+                pairs,
+                header: original.to_vec(),
+                extra,
+            },
             reader,
-            specimen,
-            replicate: ColumnNames::find(original, &names.replicate),
-            pairs,
-            header: original.to_vec(),
-            extra,
             record: ByteRecord::new(),
             done: false,
         })
@@ -299,19 +308,37 @@ impl WideSpecimens {
 
     /// The species and grouping columns.
     pub fn extra(&self) -> &GroupColumns {
-        &self.extra
+        &self.records.extra
     }
 
     /// The number of landmarks (coordinate pairs) of each row.
     pub fn landmarks(&self) -> usize {
-        self.pairs.len()
+        self.records.pairs.len()
     }
 
-    /// The specimen of the current record.
-    fn specimen(&self, line: usize) -> Result<RawSpecimen, Failure> {
+    /// How the records read, for a body read in blocks instead of through this reader's
+    /// own CSV reader ([`crate::stream::RecordStream`]).
+    pub fn into_records(self) -> WideRecords {
+        self.records
+    }
+}
+
+impl crate::blocks::RecordParser for WideRecords {
+    fn source(&self) -> &Arc<SourceFile> {
+        &self.source
+    }
+
+    fn specimen(&self, record: &ByteRecord, line: usize) -> Option<Result<RawSpecimen, Failure>> {
+        Some(self.read(record, line))
+    }
+}
+
+impl WideRecords {
+    /// The specimen of the row in `record`, read at `line`.
+    pub fn read(&self, record: &ByteRecord, line: usize) -> Result<RawSpecimen, Failure> {
         let loc = Loc::Line(line);
         let text = |i: usize| -> Result<&str, Failure> {
-            std::str::from_utf8(self.record.get(i).unwrap_or(b""))
+            std::str::from_utf8(record.get(i).unwrap_or(b""))
                 .map(str::trim)
                 .map_err(|_| Failure::fatal(&self.source, loc.clone(), "CSV is not UTF-8"))
         };
@@ -323,19 +350,19 @@ impl WideSpecimens {
                 format!("empty `{}` cell", self.header[self.specimen]),
             ));
         }
-        if self.record.len() != self.header.len() {
+        if record.len() != self.header.len() {
             return Err(Failure::new(
                 &self.source,
                 loc,
                 format!(
                     "the row has {} cells and the header {} columns",
-                    self.record.len(),
+                    record.len(),
                     self.header.len()
                 ),
             )
             .for_specimen(id));
         }
-        let (species, groups) = self.extra.read(&self.record);
+        let (species, groups) = self.extra.read(record);
         let replicate = match self.replicate {
             Some(i) => Some(text(i)?).filter(|r| !r.is_empty()).map(str::to_owned),
             None => None,
@@ -383,14 +410,14 @@ impl Iterator for WideSpecimens {
                         .map_or(Loc::Unknown, |p| Loc::Line(p.line() as usize));
                     self.done = true;
                     return Some(Err(Failure::fatal(
-                        &self.source,
+                        &self.records.source,
                         line,
                         format!("unreadable CSV: {e}"),
                     )));
                 }
                 Ok(true) => {
                     let line = crate::record_line(&self.reader);
-                    let r = self.specimen(line);
+                    let r = self.records.read(&self.record, line);
                     if let Err(f) = &r {
                         self.done = f.severity == Severity::Fatal;
                     }

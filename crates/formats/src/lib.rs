@@ -23,6 +23,7 @@
 //! assert_eq!(specimens.len(), 6);
 //! ```
 
+pub mod blocks;
 pub mod error;
 pub mod frames;
 pub mod group_columns;
@@ -33,6 +34,7 @@ pub mod line_endings;
 pub mod linkage_file;
 pub mod parameter_table;
 pub mod set;
+pub mod stream;
 pub mod tee;
 pub mod toml_set;
 pub mod tps;
@@ -134,8 +136,7 @@ fn at_header(mut f: Failure, source: &std::sync::Arc<SourceFile>, line: usize) -
     f
 }
 
-/// The raw specimens of one input, in file order.
-pub type SpecimenStream = Box<dyn Iterator<Item = Result<RawSpecimen, Failure>> + Send>;
+pub use crate::stream::SpecimenStream;
 
 /// One opened input file.
 pub struct Input {
@@ -242,7 +243,7 @@ fn declared_set(
 ) -> Result<SpecimenStream, Failure> {
     let Some(input) = header.input.clone() else {
         header.units = header.units.take().or_else(|| cli_units.map(str::to_owned));
-        return Ok(Box::new(specimens.into_iter()));
+        return Ok(SpecimenStream::serial(specimens.into_iter()));
     };
     // What the coordinates are claimed to be in once [input] has converted them.
     let claim = match (&input.units, &header.units) {
@@ -252,10 +253,10 @@ fn declared_set(
     input.check(claim, false)?;
     header.units = input.units(claim);
     if !input.transforms() {
-        return Ok(Box::new(specimens.into_iter()));
+        return Ok(SpecimenStream::serial(specimens.into_iter()));
     }
     let source = Arc::clone(&header.source);
-    Ok(Box::new(input::Declared::new(
+    Ok(SpecimenStream::serial(input::Declared::new(
         specimens.into_iter(),
         &source,
         &input,
@@ -328,12 +329,20 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             let parsed = tps::parse(&source, opts.tps)?;
             notes = parsed.notes;
             tps_groups = parsed.group_columns;
-            (source, Box::new(parsed.records.into_iter()))
+            (source, SpecimenStream::serial(parsed.records.into_iter()))
         }
         _ => {
             let file = std::fs::File::open(path).map_err(unreadable)?;
             let source = SourceFile::streamed(path);
-            let mut reader = csv_reader(Box::new(std::io::BufReader::with_capacity(1 << 16, file)));
+            // The header is read from its own bytes; the body is cut into blocks of
+            // records (parsed in parallel by `jawlink run`), or read as one stream again
+            // by the long layout's reader.
+            let mut blocks = blocks::BlockReader::new(Box::new(file));
+            let head = blocks.header().map_err(|e| {
+                let e = csv::Error::from(e);
+                Failure::fatal(&source, Loc::Line(1), format!("unreadable CSV: {e}"))
+            })?;
+            let mut reader = csv_reader(Box::new(std::io::Cursor::new(head.clone())));
             let header = csv_header(&source, &mut reader)?;
             header_line = csv_header_line(&reader);
             if let [only] = &header[..] {
@@ -387,17 +396,25 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                 names.check_declared(&source, &header).map_err(here)?;
             }
             let stream: SpecimenStream = if landmarks {
+                // The long layout's specimens span rows: one reader reads the whole file.
+                let mut reader = csv_reader(Box::new(
+                    std::io::Read::chain(std::io::Cursor::new(head), blocks.into_reader()),
+                ));
+                csv_header(&source, &mut reader)?;
                 let stream =
                     landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)
                         .map_err(here)?;
                 extra = stream.extra().clone();
-                Box::new(stream)
+                SpecimenStream::serial(stream)
             } else if let Some(pairs) = wide {
                 let stream =
                     landmark_wide::WideSpecimens::new(&source, reader, &header, pairs, &names)
                         .map_err(here)?;
                 extra = stream.extra().clone();
-                Box::new(stream)
+                SpecimenStream::Records(stream::RecordStream::read(
+                    blocks,
+                    Arc::new(stream.into_records()),
+                ))
             } else {
                 if let Some((input, scale)) = opts
                     .input
@@ -425,7 +442,10 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
                 .map_err(here)?
                 .for_mechanism(&mechanism, opts.table_rows);
                 extra = stream.extra().clone();
-                Box::new(stream)
+                SpecimenStream::Records(stream::RecordStream::read(
+                    blocks,
+                    Arc::new(stream.into_records()),
+                ))
             };
             header_names = header;
             (source, stream)
@@ -435,10 +455,20 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
         input.check(opts.units.as_deref(), table)?;
     }
     let specimens = match opts.input.as_ref().filter(|i| i.transforms() && !table) {
-        Some(input) => Box::new(
-            input::Declared::new(specimens, &source, input, extra.names(), &header_names)
-                .map_err(|f| at_header(f, &source, header_line))?,
-        ) as SpecimenStream,
+        Some(input) => {
+            let declare = input::Declare::new(&source, input, extra.names(), &header_names)
+                .map_err(|f| at_header(f, &source, header_line))?;
+            match specimens {
+                SpecimenStream::Records(records) => {
+                    SpecimenStream::Records(records.map_parser(|inner| {
+                        Arc::new(input::DeclaredRecords::new(inner, declare))
+                    }))
+                }
+                SpecimenStream::Serial(specimens) => {
+                    SpecimenStream::serial(input::Declared::with(specimens, declare))
+                }
+            }
+        }
         None => specimens,
     };
     let mut header = SetHeader::new(source, At::new(mechanism, Loc::Unknown));

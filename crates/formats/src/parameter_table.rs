@@ -98,8 +98,25 @@ pub fn mechanisms_of(path: &str) -> TableMechanisms {
 
 /// Specimens of a parameter table.
 pub struct ParameterSpecimens {
-    source: Arc<SourceFile>,
+    records: ParameterRecords,
     reader: Reader<Box<dyn Read + Send>>,
+    record: ByteRecord,
+    done: bool,
+}
+
+impl std::fmt::Debug for ParameterSpecimens {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ParameterSpecimens")
+            .field("source", &self.records.source.name)
+            .finish_non_exhaustive()
+    }
+}
+
+/// How a parameter table's records read: the part of [`ParameterSpecimens`] that turns one
+/// record into a specimen ([`crate::blocks::RecordParser`], for records parsed in blocks).
+#[derive(Debug)]
+pub struct ParameterRecords {
+    source: Arc<SourceFile>,
     specimen: usize,
     /// The `replicate` column, if any: repeated measurements of one specimen (also passed
     /// through to the outputs like a grouping column).
@@ -107,21 +124,11 @@ pub struct ParameterSpecimens {
     /// (column, parameter key as written in the header).
     parameters: Vec<(usize, Arc<str>)>,
     extra: GroupColumns,
-    record: ByteRecord,
-    done: bool,
     /// The `mechanism` column, if any.
     mechanism_column: Option<usize>,
     /// The mechanism the table is read for, and how its rows are read; `None`: the
     /// `mechanism` column is not looked at.
     rows: Option<(String, TableRows)>,
-}
-
-impl std::fmt::Debug for ParameterSpecimens {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ParameterSpecimens")
-            .field("source", &self.source.name)
-            .finish_non_exhaustive()
-    }
 }
 
 impl ParameterSpecimens {
@@ -240,36 +247,52 @@ impl ParameterSpecimens {
             .collect();
         let extra = GroupColumns::from_header_named(source, original, &required, &column_names)?;
         Ok(Self {
-            source: Arc::clone(source),
+            records: ParameterRecords {
+                source: Arc::clone(source),
+                specimen,
+                replicate: ColumnNames::find(original, &column_names.replicate),
+                parameters,
+                extra,
+                mechanism_column,
+                rows: None,
+            },
             reader,
-            specimen,
-            replicate: ColumnNames::find(original, &column_names.replicate),
-            parameters,
-            extra,
             record: ByteRecord::new(),
             done: false,
-            mechanism_column,
-            rows: None,
         })
     }
 
     /// The table read for `mechanism`: with a `mechanism` column, its rows are read as
     /// `rows` says. Without one, every row is the mechanism's.
     pub fn for_mechanism(mut self, mechanism: &str, rows: TableRows) -> Self {
-        self.rows = Some((mechanism.to_owned(), rows));
+        self.records.rows = Some((mechanism.to_owned(), rows));
         self
     }
 
+    /// The species and grouping columns.
+    pub fn extra(&self) -> &GroupColumns {
+        &self.records.extra
+    }
+
+    /// How the records read, for a body read in blocks instead of through this reader's
+    /// own CSV reader ([`crate::stream::RecordStream`]).
+    pub fn into_records(self) -> ParameterRecords {
+        self.records
+    }
+}
+
+impl ParameterRecords {
+
     /// Whether the row in `record` is read (`Ok(false)`: another mechanism's, skipped), or
     /// why it fails.
-    fn row_is_read(&self, line: usize) -> Result<bool, Failure> {
+    fn row_is_read(&self, record: &ByteRecord, line: usize) -> Result<bool, Failure> {
         let (Some(column), Some((mechanism, rows))) = (self.mechanism_column, &self.rows) else {
             return Ok(true);
         };
-        let cell = String::from_utf8_lossy(self.record.get(column).unwrap_or(b""));
+        let cell = String::from_utf8_lossy(record.get(column).unwrap_or(b""));
         let cell = cell.trim();
         let id = || {
-            let id = self.record.get(self.specimen).unwrap_or(b"");
+            let id = record.get(self.specimen).unwrap_or(b"");
             String::from_utf8_lossy(id).trim().to_owned()
         };
         let loc = Loc::Line(line);
@@ -296,17 +319,22 @@ impl ParameterSpecimens {
         }
     }
 
-    /// The species and grouping columns.
-    pub fn extra(&self) -> &GroupColumns {
-        &self.extra
+    /// The specimen of the row in `record` at `line`, `None` when the row is another
+    /// mechanism's.
+    pub fn read(&self, record: &ByteRecord, line: usize) -> Option<Result<RawSpecimen, Failure>> {
+        match self.row_is_read(record, line) {
+            Ok(true) => Some(self.specimen(record, line)),
+            Ok(false) => None,
+            Err(f) => Some(Err(f)),
+        }
     }
 
-    fn specimen(&self, line: usize) -> Result<RawSpecimen, Failure> {
+    fn specimen(&self, record: &ByteRecord, line: usize) -> Result<RawSpecimen, Failure> {
         let loc = Loc::Line(line);
         let text = |i: usize| -> Result<&str, Failure> {
             // Trimmed as bytes: ASCII blanks are what tables pad with, and only a cell that
             // starts or ends with a non-ASCII byte can have a Unicode blank left to trim.
-            let cell = self.record.get(i).unwrap_or(b"").trim_ascii();
+            let cell = record.get(i).unwrap_or(b"").trim_ascii();
             let unicode_ends = |c: &[u8]| {
                 !c.first().is_none_or(u8::is_ascii) || !c.last().is_none_or(u8::is_ascii)
             };
@@ -318,7 +346,7 @@ impl ParameterSpecimens {
         if id.is_empty() {
             return Err(Failure::new(&self.source, loc, "empty `specimen` cell"));
         }
-        let (species, groups) = self.extra.read(&self.record);
+        let (species, groups) = self.extra.read(record);
         let replicate = match self.replicate {
             Some(i) => Some(text(i)?).filter(|r| !r.is_empty()).map(str::to_owned),
             None => None,
@@ -343,6 +371,16 @@ impl ParameterSpecimens {
             });
         }
         Ok(raw)
+    }
+}
+
+impl crate::blocks::RecordParser for ParameterRecords {
+    fn source(&self) -> &Arc<SourceFile> {
+        &self.source
+    }
+
+    fn specimen(&self, record: &ByteRecord, line: usize) -> Option<Result<RawSpecimen, Failure>> {
+        self.read(record, line)
     }
 }
 
@@ -425,19 +463,20 @@ impl Iterator for ParameterSpecimens {
                     let line = e
                         .position()
                         .map_or(Loc::Unknown, |p| Loc::Line(p.line() as usize));
-                    let mut f = Failure::new(&self.source, line, format!("unreadable CSV: {e}"));
+                    let mut f = Failure::new(
+                        &self.records.source,
+                        line,
+                        format!("unreadable CSV: {e}"),
+                    );
                     f.severity = Severity::Fatal;
                     self.done = true;
                     return Some(Err(f));
                 }
                 Ok(true) => {
                     let line = crate::record_line(&self.reader);
-                    match self.row_is_read(line) {
-                        Ok(true) => {}
-                        Ok(false) => continue,
-                        Err(f) => return Some(Err(f)),
-                    }
-                    let r = self.specimen(line);
+                    let Some(r) = self.records.read(&self.record, line) else {
+                        continue;
+                    };
                     if let Err(f) = &r {
                         self.done = f.severity == Severity::Fatal;
                     }

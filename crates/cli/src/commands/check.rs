@@ -136,7 +136,7 @@ pub fn run(ctx: &mut Context, args: &CheckArgs) -> Status {
             return ctx.status;
         }
     }
-    let bar = pipeline::progress(loaded.iter().map(|(_, s)| s.as_ref()));
+    let bar = pipeline::progress(loaded.iter().map(|(_, s)| s));
     let style = args.figure.style();
     let mut stdout = io::BufWriter::new(io::stdout().lock());
     let mut stdout_ok = true;

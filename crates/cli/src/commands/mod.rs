@@ -255,11 +255,10 @@ impl Context {
                 let reopen = move || -> formats::SpecimenStream {
                     match formats::open(&path, &read) {
                         Ok(i) => i.specimens,
-                        Err(f) => Box::new(std::iter::once(Err(f))),
+                        Err(f) => formats::SpecimenStream::serial(std::iter::once(Err(f))),
                     }
                 };
-                formats::tee::tee_bounded(
-                    std::mem::replace(&mut input.specimens, Box::new(std::iter::empty())),
+                std::mem::replace(&mut input.specimens, formats::SpecimenStream::empty()).tee(
                     ids.len(),
                     TEE_CAP,
                     Box::new(reopen),
@@ -272,13 +271,13 @@ impl Context {
                 let copy = copies.next();
                 let mut input = match (input.take(), copy) {
                     (Some(mut i), Some(copy)) => {
-                        i.specimens = Box::new(copy);
+                        i.specimens = copy;
                         i
                     }
                     (Some(i), None) => i,
                     (None, Some(copy)) => formats::Input {
                         header: header.clone(),
-                        specimens: Box::new(copy),
+                        specimens: copy,
                         notes: Vec::new(),
                         parameter_table: false,
                     },

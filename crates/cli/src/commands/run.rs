@@ -332,7 +332,7 @@ pub fn run(ctx: &mut Context, args: &RunArgs) -> Status {
             let _ = o.set_failure(f);
         }
     }
-    let bar = pipeline::progress(streams.iter().map(|s| s.as_ref()));
+    let bar = pipeline::progress(streams.iter());
     let mut stdout_ok = true;
     for (set, stream) in sets.iter().zip(streams) {
         stdout_ok = stdout_ok && sink.begin_set(set).is_ok();

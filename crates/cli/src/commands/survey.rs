@@ -654,7 +654,7 @@ pub fn simulate_seeing_each(
     mut each: impl FnMut(&PreparedSet, &Outcome, Option<&Report>),
 ) -> Vec<Failure> {
     let mut errors = Vec::new();
-    let bar = pipeline::progress(loaded.iter().map(|(_, s)| s.as_ref()));
+    let bar = pipeline::progress(loaded.iter().map(|(_, s)| s));
     for (set, stream) in loaded {
         let mut digitized = Digitizations::default();
         let _ = pipeline::process_with(&set, stream, &bar, extras, |outcomes| -> Result<(), ()> {
