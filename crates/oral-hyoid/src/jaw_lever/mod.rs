@@ -225,7 +225,10 @@ impl JawLever {
         })
     }
 
-    fn run(specimen: &Specimen) -> Result<Report, OralHyoidError> {
+    /// The report of `specimen`: with `motion`, every step and the drawing; without, only
+    /// the summary ([`Mechanism::summarize`]), from the closed and widest positions alone,
+    /// computed as the full run computes them (the same values bit for bit).
+    fn run(specimen: &Specimen, motion: bool) -> Result<Report, OralHyoidError> {
         let jaw = Self::landmarks_of(specimen)?;
         let gape_deg = specimen.number_or(GAPE_KEY, DEFAULT_GAPE_DEG)?;
         if !(gape_deg > 0.0 && gape_deg < 180.0) {
@@ -245,13 +248,24 @@ impl JawLever {
             .into());
         }
         let sense = jaw.opening_sense()?;
-        let mut report = Report::with_step_keys(STEP_QUANTITIES.iter().map(|q| q.key.clone()));
-        report.steps.reserve_exact(steps + 1);
+        let mut report = if motion {
+            let mut r = Report::with_step_keys(STEP_QUANTITIES.iter().map(|q| q.key.clone()));
+            r.steps.reserve_exact(steps + 1);
+            r
+        } else {
+            Report::default()
+        };
         // Gape in degrees as the user gave it, so the driver column reads 0, 1, ... exactly.
         let gape_at = |k: usize| gape_deg * (k as f64 / steps as f64);
         // The closed (first) and widest (last) positions, for the summary and the drawing.
         let mut ends = Vec::with_capacity(2);
-        for k in 0..=steps {
+        if !motion {
+            for k in [0, steps] {
+                let p = jaw.at_gape(rad(gape_at(k)), sense);
+                ends.push((p, jaw.lever(&p)));
+            }
+        }
+        for k in (0..=steps).filter(|_| motion) {
             let p = jaw.at_gape(rad(gape_at(k)), sense);
             let l = jaw.lever(&p);
             if k == 0 || k == steps {
@@ -289,10 +303,12 @@ impl JawLever {
         for (q, v) in SUMMARY_QUANTITIES.iter().zip(summary) {
             report.push_summary(q.key.clone(), v);
         }
-        report.drawing = Some(Drawing {
-            initial: frame(&jaw, &closed_at),
-            last: frame(&jaw, &open_at),
-        });
+        if motion {
+            report.drawing = Some(Drawing {
+                initial: frame(&jaw, &closed_at),
+                last: frame(&jaw, &open_at),
+            });
+        }
         Ok(report)
     }
 }
@@ -380,6 +396,110 @@ impl Mechanism for JawLever {
     }
 
     fn simulate(&self, specimen: &Specimen) -> Result<Report, MechanismError> {
-        Ok(Self::run(specimen)?)
+        Ok(Self::run(specimen, true)?)
+    }
+
+    /// The summary from the closed and widest positions only: the steps between them feed
+    /// only the step rows and the drawing.
+    fn summarize(&self, specimen: &Specimen) -> Result<Report, MechanismError> {
+        Ok(Self::run(specimen, false)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use linkage_core::mechanism::ParamValue;
+
+    /// The specimens of a bundled jaw-lever set (landmarks by name, the set's parameters).
+    fn specimens(text: &str) -> Vec<Specimen> {
+        let doc: toml::Table = text.parse().expect("a fixture");
+        let number = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+        let params: Vec<(String, f64)> = doc
+            .get("parameters")
+            .and_then(toml::Value::as_table)
+            .into_iter()
+            .flatten()
+            .filter_map(|(k, v)| Some((k.clone(), number(v)?)))
+            .collect();
+        doc["specimens"]
+            .as_array()
+            .expect("specimens")
+            .iter()
+            .map(|s| {
+                let mut sp = Specimen::new(s["id"].as_str().expect("an id"));
+                let own = s.get("parameters").and_then(toml::Value::as_table);
+                for (k, v) in params.iter().cloned().chain(
+                    own.into_iter()
+                        .flatten()
+                        .filter_map(|(k, v)| Some((k.clone(), number(v)?))),
+                ) {
+                    sp.parameters.insert(k, ParamValue::Number(v));
+                }
+                for (name, xy) in s["landmarks"].as_table().expect("landmarks") {
+                    let xy = xy.as_array().expect("[x, y]");
+                    let (x, y) = (number(&xy[0]).unwrap(), number(&xy[1]).unwrap());
+                    sp.landmarks.insert(name.clone(), Point::new(x, y));
+                }
+                sp
+            })
+            .collect()
+    }
+
+    /// `summarize` gives `simulate`'s summary and labels bit for bit, and its errors, on
+    /// every bundled jaw-lever specimen (the bad one included) at several gapes, step
+    /// counts and adductor forces, and on the specimens moved about.
+    #[test]
+    fn the_summary_alone_is_the_full_run_s_bit_for_bit() {
+        let sets = [
+            include_str!("../../../../fixtures/specimens/jaw-lever-sciaenops-ocellatus.toml"),
+            include_str!("../../../../fixtures/specimens/jaw-lever-cheilinus-chlorourus.toml"),
+            include_str!("../../../../fixtures/bad/jaw-lever-adductor-through-joint.toml"),
+        ];
+        let mut compared = 0;
+        let mut failed = 0;
+        for text in sets {
+            for base in specimens(text) {
+                for (gape, steps, force, shift) in [
+                    (None, None, None, 0.0),
+                    (Some(1e-3), Some(1.0), Some(0.0), 0.37),
+                    (Some(45.0), Some(7.0), Some(12.5), -1.3),
+                    (Some(179.0), Some(250.0), None, 1e3),
+                    (Some(200.0), None, None, 0.0),
+                    (None, None, Some(-1.0), 0.0),
+                ] {
+                    let mut s = base.clone();
+                    for (key, v) in [(GAPE_KEY, gape), (STEPS_KEY, steps), (FORCE_KEY, force)] {
+                        if let Some(v) = v {
+                            s.parameters.insert(key, ParamValue::Number(v));
+                        }
+                    }
+                    for p in s.landmarks.values_mut() {
+                        *p = Point::new(p.x + shift, p.y - 0.5 * shift);
+                    }
+                    let (full, short) = (JawLever.simulate(&s), JawLever.summarize(&s));
+                    match (full, short) {
+                        (Ok(full), Ok(short)) => {
+                            let bits = |r: &Report| -> Vec<(String, u64)> {
+                                r.summary
+                                    .iter()
+                                    .map(|(k, v)| (k.to_string(), v.to_bits()))
+                                    .collect()
+                            };
+                            assert_eq!(bits(&short), bits(&full), "specimen {}", s.id);
+                            assert_eq!(short.labels, full.labels, "specimen {}", s.id);
+                            assert!(short.steps.is_empty() && short.drawing.is_none());
+                            compared += 1;
+                        }
+                        (Err(a), Err(b)) => {
+                            assert_eq!(a.to_string(), b.to_string(), "specimen {}", s.id);
+                            failed += 1;
+                        }
+                        (a, b) => panic!("specimen {}: {a:?} against {b:?}", s.id),
+                    }
+                }
+            }
+        }
+        assert!(compared >= 20 && failed >= 3, "{compared} compared, {failed} failed");
     }
 }
