@@ -8,9 +8,12 @@ use linkage_core::mechanism::{MechanismError, SpecimenError};
 use rayon::prelude::*;
 
 use crate::validation::{self, PreparedSet};
+use comparative::uncertainty::Propagated;
+use formats::blocks::Parsed;
 use formats::set::{Loc, RawSpecimen};
-use formats::{Failure, SpecimenStream};
 use formats::write::Outcome;
+use formats::{Failure, SpecimenStream};
+use linkage_core::report::Report;
 
 /// Specimens per chunk: simulated in parallel, then written in order.
 ///
@@ -106,7 +109,7 @@ pub fn process_with<E>(
     extras: Extras<'_>,
     mut sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
-    let mut run = |first: usize, chunk: Vec<Result<RawSpecimen, Failure>>| {
+    let mut run = |first: usize, chunk: Vec<Read<'_>>| {
         let outcomes: Vec<Outcome> = chunk
             .into_par_iter()
             .enumerate()
@@ -134,20 +137,32 @@ pub fn process_with<E>(
             let mut seen = SeenIds::default();
             let mut next = 1usize;
             for chunk in rx {
-                let parsed: Vec<Vec<Result<RawSpecimen, Failure>>> = chunk
+                let mut parsed: Vec<Parsed> = chunk
                     .into_par_iter()
                     .map(|block| match block {
-                        Ok(block) => block.specimens(parser.as_ref()),
-                        Err(f) => vec![Err(f)],
+                        Ok(block) => block.parse_with(parser.as_ref()),
+                        Err(f) => Parsed::Own(vec![Err(f)]),
                     })
                     .collect();
                 // In file order, up to the fatal failure that ends the reading (as
-                // iterating the stream gives them).
-                let mut specimens = Vec::with_capacity(parsed.iter().map(Vec::len).sum());
+                // iterating the stream gives them); a shared block's specimens are lent.
+                let mut specimens =
+                    Vec::with_capacity(parsed.iter().map(|p| p.items().len()).sum());
                 let mut ended = false;
-                for items in parsed {
-                    ended = formats::blocks::ends_reading(&items);
-                    specimens.extend(items.into_iter().map(|r| seen.check(set, r)));
+                for p in &mut parsed {
+                    ended = formats::blocks::ends_reading(p.items());
+                    match p {
+                        Parsed::Own(items) => specimens
+                            .extend(items.drain(..).map(|r| Read::Owned(seen.check(set, r)))),
+                        Parsed::Shared(block) => {
+                            specimens.extend(block.items().iter().map(|r| {
+                                match r.as_ref().ok().and_then(|raw| seen.duplicate(set, raw)) {
+                                    Some(f) => Read::Owned(Err(f)),
+                                    None => Read::Shared(r),
+                                }
+                            }));
+                        }
+                    }
                     if ended {
                         break;
                     }
@@ -165,7 +180,7 @@ pub fn process_with<E>(
             let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
             scope.spawn(move || read_chunks(set, serial, |c| tx.send(c).is_ok()));
             for (first, chunk) in rx {
-                run(first, chunk)?;
+                run(first, chunk.into_iter().map(Read::Owned).collect())?;
             }
             Ok(())
         }),
@@ -185,12 +200,7 @@ fn read_chunks(
     while specimens.peek().is_some() {
         // Sized up front: a growing vector would move its (large) items at every doubling.
         let mut chunk = Vec::with_capacity(CHUNK);
-        chunk.extend(
-            specimens
-                .by_ref()
-                .take(CHUNK)
-                .map(|r| seen.check(set, r)),
-        );
+        chunk.extend(specimens.by_ref().take(CHUNK).map(|r| seen.check(set, r)));
         let len = chunk.len();
         if !send((next, chunk)) {
             return;
@@ -214,23 +224,31 @@ struct SeenIds {
 }
 
 impl SeenIds {
-    /// `raw`, or the failure of its id (and replicate) read before. A specimen digitized
-    /// several times (a `replicate` column) repeats its id, not the pair.
+    /// `raw`, or the failure of its id (and replicate) read before.
     fn check(
         &mut self,
         set: &PreparedSet,
         raw: Result<RawSpecimen, Failure>,
     ) -> Result<RawSpecimen, Failure> {
         let raw = raw?;
+        match self.duplicate(set, &raw) {
+            Some(f) => Err(f),
+            None => Ok(raw),
+        }
+    }
+
+    /// The failure of `raw` when its id (and replicate) was read before. A specimen
+    /// digitized several times (a `replicate` column) repeats its id, not the pair.
+    fn duplicate(&mut self, set: &PreparedSet, raw: &RawSpecimen) -> Option<Failure> {
         if self.insert(&raw.id, raw.replicate.as_deref()) {
-            return Ok(raw);
+            return None;
         }
         let what = match &raw.replicate {
             Some(r) => format!("duplicate specimen id `{}` replicate `{r}`", raw.id),
             None => format!("duplicate specimen id `{}`", raw.id),
         };
         let f = Failure::new(&set.header.source, raw.loc.clone(), what).for_specimen(&raw.id);
-        Err(if set.header.source.text.is_none() {
+        Some(if set.header.source.text.is_none() {
             f.with_help("a specimen's CSV rows must be consecutive; a specimen measured or digitized more than once needs a `replicate` column")
         } else {
             f
@@ -265,14 +283,25 @@ impl SeenIds {
     }
 }
 
-fn run_one(
-    set: &PreparedSet,
-    raw: Result<RawSpecimen, Failure>,
-    ordinal: usize,
-    extras: Extras<'_>,
-) -> Outcome {
-    match raw {
-        Err(f) => Outcome {
+/// A specimen as read: the chunk's own, or lent by a block that several copies of a stream
+/// share ([`formats::blocks::Parsed`]).
+enum Read<'a> {
+    Owned(Result<RawSpecimen, Failure>),
+    Shared(&'a Result<RawSpecimen, Failure>),
+}
+
+fn run_one(set: &PreparedSet, raw: Read<'_>, ordinal: usize, extras: Extras<'_>) -> Outcome {
+    let read = match &raw {
+        Read::Owned(r) => r.as_ref(),
+        Read::Shared(r) => r.as_ref(),
+    };
+    let Ok(specimen) = read else {
+        let f = match raw {
+            Read::Owned(Err(f)) => f,
+            Read::Shared(Err(f)) => f.clone(),
+            Read::Owned(Ok(_)) | Read::Shared(Ok(_)) => unreachable!("matched as a failure"),
+        };
+        return Outcome {
             id: f.specimen.clone().unwrap_or_else(|| format!("#{ordinal}")),
             image: None,
             species: None,
@@ -281,49 +310,73 @@ fn run_one(
             rest: None,
             result: Err(f),
             uncertainty: None,
-        },
-        Ok(raw) => {
-            let (mut rest, mut uncertainty) = (None, None);
-            let result = validation::specimen(set, &raw).and_then(|s| {
-                let m = set.mechanism();
-                let report = if extras.summary_only {
-                    // Only the keys the set reports (`--keys`) are computed.
-                    let mut report = linkage_core::report::Report::default();
-                    m.summarize_keys_into(&s, &|k| set.reports(k), &mut report)
-                        .map(|()| report)
-                } else {
-                    m.simulate(&s)
-                };
-                let report = report.map_err(|e| {
-                    if extras.rest {
-                        rest = set.mechanism().rest(&s).ok();
-                    }
-                    Failure::new(&set.header.source, error_loc(set, &raw, &e), e.to_string())
-                        .for_specimen(&raw.id)
-                })?;
-                uncertainty = extras.errors.map(|p| {
-                    let mut u = p.propagate(set, &s, raw.replicate.as_deref(), &report);
-                    if let Ok(u) = u.as_mut() {
-                        u.keys.retain(|k| set.reports(&k.key));
-                    }
-                    Box::new(u)
-                });
-                let mut report = report;
-                set.keep_selected(&mut report);
-                Ok(report)
-            });
-            Outcome {
-                id: raw.id,
-                image: raw.image,
-                species: raw.species,
-                groups: raw.groups,
-                replicate: raw.replicate,
-                rest,
-                result,
-                uncertainty,
-            }
-        }
+        };
+    };
+    let (rest, result, uncertainty) = simulate(set, specimen, extras);
+    // The specimen's labels move into the outcome when the chunk owns it.
+    let (id, image, species, groups, replicate) = match raw {
+        Read::Owned(Ok(r)) => (r.id, r.image, r.species, r.groups, r.replicate),
+        _ => (
+            specimen.id.clone(),
+            specimen.image.clone(),
+            specimen.species.clone(),
+            specimen.groups.clone(),
+            specimen.replicate.clone(),
+        ),
+    };
+    Outcome {
+        id,
+        image,
+        species,
+        groups,
+        replicate,
+        rest,
+        result,
+        uncertainty,
     }
+}
+
+/// What a specimen gives: its report (or why there is none), its resting report when that
+/// is asked for and the simulation failed, and its propagated error when asked for.
+fn simulate(
+    set: &PreparedSet,
+    raw: &RawSpecimen,
+    extras: Extras<'_>,
+) -> (
+    Option<Report>,
+    Result<Report, Failure>,
+    Option<Box<Propagated>>,
+) {
+    let (mut rest, mut uncertainty) = (None, None);
+    let result = validation::specimen(set, raw).and_then(|s| {
+        let m = set.mechanism();
+        let report = if extras.summary_only {
+            // Only the keys the set reports (`--keys`) are computed.
+            let mut report = Report::default();
+            m.summarize_keys_into(&s, &|k| set.reports(k), &mut report)
+                .map(|()| report)
+        } else {
+            m.simulate(&s)
+        };
+        let report = report.map_err(|e| {
+            if extras.rest {
+                rest = set.mechanism().rest(&s).ok();
+            }
+            Failure::new(&set.header.source, error_loc(set, raw, &e), e.to_string())
+                .for_specimen(&raw.id)
+        })?;
+        uncertainty = extras.errors.map(|p| {
+            let mut u = p.propagate(set, &s, raw.replicate.as_deref(), &report);
+            if let Ok(u) = u.as_mut() {
+                u.keys.retain(|k| set.reports(&k.key));
+            }
+            Box::new(u)
+        });
+        let mut report = report;
+        set.keep_selected(&mut report);
+        Ok(report)
+    });
+    (rest, result, uncertainty)
 }
 
 /// Where a mechanism's error points: the parameter it names (specimen, then set) or the

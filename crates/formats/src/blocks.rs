@@ -64,17 +64,53 @@ impl Block {
 
     /// The block's specimens as `parser` reads them ([`parse`]). A block with one holder is
     /// parsed for it; a block several copies of a stream hold ([`crate::tee`]) is parsed once,
-    /// by the first to need it, and cloned for each.
+    /// by the first to need it, and lent to each.
+    pub fn parse_with(self: Arc<Self>, parser: &dyn RecordParser) -> Parsed {
+        match Arc::try_unwrap(self) {
+            Ok(mut block) => Parsed::Own(match block.parsed.take() {
+                Some(parsed) => parsed,
+                None => parse(parser, &block),
+            }),
+            Err(shared) => {
+                shared.parsed.get_or_init(|| parse(parser, &shared));
+                Parsed::Shared(shared)
+            }
+        }
+    }
+
+    /// [`Block::parse_with`], the specimens owned (cloned from a shared block).
     pub fn specimens(
         self: Arc<Self>,
         parser: &dyn RecordParser,
     ) -> Vec<Result<RawSpecimen, Failure>> {
-        match Arc::try_unwrap(self) {
-            Ok(mut block) => match block.parsed.take() {
-                Some(parsed) => parsed,
-                None => parse(parser, &block),
-            },
-            Err(shared) => shared.parsed.get_or_init(|| parse(parser, &shared)).clone(),
+        match self.parse_with(parser) {
+            Parsed::Own(items) => items,
+            Parsed::Shared(block) => block.items().to_vec(),
+        }
+    }
+
+    /// The specimens parsed and kept for every holder (empty before [`Block::parse_with`]
+    /// found the block shared).
+    pub fn items(&self) -> &[Result<RawSpecimen, Failure>] {
+        self.parsed.get().map_or(&[], Vec::as_slice)
+    }
+}
+
+/// A block's specimens for one of its readers ([`Block::parse_with`]).
+#[derive(Debug)]
+pub enum Parsed {
+    /// Its own: nobody else reads the block.
+    Own(Vec<Result<RawSpecimen, Failure>>),
+    /// Kept in the block for every copy of the stream that reads it ([`Block::items`]).
+    Shared(Arc<Block>),
+}
+
+impl Parsed {
+    /// The specimens, in file order.
+    pub fn items(&self) -> &[Result<RawSpecimen, Failure>] {
+        match self {
+            Self::Own(items) => items,
+            Self::Shared(block) => block.items(),
         }
     }
 }
@@ -104,9 +140,7 @@ pub fn parse(parser: &dyn RecordParser, block: &Block) -> Vec<Result<RawSpecimen
                 continue;
             }
             // As [`crate::record_line`]: the reader stands at the start of the next line.
-            let line = (block.lines_before + at as usize)
-                .saturating_sub(1)
-                .max(1);
+            let line = (block.lines_before + at as usize).saturating_sub(1).max(1);
             let Some(item) = parser.specimen(record, line) else {
                 continue;
             };
@@ -253,7 +287,8 @@ impl BlockReader {
                 other => break other,
             }
         };
-        self.pending.truncate(len + n.as_ref().copied().unwrap_or(0));
+        self.pending
+            .truncate(len + n.as_ref().copied().unwrap_or(0));
         self.eof = n? == 0;
         Ok(())
     }
@@ -378,9 +413,7 @@ impl Iterator for BlockReader {
 
 /// A `csv-core` reader as [`crate::csv_reader`] configures the csv crate's.
 fn core_reader() -> csv_core::Reader {
-    csv_core::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .build()
+    csv_core::ReaderBuilder::new().comment(Some(b'#')).build()
 }
 
 /// The number of `\n` bytes.

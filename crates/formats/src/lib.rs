@@ -397,9 +397,10 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             }
             let stream: SpecimenStream = if landmarks {
                 // The long layout's specimens span rows: one reader reads the whole file.
-                let mut reader = csv_reader(Box::new(
-                    std::io::Read::chain(std::io::Cursor::new(head), blocks.into_reader()),
-                ));
+                let mut reader = csv_reader(Box::new(std::io::Read::chain(
+                    std::io::Cursor::new(head),
+                    blocks.into_reader(),
+                )));
                 csv_header(&source, &mut reader)?;
                 let stream =
                     landmark_csv::CsvSpecimens::new_named(&source, reader, &header, &names)
@@ -459,11 +460,10 @@ pub fn open(path: &str, opts: &ReadOptions) -> Result<Input, Failure> {
             let declare = input::Declare::new(&source, input, extra.names(), &header_names)
                 .map_err(|f| at_header(f, &source, header_line))?;
             match specimens {
-                SpecimenStream::Records(records) => {
-                    SpecimenStream::Records(records.map_parser(|inner| {
-                        Arc::new(input::DeclaredRecords::new(inner, declare))
-                    }))
-                }
+                SpecimenStream::Records(records) => SpecimenStream::Records(
+                    records
+                        .map_parser(|inner| Arc::new(input::DeclaredRecords::new(inner, declare))),
+                ),
                 SpecimenStream::Serial(specimens) => {
                     SpecimenStream::serial(input::Declared::with(specimens, declare))
                 }

@@ -282,7 +282,6 @@ impl ParameterSpecimens {
 }
 
 impl ParameterRecords {
-
     /// Whether the row in `record` is read (`Ok(false)`: another mechanism's, skipped), or
     /// why it fails.
     fn row_is_read(&self, record: &ByteRecord, line: usize) -> Result<bool, Failure> {
@@ -463,11 +462,8 @@ impl Iterator for ParameterSpecimens {
                     let line = e
                         .position()
                         .map_or(Loc::Unknown, |p| Loc::Line(p.line() as usize));
-                    let mut f = Failure::new(
-                        &self.records.source,
-                        line,
-                        format!("unreadable CSV: {e}"),
-                    );
+                    let mut f =
+                        Failure::new(&self.records.source, line, format!("unreadable CSV: {e}"));
                     f.severity = Severity::Fatal;
                     self.done = true;
                     return Some(Err(f));

@@ -32,7 +32,9 @@ impl std::fmt::Debug for SpecimenStream {
 
 impl SpecimenStream {
     /// The specimens of `iter`, read one after another.
-    pub fn serial(iter: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send + 'static) -> Self {
+    pub fn serial(
+        iter: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send + 'static,
+    ) -> Self {
         Self::Serial(Box::new(iter))
     }
 
