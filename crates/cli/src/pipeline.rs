@@ -104,24 +104,29 @@ pub struct Extras<'a> {
 /// Other streams are read (and checked) on the reader thread.
 pub fn process_with<E>(
     set: &PreparedSet,
-    specimens: SpecimenStream,
+    specimens_in: SpecimenStream,
     bar: &ProgressBar,
     extras: Extras<'_>,
     mut sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
-    let mut run = |first: usize, chunk: Vec<Read<'_>>| {
-        let outcomes: Vec<Outcome> = chunk
-            .into_par_iter()
-            .enumerate()
-            .map(|(i, r)| run_one(set, r, first + i, extras))
-            .collect();
+    // The chunk's specimens and outcomes: vectors kept from chunk to chunk (a fresh one of
+    // some hundred kB per chunk costs its pages' zeroing every time).
+    let mut outcomes: Vec<Outcome> = Vec::new();
+    let mut run = |first: usize, specimens: &mut Vec<Read>, lent: &[Parsed]| {
+        outcomes.par_extend(
+            specimens
+                .par_drain(..)
+                .enumerate()
+                .map(|(i, r)| run_one(set, r, lent, first + i, extras)),
+        );
         bar.inc(outcomes.len() as u64);
         sink(&outcomes)?;
         // Free the reports on the worker threads (cheaper than one thread freeing all).
-        outcomes.into_par_iter().for_each(drop);
+        outcomes.par_drain(..).for_each(drop);
         Ok(())
     };
-    match specimens {
+    let mut specimens: Vec<Read> = Vec::new();
+    match specimens_in {
         SpecimenStream::Records(records) => std::thread::scope(|scope| {
             let (blocks, parser) = records.into_parts();
             let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<_>>(1);
@@ -135,30 +140,45 @@ pub fn process_with<E>(
                 }
             });
             let mut seen = SeenIds::default();
+            let hasher = seen.hasher.clone();
             let mut next = 1usize;
             for chunk in rx {
-                let mut parsed: Vec<Parsed> = chunk
+                // Parsed, and each specimen's id hashed for the duplicate check, in parallel.
+                let mut parsed: Vec<(Parsed, Vec<u64>)> = chunk
                     .into_par_iter()
-                    .map(|block| match block {
-                        Ok(block) => block.parse_with(parser.as_ref()),
-                        Err(f) => Parsed::Own(vec![Err(f)]),
+                    .map(|block| {
+                        let parsed = match block {
+                            Ok(block) => block.parse_with(parser.as_ref()),
+                            Err(f) => Parsed::Own(vec![Err(f)]),
+                        };
+                        let hashes = parsed
+                            .items()
+                            .iter()
+                            .map(|r| r.as_ref().map_or(0, |raw| SeenIds::hash(&hasher, raw)))
+                            .collect();
+                        (parsed, hashes)
                     })
                     .collect();
                 // In file order, up to the fatal failure that ends the reading (as
                 // iterating the stream gives them); a shared block's specimens are lent.
-                let mut specimens =
-                    Vec::with_capacity(parsed.iter().map(|p| p.items().len()).sum());
                 let mut ended = false;
-                for p in &mut parsed {
+                for (b, (p, hashes)) in parsed.iter_mut().enumerate() {
                     ended = formats::blocks::ends_reading(p.items());
                     match p {
-                        Parsed::Own(items) => specimens
-                            .extend(items.drain(..).map(|r| Read::Owned(seen.check(set, r)))),
+                        Parsed::Own(items) => {
+                            specimens.extend(items.drain(..).zip(hashes.iter()).map(|(r, &h)| {
+                                Read::Owned(r.and_then(|raw| match seen.duplicate(set, &raw, h) {
+                                    Some(f) => Err(f),
+                                    None => Ok(raw),
+                                }))
+                            }));
+                        }
                         Parsed::Shared(block) => {
-                            specimens.extend(block.items().iter().map(|r| {
-                                match r.as_ref().ok().and_then(|raw| seen.duplicate(set, raw)) {
+                            let items = block.items().iter().zip(hashes.iter()).enumerate();
+                            specimens.extend(items.map(|(i, (r, &h))| {
+                                match r.as_ref().ok().and_then(|raw| seen.duplicate(set, raw, h)) {
                                     Some(f) => Read::Owned(Err(f)),
-                                    None => Read::Shared(r),
+                                    None => Read::Lent(b, i),
                                 }
                             }));
                         }
@@ -167,8 +187,9 @@ pub fn process_with<E>(
                         break;
                     }
                 }
+                let lent: Vec<Parsed> = parsed.into_iter().map(|(p, _)| p).collect();
                 let len = specimens.len();
-                run(next, specimens)?;
+                run(next, &mut specimens, &lent)?;
                 next += len;
                 if ended {
                     break;
@@ -180,7 +201,8 @@ pub fn process_with<E>(
             let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
             scope.spawn(move || read_chunks(set, serial, |c| tx.send(c).is_ok()));
             for (first, chunk) in rx {
-                run(first, chunk.into_iter().map(Read::Owned).collect())?;
+                specimens.extend(chunk.into_iter().map(Read::Owned));
+                run(first, &mut specimens, &[])?;
             }
             Ok(())
         }),
@@ -211,14 +233,15 @@ fn read_chunks(
 
 /// The (id, replicate) pairs read so far, for the duplicate check: one byte arena and a
 /// table of its spans, so that a run of a million specimens keeps no string per id (its
-/// memory is the ids' bytes and 16 bytes a pair).
+/// memory is the ids' bytes and 24 bytes a pair).
 #[derive(Default)]
 struct SeenIds {
     /// Every pair's key: the id's bytes, then 0xFF and the replicate's when it has one (0xFF
     /// never occurs in UTF-8, so no two pairs share a key).
     bytes: Vec<u8>,
-    /// Each key's (start, end) in `bytes`.
-    spans: hashbrown::HashTable<(usize, usize)>,
+    /// Each key's hash ([`SeenIds::hash`]) and (start, end) in `bytes`: growing the table
+    /// rehashes no key, and a probe compares bytes only when the hashes agree.
+    spans: hashbrown::HashTable<(u64, usize, usize)>,
     /// foldhash: a run hashes every id once, and SipHash's DoS resistance buys nothing here.
     hasher: foldhash::fast::RandomState,
 }
@@ -231,16 +254,35 @@ impl SeenIds {
         raw: Result<RawSpecimen, Failure>,
     ) -> Result<RawSpecimen, Failure> {
         let raw = raw?;
-        match self.duplicate(set, &raw) {
+        let hash = Self::hash(&self.hasher, &raw);
+        match self.duplicate(set, &raw, hash) {
             Some(f) => Err(f),
             None => Ok(raw),
         }
     }
 
-    /// The failure of `raw` when its id (and replicate) was read before. A specimen
-    /// digitized several times (a `replicate` column) repeats its id, not the pair.
-    fn duplicate(&mut self, set: &PreparedSet, raw: &RawSpecimen) -> Option<Failure> {
-        if self.insert(&raw.id, raw.replicate.as_deref()) {
+    /// The hash of `raw`'s (id, replicate) pair, by `hasher` (the table's; computed on any
+    /// thread, ahead of [`SeenIds::duplicate`]).
+    fn hash(hasher: &foldhash::fast::RandomState, raw: &RawSpecimen) -> u64 {
+        Self::hash_pair(hasher, &raw.id, raw.replicate.as_deref())
+    }
+
+    fn hash_pair(hasher: &foldhash::fast::RandomState, id: &str, replicate: Option<&str>) -> u64 {
+        use std::hash::{BuildHasher, Hasher};
+        let mut h = hasher.build_hasher();
+        h.write(id.as_bytes());
+        if let Some(r) = replicate {
+            h.write_u8(0xFF);
+            h.write(r.as_bytes());
+        }
+        h.finish()
+    }
+
+    /// The failure of `raw` when its id (and replicate) was read before; `hash` is
+    /// [`SeenIds::hash`] of it. A specimen digitized several times (a `replicate` column)
+    /// repeats its id, not the pair.
+    fn duplicate(&mut self, set: &PreparedSet, raw: &RawSpecimen, hash: u64) -> Option<Failure> {
+        if self.insert_hashed(&raw.id, raw.replicate.as_deref(), hash) {
             return None;
         }
         let what = match &raw.replicate {
@@ -256,8 +298,14 @@ impl SeenIds {
     }
 
     /// Records the pair; `false` when it was recorded before.
+    #[cfg(test)]
     fn insert(&mut self, id: &str, replicate: Option<&str>) -> bool {
-        use std::hash::BuildHasher;
+        let hash = Self::hash_pair(&self.hasher, id, replicate);
+        self.insert_hashed(id, replicate, hash)
+    }
+
+    /// Records the pair of hash `hash`; `false` when it was recorded before.
+    fn insert_hashed(&mut self, id: &str, replicate: Option<&str>, hash: u64) -> bool {
         // The key is appended first and taken back when it is a repeat: no buffer per id.
         let start = self.bytes.len();
         self.bytes.extend_from_slice(id.as_bytes());
@@ -266,40 +314,45 @@ impl SeenIds {
             self.bytes.extend_from_slice(r.as_bytes());
         }
         let end = self.bytes.len();
-        let Self {
-            bytes,
-            spans,
-            hasher,
-        } = self;
-        let hash = hasher.hash_one(&bytes[start..end]);
+        let (bytes, spans) = (&mut self.bytes, &mut self.spans);
         let key = &bytes[start..end];
-        let same = |&(s, e): &(usize, usize)| &bytes[s..e] == key;
+        let same = |&(h, s, e): &(u64, usize, usize)| h == hash && &bytes[s..e] == key;
         if spans.find(hash, same).is_some() {
             bytes.truncate(start);
             return false;
         }
-        spans.insert_unique(hash, (start, end), |&(s, e)| hasher.hash_one(&bytes[s..e]));
+        spans.insert_unique(hash, (hash, start, end), |&(h, _, _)| h);
         true
     }
 }
 
 /// A specimen as read: the chunk's own, or lent by a block that several copies of a stream
-/// share ([`formats::blocks::Parsed`]).
-enum Read<'a> {
+/// share ([`formats::blocks::Parsed::Shared`]): the chunk's block and the specimen's place
+/// in it.
+enum Read {
     Owned(Result<RawSpecimen, Failure>),
-    Shared(&'a Result<RawSpecimen, Failure>),
+    Lent(usize, usize),
 }
 
-fn run_one(set: &PreparedSet, raw: Read<'_>, ordinal: usize, extras: Extras<'_>) -> Outcome {
+fn run_one(
+    set: &PreparedSet,
+    raw: Read,
+    lent: &[Parsed],
+    ordinal: usize,
+    extras: Extras<'_>,
+) -> Outcome {
     let read = match &raw {
         Read::Owned(r) => r.as_ref(),
-        Read::Shared(r) => r.as_ref(),
+        Read::Lent(b, i) => lent[*b].items()[*i].as_ref(),
     };
     let Ok(specimen) = read else {
         let f = match raw {
             Read::Owned(Err(f)) => f,
-            Read::Shared(Err(f)) => f.clone(),
-            Read::Owned(Ok(_)) | Read::Shared(Ok(_)) => unreachable!("matched as a failure"),
+            Read::Lent(b, i) => match &lent[b].items()[i] {
+                Err(f) => f.clone(),
+                Ok(_) => unreachable!("matched as a failure"),
+            },
+            Read::Owned(Ok(_)) => unreachable!("matched as a failure"),
         };
         return Outcome {
             id: f.specimen.clone().unwrap_or_else(|| format!("#{ordinal}")),
