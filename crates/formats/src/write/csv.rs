@@ -426,12 +426,18 @@ impl<W: Write> Sink for CsvSink<W> {
             return Ok(());
         }
         let layout = &self.layout;
+        // A summary row's bytes, about (numbers print in up to some 20 characters): a buffer
+        // sized for its rows is not grown and copied row by row.
+        let row = match layout.kind {
+            CsvKind::Summary => 20 * (layout.columns.len() + layout.groups.len() + 8),
+            CsvKind::Steps | CsvKind::Long => 256,
+        };
         // A block of rows per task: one buffer for many rows.
         let blocks: Vec<Vec<u8>> = outcomes
             .par_chunks(ROWS_PER_BLOCK)
             .map(|block| {
                 let mut slots = SummarySlots::new(&layout.columns, set);
-                let mut out = Vec::with_capacity(256 * block.len());
+                let mut out = Vec::with_capacity(row * block.len());
                 for o in block {
                     let row = RowOf {
                         set,

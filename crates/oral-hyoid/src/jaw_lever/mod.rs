@@ -500,6 +500,9 @@ mod tests {
                 }
             }
         }
-        assert!(compared >= 20 && failed >= 3, "{compared} compared, {failed} failed");
+        assert!(
+            compared >= 20 && failed >= 3,
+            "{compared} compared, {failed} failed"
+        );
     }
 }
