@@ -231,20 +231,25 @@ fn read_chunks(
     }
 }
 
-/// The (id, replicate) pairs read so far, for the duplicate check: one byte arena and a
-/// table of its spans, so that a run of a million specimens keeps no string per id (its
-/// memory is the ids' bytes and 24 bytes a pair).
+/// The (id, replicate) pairs read so far, for the duplicate check: the keys' bytes in an
+/// arena and a table of their places, so that a run of a million specimens keeps no string
+/// per id (its memory is the ids' bytes and 24 bytes a pair).
 #[derive(Default)]
 struct SeenIds {
     /// Every pair's key: the id's bytes, then 0xFF and the replicate's when it has one (0xFF
-    /// never occurs in UTF-8, so no two pairs share a key).
-    bytes: Vec<u8>,
-    /// Each key's hash ([`SeenIds::hash`]) and (start, end) in `bytes`: growing the table
-    /// rehashes no key, and a probe compares bytes only when the hashes agree.
-    spans: hashbrown::HashTable<(u64, usize, usize)>,
+    /// never occurs in UTF-8, so no two pairs share a key). Segments of [`SEGMENT`] bytes,
+    /// never grown: a growing vector would copy every id at each doubling, into fresh pages
+    /// the kernel zeroes (7 % of a 100,000-row caliper run, all of it on one thread).
+    segments: Vec<Vec<u8>>,
+    /// Each key's hash ([`SeenIds::hash`]), segment and (start, end) in it: growing the
+    /// table rehashes no key, and a probe compares bytes only when the hashes agree.
+    spans: hashbrown::HashTable<(u64, u32, u32, u32)>,
     /// foldhash: a run hashes every id once, and SipHash's DoS resistance buys nothing here.
     hasher: foldhash::fast::RandomState,
 }
+
+/// The bytes of one arena segment of [`SeenIds`] (a longer key gets a segment of its own).
+const SEGMENT: usize = 1 << 16;
 
 impl SeenIds {
     /// `raw`, or the failure of its id (and replicate) read before.
@@ -307,21 +312,35 @@ impl SeenIds {
     /// Records the pair of hash `hash`; `false` when it was recorded before.
     fn insert_hashed(&mut self, id: &str, replicate: Option<&str>, hash: u64) -> bool {
         // The key is appended first and taken back when it is a repeat: no buffer per id.
-        let start = self.bytes.len();
-        self.bytes.extend_from_slice(id.as_bytes());
-        if let Some(r) = replicate {
-            self.bytes.push(0xFF);
-            self.bytes.extend_from_slice(r.as_bytes());
+        let len = id.len() + replicate.map_or(0, |r| 1 + r.len());
+        if self
+            .segments
+            .last()
+            .is_none_or(|s| s.capacity() - s.len() < len)
+        {
+            self.segments.push(Vec::with_capacity(SEGMENT.max(len)));
         }
-        let end = self.bytes.len();
-        let (bytes, spans) = (&mut self.bytes, &mut self.spans);
-        let key = &bytes[start..end];
-        let same = |&(h, s, e): &(u64, usize, usize)| h == hash && &bytes[s..e] == key;
-        if spans.find(hash, same).is_some() {
-            bytes.truncate(start);
+        let at = self.segments.len() - 1;
+        let segment = &mut self.segments[at];
+        let start = segment.len();
+        segment.extend_from_slice(id.as_bytes());
+        if let Some(r) = replicate {
+            segment.push(0xFF);
+            segment.extend_from_slice(r.as_bytes());
+        }
+        let end = segment.len();
+        let segments = &self.segments;
+        let key = &segments[at][start..end];
+        let same = |&(h, g, s, e): &(u64, u32, u32, u32)| {
+            h == hash && &segments[g as usize][s as usize..e as usize] == key
+        };
+        if self.spans.find(hash, same).is_some() {
+            self.segments[at].truncate(start);
             return false;
         }
-        spans.insert_unique(hash, (hash, start, end), |&(h, _, _)| h);
+        // Offsets within a segment fit in u32: a segment holds 64 kB, or one key.
+        let place = (hash, at as u32, start as u32, end as u32);
+        self.spans.insert_unique(hash, place, |&(h, ..)| h);
         true
     }
 }
@@ -476,6 +495,17 @@ mod tests {
         }
         assert!(!seen.insert("9999", None));
         assert!(!seen.insert("F11", None));
+        // Across the arena's segments, and a key longer than one.
+        let long = "x".repeat(3 * super::SEGMENT / 2);
+        assert!(seen.insert(&long, None));
+        for i in 0..30_000 {
+            assert!(seen.insert(&format!("id-{i:08}"), Some("r")));
+        }
+        assert!(seen.segments.len() > 4, "{}", seen.segments.len());
+        assert!(!seen.insert(&long, None));
+        assert!(!seen.insert("id-00000007", Some("r")));
+        assert!(!seen.insert("F1", Some("")));
+        assert!(seen.insert("id-00000007", None));
     }
 
     #[test]
