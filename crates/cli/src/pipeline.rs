@@ -8,9 +8,12 @@ use linkage_core::mechanism::{MechanismError, SpecimenError};
 use rayon::prelude::*;
 
 use crate::validation::{self, PreparedSet};
-use formats::Failure;
+use comparative::uncertainty::Propagated;
+use formats::blocks::Parsed;
 use formats::set::{Loc, RawSpecimen};
 use formats::write::Outcome;
+use formats::{Failure, SpecimenStream};
+use linkage_core::report::Report;
 
 /// Specimens per chunk: simulated in parallel, then written in order.
 ///
@@ -63,13 +66,17 @@ where
 /// A chunk of raw specimens with the 1-based position of its first one.
 type Chunk = (usize, Vec<Result<RawSpecimen, Failure>>);
 
+/// Blocks of records handed from the reading thread to the workers at a time: about
+/// [`CHUNK`] specimens.
+const CHUNK_BLOCKS: usize = CHUNK.div_ceil(formats::blocks::BLOCK_LINES);
+
 /// Simulates every specimen of `set`, calling `sink` with each chunk's outcomes in order.
 ///
 /// A reader thread reads (and checks for duplicate ids) the next chunk while this one is
 /// simulated.
 pub fn process<E>(
     set: &PreparedSet,
-    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send,
+    specimens: SpecimenStream,
     bar: &ProgressBar,
     sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
@@ -90,29 +97,116 @@ pub struct Extras<'a> {
 }
 
 /// [`process`], with the [`Extras`] asked for.
+///
+/// A stream of record blocks (a parameter table, a wide landmark table) is parsed on the
+/// workers: the reader thread only cuts the file into blocks, each chunk's blocks are
+/// parsed in parallel, checked for duplicate ids in order, then simulated in parallel.
+/// Other streams are read (and checked) on the reader thread.
 pub fn process_with<E>(
     set: &PreparedSet,
-    specimens: impl Iterator<Item = Result<RawSpecimen, Failure>> + Send,
+    specimens_in: SpecimenStream,
     bar: &ProgressBar,
     extras: Extras<'_>,
     mut sink: impl FnMut(&[Outcome]) -> Result<(), E>,
 ) -> Result<(), E> {
-    std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
-        scope.spawn(move || read_chunks(set, specimens, |c| tx.send(c).is_ok()));
-        for (first, chunk) in rx {
-            let outcomes: Vec<Outcome> = chunk
-                .into_par_iter()
+    // The chunk's specimens and outcomes: vectors kept from chunk to chunk (a fresh one of
+    // some hundred kB per chunk costs its pages' zeroing every time).
+    let mut outcomes: Vec<Outcome> = Vec::new();
+    let mut run = |first: usize, specimens: &mut Vec<Read>, lent: &[Parsed]| {
+        outcomes.par_extend(
+            specimens
+                .par_drain(..)
                 .enumerate()
-                .map(|(i, r)| run_one(set, r, first + i, extras))
-                .collect();
-            bar.inc(outcomes.len() as u64);
-            sink(&outcomes)?;
-            // Free the reports on the worker threads (cheaper than one thread freeing all).
-            outcomes.into_par_iter().for_each(drop);
-        }
+                .map(|(i, r)| run_one(set, r, lent, first + i, extras)),
+        );
+        bar.inc(outcomes.len() as u64);
+        sink(&outcomes)?;
+        // Free the reports on the worker threads (cheaper than one thread freeing all).
+        outcomes.par_drain(..).for_each(drop);
         Ok(())
-    })
+    };
+    let mut specimens: Vec<Read> = Vec::new();
+    match specimens_in {
+        SpecimenStream::Records(records) => std::thread::scope(|scope| {
+            let (blocks, parser) = records.into_parts();
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<_>>(1);
+            scope.spawn(move || {
+                let mut blocks = blocks;
+                loop {
+                    let chunk: Vec<_> = blocks.by_ref().take(CHUNK_BLOCKS).collect();
+                    if chunk.is_empty() || tx.send(chunk).is_err() {
+                        return;
+                    }
+                }
+            });
+            let mut seen = SeenIds::default();
+            let hasher = seen.hasher.clone();
+            let mut next = 1usize;
+            for chunk in rx {
+                // Parsed, and each specimen's id hashed for the duplicate check, in parallel.
+                let mut parsed: Vec<(Parsed, Vec<u64>)> = chunk
+                    .into_par_iter()
+                    .map(|block| {
+                        let parsed = match block {
+                            Ok(block) => block.parse_with(parser.as_ref()),
+                            Err(f) => Parsed::Own(vec![Err(f)]),
+                        };
+                        let hashes = parsed
+                            .items()
+                            .iter()
+                            .map(|r| r.as_ref().map_or(0, |raw| SeenIds::hash(&hasher, raw)))
+                            .collect();
+                        (parsed, hashes)
+                    })
+                    .collect();
+                // In file order, up to the fatal failure that ends the reading (as
+                // iterating the stream gives them); a shared block's specimens are lent.
+                let mut ended = false;
+                for (b, (p, hashes)) in parsed.iter_mut().enumerate() {
+                    ended = formats::blocks::ends_reading(p.items());
+                    match p {
+                        Parsed::Own(items) => {
+                            specimens.extend(items.drain(..).zip(hashes.iter()).map(|(r, &h)| {
+                                Read::Owned(r.and_then(|raw| match seen.duplicate(set, &raw, h) {
+                                    Some(f) => Err(f),
+                                    None => Ok(raw),
+                                }))
+                            }));
+                        }
+                        Parsed::Shared(block) => {
+                            let items = block.items().iter().zip(hashes.iter()).enumerate();
+                            specimens.extend(items.map(|(i, (r, &h))| {
+                                match r.as_ref().ok().and_then(|raw| seen.duplicate(set, raw, h)) {
+                                    Some(f) => Read::Owned(Err(f)),
+                                    None => Read::Lent(b, i),
+                                }
+                            }));
+                        }
+                    }
+                    if ended {
+                        break;
+                    }
+                }
+                let lent: Vec<Parsed> = parsed.into_iter().map(|(p, _)| p).collect();
+                let len = specimens.len();
+                run(next, &mut specimens, &lent)?;
+                next += len;
+                if ended {
+                    break;
+                }
+            }
+            Ok(())
+        }),
+        serial => std::thread::scope(|scope| {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk>(1);
+            scope.spawn(move || read_chunks(set, serial, |c| tx.send(c).is_ok()));
+            for (first, chunk) in rx {
+                specimens.extend(chunk.into_iter().map(Read::Owned));
+                run(first, &mut specimens, &[])?;
+            }
+            Ok(())
+        }),
+    }
 }
 
 /// Reads chunks of [`CHUNK`] specimens, turning repeated ids into failures, until `send`
@@ -122,30 +216,13 @@ fn read_chunks(
     specimens: impl Iterator<Item = Result<RawSpecimen, Failure>>,
     mut send: impl FnMut(Chunk) -> bool,
 ) {
-    // A specimen digitized several times (a `replicate` column) repeats its id, not the pair.
     let mut seen = SeenIds::default();
     let mut specimens = specimens.peekable();
     let mut next = 1usize;
     while specimens.peek().is_some() {
         // Sized up front: a growing vector would move its (large) items at every doubling.
         let mut chunk = Vec::with_capacity(CHUNK);
-        chunk.extend(specimens.by_ref().take(CHUNK).map(|r| {
-                let raw = r?;
-                if seen.insert(&raw.id, raw.replicate.as_deref()) {
-                    return Ok(raw);
-                }
-                let what = match &raw.replicate {
-                    Some(r) => format!("duplicate specimen id `{}` replicate `{r}`", raw.id),
-                    None => format!("duplicate specimen id `{}`", raw.id),
-                };
-                let f =
-                    Failure::new(&set.header.source, raw.loc.clone(), what).for_specimen(&raw.id);
-                Err(if set.header.source.text.is_none() {
-                    f.with_help("a specimen's CSV rows must be consecutive; a specimen measured or digitized more than once needs a `replicate` column")
-                } else {
-                    f
-                })
-            }));
+        chunk.extend(specimens.by_ref().take(CHUNK).map(|r| seen.check(set, r)));
         let len = chunk.len();
         if !send((next, chunk)) {
             return;
@@ -154,57 +231,149 @@ fn read_chunks(
     }
 }
 
-/// The (id, replicate) pairs read so far, for the duplicate check: one byte arena and a
-/// table of its spans, so that a run of a million specimens keeps no string per id (its
-/// memory is the ids' bytes and 16 bytes a pair).
+/// The (id, replicate) pairs read so far, for the duplicate check: the keys' bytes in an
+/// arena and a table of their places, so that a run of a million specimens keeps no string
+/// per id (its memory is the ids' bytes and 24 bytes a pair).
 #[derive(Default)]
 struct SeenIds {
     /// Every pair's key: the id's bytes, then 0xFF and the replicate's when it has one (0xFF
-    /// never occurs in UTF-8, so no two pairs share a key).
-    bytes: Vec<u8>,
-    /// Each key's (start, end) in `bytes`.
-    spans: hashbrown::HashTable<(usize, usize)>,
+    /// never occurs in UTF-8, so no two pairs share a key). Segments of [`SEGMENT`] bytes,
+    /// never grown: a growing vector would copy every id at each doubling, into fresh pages
+    /// the kernel zeroes (7 % of a 100,000-row caliper run, all of it on one thread).
+    segments: Vec<Vec<u8>>,
+    /// Each key's hash ([`SeenIds::hash`]), segment and (start, end) in it: growing the
+    /// table rehashes no key, and a probe compares bytes only when the hashes agree.
+    spans: hashbrown::HashTable<(u64, u32, u32, u32)>,
     /// foldhash: a run hashes every id once, and SipHash's DoS resistance buys nothing here.
     hasher: foldhash::fast::RandomState,
 }
 
+/// The bytes of one arena segment of [`SeenIds`] (a longer key gets a segment of its own).
+const SEGMENT: usize = 1 << 16;
+
 impl SeenIds {
-    /// Records the pair; `false` when it was recorded before.
-    fn insert(&mut self, id: &str, replicate: Option<&str>) -> bool {
-        use std::hash::BuildHasher;
-        // The key is appended first and taken back when it is a repeat: no buffer per id.
-        let start = self.bytes.len();
-        self.bytes.extend_from_slice(id.as_bytes());
-        if let Some(r) = replicate {
-            self.bytes.push(0xFF);
-            self.bytes.extend_from_slice(r.as_bytes());
+    /// `raw`, or the failure of its id (and replicate) read before.
+    fn check(
+        &mut self,
+        set: &PreparedSet,
+        raw: Result<RawSpecimen, Failure>,
+    ) -> Result<RawSpecimen, Failure> {
+        let raw = raw?;
+        let hash = Self::hash(&self.hasher, &raw);
+        match self.duplicate(set, &raw, hash) {
+            Some(f) => Err(f),
+            None => Ok(raw),
         }
-        let end = self.bytes.len();
-        let Self {
-            bytes,
-            spans,
-            hasher,
-        } = self;
-        let hash = hasher.hash_one(&bytes[start..end]);
-        let key = &bytes[start..end];
-        let same = |&(s, e): &(usize, usize)| &bytes[s..e] == key;
-        if spans.find(hash, same).is_some() {
-            bytes.truncate(start);
+    }
+
+    /// The hash of `raw`'s (id, replicate) pair, by `hasher` (the table's; computed on any
+    /// thread, ahead of [`SeenIds::duplicate`]).
+    fn hash(hasher: &foldhash::fast::RandomState, raw: &RawSpecimen) -> u64 {
+        Self::hash_pair(hasher, &raw.id, raw.replicate.as_deref())
+    }
+
+    fn hash_pair(hasher: &foldhash::fast::RandomState, id: &str, replicate: Option<&str>) -> u64 {
+        use std::hash::{BuildHasher, Hasher};
+        let mut h = hasher.build_hasher();
+        h.write(id.as_bytes());
+        if let Some(r) = replicate {
+            h.write_u8(0xFF);
+            h.write(r.as_bytes());
+        }
+        h.finish()
+    }
+
+    /// The failure of `raw` when its id (and replicate) was read before; `hash` is
+    /// [`SeenIds::hash`] of it. A specimen digitized several times (a `replicate` column)
+    /// repeats its id, not the pair.
+    fn duplicate(&mut self, set: &PreparedSet, raw: &RawSpecimen, hash: u64) -> Option<Failure> {
+        if self.insert_hashed(&raw.id, raw.replicate.as_deref(), hash) {
+            return None;
+        }
+        let what = match &raw.replicate {
+            Some(r) => format!("duplicate specimen id `{}` replicate `{r}`", raw.id),
+            None => format!("duplicate specimen id `{}`", raw.id),
+        };
+        let f = Failure::new(&set.header.source, raw.loc.clone(), what).for_specimen(&raw.id);
+        Some(if set.header.source.text.is_none() {
+            f.with_help("a specimen's CSV rows must be consecutive; a specimen measured or digitized more than once needs a `replicate` column")
+        } else {
+            f
+        })
+    }
+
+    /// Records the pair; `false` when it was recorded before.
+    #[cfg(test)]
+    fn insert(&mut self, id: &str, replicate: Option<&str>) -> bool {
+        let hash = Self::hash_pair(&self.hasher, id, replicate);
+        self.insert_hashed(id, replicate, hash)
+    }
+
+    /// Records the pair of hash `hash`; `false` when it was recorded before.
+    fn insert_hashed(&mut self, id: &str, replicate: Option<&str>, hash: u64) -> bool {
+        // The key is appended first and taken back when it is a repeat: no buffer per id.
+        let len = id.len() + replicate.map_or(0, |r| 1 + r.len());
+        if self
+            .segments
+            .last()
+            .is_none_or(|s| s.capacity() - s.len() < len)
+        {
+            self.segments.push(Vec::with_capacity(SEGMENT.max(len)));
+        }
+        let at = self.segments.len() - 1;
+        let segment = &mut self.segments[at];
+        let start = segment.len();
+        segment.extend_from_slice(id.as_bytes());
+        if let Some(r) = replicate {
+            segment.push(0xFF);
+            segment.extend_from_slice(r.as_bytes());
+        }
+        let end = segment.len();
+        let segments = &self.segments;
+        let key = &segments[at][start..end];
+        let same = |&(h, g, s, e): &(u64, u32, u32, u32)| {
+            h == hash && &segments[g as usize][s as usize..e as usize] == key
+        };
+        if self.spans.find(hash, same).is_some() {
+            self.segments[at].truncate(start);
             return false;
         }
-        spans.insert_unique(hash, (start, end), |&(s, e)| hasher.hash_one(&bytes[s..e]));
+        // Offsets within a segment fit in u32: a segment holds 64 kB, or one key.
+        let place = (hash, at as u32, start as u32, end as u32);
+        self.spans.insert_unique(hash, place, |&(h, ..)| h);
         true
     }
 }
 
+/// A specimen as read: the chunk's own, or lent by a block that several copies of a stream
+/// share ([`formats::blocks::Parsed::Shared`]): the chunk's block and the specimen's place
+/// in it.
+enum Read {
+    Owned(Result<RawSpecimen, Failure>),
+    Lent(usize, usize),
+}
+
 fn run_one(
     set: &PreparedSet,
-    raw: Result<RawSpecimen, Failure>,
+    raw: Read,
+    lent: &[Parsed],
     ordinal: usize,
     extras: Extras<'_>,
 ) -> Outcome {
-    match raw {
-        Err(f) => Outcome {
+    let read = match &raw {
+        Read::Owned(r) => r.as_ref(),
+        Read::Lent(b, i) => lent[*b].items()[*i].as_ref(),
+    };
+    let Ok(specimen) = read else {
+        let f = match raw {
+            Read::Owned(Err(f)) => f,
+            Read::Lent(b, i) => match &lent[b].items()[i] {
+                Err(f) => f.clone(),
+                Ok(_) => unreachable!("matched as a failure"),
+            },
+            Read::Owned(Ok(_)) => unreachable!("matched as a failure"),
+        };
+        return Outcome {
             id: f.specimen.clone().unwrap_or_else(|| format!("#{ordinal}")),
             image: None,
             species: None,
@@ -213,49 +382,73 @@ fn run_one(
             rest: None,
             result: Err(f),
             uncertainty: None,
-        },
-        Ok(raw) => {
-            let (mut rest, mut uncertainty) = (None, None);
-            let result = validation::specimen(set, &raw).and_then(|s| {
-                let m = set.mechanism();
-                let report = if extras.summary_only {
-                    // Only the keys the set reports (`--keys`) are computed.
-                    let mut report = linkage_core::report::Report::default();
-                    m.summarize_keys_into(&s, &|k| set.reports(k), &mut report)
-                        .map(|()| report)
-                } else {
-                    m.simulate(&s)
-                };
-                let report = report.map_err(|e| {
-                    if extras.rest {
-                        rest = set.mechanism().rest(&s).ok();
-                    }
-                    Failure::new(&set.header.source, error_loc(set, &raw, &e), e.to_string())
-                        .for_specimen(&raw.id)
-                })?;
-                uncertainty = extras.errors.map(|p| {
-                    let mut u = p.propagate(set, &s, raw.replicate.as_deref(), &report);
-                    if let Ok(u) = u.as_mut() {
-                        u.keys.retain(|k| set.reports(&k.key));
-                    }
-                    Box::new(u)
-                });
-                let mut report = report;
-                set.keep_selected(&mut report);
-                Ok(report)
-            });
-            Outcome {
-                id: raw.id,
-                image: raw.image,
-                species: raw.species,
-                groups: raw.groups,
-                replicate: raw.replicate,
-                rest,
-                result,
-                uncertainty,
-            }
-        }
+        };
+    };
+    let (rest, result, uncertainty) = simulate(set, specimen, extras);
+    // The specimen's labels move into the outcome when the chunk owns it.
+    let (id, image, species, groups, replicate) = match raw {
+        Read::Owned(Ok(r)) => (r.id, r.image, r.species, r.groups, r.replicate),
+        _ => (
+            specimen.id.clone(),
+            specimen.image.clone(),
+            specimen.species.clone(),
+            specimen.groups.clone(),
+            specimen.replicate.clone(),
+        ),
+    };
+    Outcome {
+        id,
+        image,
+        species,
+        groups,
+        replicate,
+        rest,
+        result,
+        uncertainty,
     }
+}
+
+/// What a specimen gives: its report (or why there is none), its resting report when that
+/// is asked for and the simulation failed, and its propagated error when asked for.
+fn simulate(
+    set: &PreparedSet,
+    raw: &RawSpecimen,
+    extras: Extras<'_>,
+) -> (
+    Option<Report>,
+    Result<Report, Failure>,
+    Option<Box<Propagated>>,
+) {
+    let (mut rest, mut uncertainty) = (None, None);
+    let result = validation::specimen(set, raw).and_then(|s| {
+        let m = set.mechanism();
+        let report = if extras.summary_only {
+            // Only the keys the set reports (`--keys`) are computed.
+            let mut report = Report::default();
+            m.summarize_keys_into(&s, &|k| set.reports(k), &mut report)
+                .map(|()| report)
+        } else {
+            m.simulate(&s)
+        };
+        let report = report.map_err(|e| {
+            if extras.rest {
+                rest = set.mechanism().rest(&s).ok();
+            }
+            Failure::new(&set.header.source, error_loc(set, raw, &e), e.to_string())
+                .for_specimen(&raw.id)
+        })?;
+        uncertainty = extras.errors.map(|p| {
+            let mut u = p.propagate(set, &s, raw.replicate.as_deref(), &report);
+            if let Ok(u) = u.as_mut() {
+                u.keys.retain(|k| set.reports(&k.key));
+            }
+            Box::new(u)
+        });
+        let mut report = report;
+        set.keep_selected(&mut report);
+        Ok(report)
+    });
+    (rest, result, uncertainty)
 }
 
 /// Where a mechanism's error points: the parameter it names (specimen, then set) or the
@@ -302,6 +495,17 @@ mod tests {
         }
         assert!(!seen.insert("9999", None));
         assert!(!seen.insert("F11", None));
+        // Across the arena's segments, and a key longer than one.
+        let long = "x".repeat(3 * super::SEGMENT / 2);
+        assert!(seen.insert(&long, None));
+        for i in 0..30_000 {
+            assert!(seen.insert(&format!("id-{i:08}"), Some("r")));
+        }
+        assert!(seen.segments.len() > 4, "{}", seen.segments.len());
+        assert!(!seen.insert(&long, None));
+        assert!(!seen.insert("id-00000007", Some("r")));
+        assert!(!seen.insert("F1", Some("")));
+        assert!(seen.insert("id-00000007", None));
     }
 
     #[test]
