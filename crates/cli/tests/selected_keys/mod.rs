@@ -60,3 +60,45 @@ fn every_key_alone_reads_as_in_the_full_run_for_every_bundled_set() {
     }
     assert!(checked > 1000, "only {checked} values checked");
 }
+
+/// With `--digitization-error`, the summary CSV's error columns are those of the keys the
+/// run reports: `--keys kt` gives `kt_sd,kt_q025,kt_q975` (the values of uncertainty.csv),
+/// and without joint reactions no joint-force error columns (empty in every row).
+#[test]
+fn error_columns_follow_the_reported_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = "fixtures/specimens/opercular-sciaenops-ocellatus.toml";
+    let errors = ["--digitization-error", "0.02", "--replicates", "200"];
+    let (code, one, err) = output(
+        jawlink()
+            .args(["run", set, "-f", "csv", "--keys", "kt"])
+            .args(errors)
+            .arg("-o")
+            .arg(dir.path()),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let header = one.lines().next().unwrap();
+    assert!(
+        header.ends_with(",units,status,error,kt_sd,kt_q025,kt_q975"),
+        "{header}"
+    );
+    let uncertainty = std::fs::read_to_string(dir.path().join("uncertainty.csv")).unwrap();
+    let by_specimen: std::collections::BTreeMap<String, _> = csv_rows(&uncertainty)
+        .into_iter()
+        .filter(|r| r["key"] == "kt")
+        .map(|r| (r["specimen"].clone(), r))
+        .collect();
+    let rows = csv_rows(&one);
+    assert!(!rows.is_empty());
+    for r in &rows {
+        let u = &by_specimen[&r["specimen"]];
+        assert!(!r["kt_sd"].is_empty(), "{r:?}");
+        let (a, b): (f64, f64) = (r["kt_sd"].parse().unwrap(), u["sd"].parse().unwrap());
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+    }
+    let (code, full, err) = output(jawlink().args(["run", set, "-f", "csv"]).args(errors));
+    assert_eq!(code, Some(0), "{err}");
+    let header = full.lines().next().unwrap();
+    assert!(header.contains(",opercular_kt_sd,"), "{header}");
+    assert!(!header.contains("joint_force"), "{header}");
+}

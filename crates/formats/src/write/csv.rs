@@ -141,17 +141,24 @@ impl<W: Write> CsvSink<W> {
     }
 
     /// A summary writer (as [`CsvSink::new`]) whose rows end with the propagated error of
-    /// every numeric summary key of `sets` (`--digitization-error`): `<key>_sd`,
-    /// `<key>_q025`, `<key>_q975` after the `units,status,error` columns, so every other
-    /// column keeps its place. Headline aliases (`kt` of a preset) are left out: their key
-    /// carries them.
+    /// every numeric summary key the sets report ([`WrittenSet::summary_quantities`]:
+    /// `--keys`, joint reactions) (`--digitization-error`): `<key>_sd`, `<key>_q025`,
+    /// `<key>_q975` after the `units,status,error` columns, so every other column keeps its
+    /// place. A headline alias (`kt` of a preset) is left out when the key it repeats is
+    /// reported too: that key carries it.
     pub fn with_uncertainty<S: WrittenSet>(out: W, sets: &[S]) -> io::Result<Self> {
         let keys = super::union_keys(sets.iter().map(|s| {
             let m = s.mechanism();
-            m.summary_quantities()
+            let reported = s.summary_quantities();
+            let carried = |key: &str| {
+                m.summary_aliases()
+                    .iter()
+                    .any(|a| a.alias == key && reported.iter().any(|q| q.key == a.key))
+            };
+            reported
                 .iter()
                 .filter(|q| !q.unit.is_empty() && q.unit != "label")
-                .filter(|q| !m.summary_aliases().iter().any(|a| a.alias == q.key))
+                .filter(|q| !carried(&q.key))
                 .map(|q| q.key.as_ref())
                 .collect()
         }));
