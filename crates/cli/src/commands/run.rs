@@ -5,6 +5,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use linkage_core::report::Report;
+use rayon::prelude::*;
 
 use super::{Context, Status};
 use crate::atomic::AtomicFile;
@@ -198,23 +199,35 @@ pub fn write_figures(
         let units = set.header.units.as_deref().unwrap_or("");
         let reports: Vec<&Report> = fig.reports.iter().map(|(_, r)| r).collect();
         let species = set.header.species.as_deref();
-        let profiles =
-            figures::profile_svgs(stem, species, set.mechanism(), &reports, units, style);
+        let drawn = figures::evenly_across_groups(&fig.groups, FIGURE_SPECIMENS);
+        let landmarks = file_landmarks(set);
+        // The figures are independent: drawn in parallel, then named and written in order.
+        let (profiles, linkages) = rayon::join(
+            || figures::profile_svgs(stem, species, set.mechanism(), &reports, units, style),
+            || {
+                drawn
+                    .par_iter()
+                    .filter_map(|&i| fig.reports.get(i))
+                    .map(|(id, report)| {
+                        let title = format!("specimen {id}, set {stem} ({})", set.mechanism().id());
+                        let svg = figures::linkage_svg_mapped(
+                            report,
+                            (&title, species),
+                            units,
+                            style,
+                            &landmarks,
+                        );
+                        (id, svg)
+                    })
+                    .collect::<Vec<_>>()
+            },
+        );
         for (name, svg) in profiles {
             let name = names.claim(name.trim_end_matches(".svg"), ".svg");
             crate::atomic::write(dir.join(name), svg.as_bytes())?;
         }
-        let drawn = figures::evenly_across_groups(&fig.groups, FIGURE_SPECIMENS);
-        for (id, report) in drawn.iter().filter_map(|&i| fig.reports.get(i)) {
-            let title = format!("specimen {id}, set {stem} ({})", set.mechanism().id());
-            let figure = figures::linkage_svg_mapped(
-                report,
-                (&title, species),
-                units,
-                style,
-                &file_landmarks(set),
-            );
-            if let Some(svg) = figure {
+        for (id, svg) in linkages {
+            if let Some(svg) = svg {
                 let name = figures::file_slug(&format!("linkage-{stem}-{id}"), "linkage");
                 let name = names.claim(&name, ".svg");
                 crate::atomic::write(dir.join(name), svg.as_bytes())?;
