@@ -77,16 +77,7 @@ fn lambda(c: &mut Criterion) {
 }
 
 fn bench(c: &mut Criterion) {
-    let n = 1000;
-    let tree = Tree::parse(&tree_text(n)).unwrap();
-    let names: Vec<String> = (0..n).map(|i| format!("s{i}")).collect();
-    let tips = tree.match_species(&names).unwrap();
-    let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
-    let y: Vec<f64> = x
-        .iter()
-        .enumerate()
-        .map(|(i, v)| 0.5 * v + (i as f64).cos())
-        .collect();
+    let (tree, tips, x, y) = data(1000);
     c.bench_function("pgls_bm_1000_species_with_covariance", |b| {
         b.iter(|| {
             let v = tree.covariance(&tips);
