@@ -28,13 +28,20 @@ pub struct Formula {
     pub terms: Vec<String>,
 }
 
+impl Formula {
+    /// The right-hand side as written: `1` for the mean alone, else `x1 + x2`.
+    pub fn right_hand_side(&self) -> String {
+        if self.terms.is_empty() {
+            "1".into()
+        } else {
+            self.terms.join(" + ")
+        }
+    }
+}
+
 impl std::fmt::Display for Formula {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.terms.is_empty() {
-            write!(f, "{} ~ 1", self.response)
-        } else {
-            write!(f, "{} ~ {}", self.response, self.terms.join(" + "))
-        }
+        write!(f, "{} ~ {}", self.response, self.right_hand_side())
     }
 }
 

@@ -85,15 +85,6 @@ fn model_estimates(r: &ModelRow, f: &ModelFit) -> Vec<(String, bool, Option<f64>
     out
 }
 
-/// The right-hand side of a formula, as `trees.csv` names a model's predictor.
-fn right_hand_side(f: &Formula) -> String {
-    if f.terms.is_empty() {
-        "1".into()
-    } else {
-        f.terms.join(" + ")
-    }
-}
-
 /// What names an estimate over the trees: (response, predictor, method, estimate).
 type EstimateKey = (String, String, &'static str, String);
 
@@ -125,7 +116,11 @@ pub fn across_trees(
             formulas.push(m.formula.clone());
         }
     }
-    let mut push = |key: EstimateKey, shown: bool, v: f64| {
+    // An estimate of one tree; absent and non-finite ones are left out.
+    let mut push = |key: EstimateKey, shown: bool, v: Option<f64>| {
+        let Some(v) = v.filter(|v| v.is_finite()) else {
+            return;
+        };
         let i = match order.iter().position(|(k, _)| *k == key) {
             Some(i) => i,
             None => {
@@ -136,18 +131,16 @@ pub fn across_trees(
         };
         values[i].push(v);
     };
-    let push_fit = |row: &RegressionRow, push: &mut dyn FnMut(_, bool, f64)| {
+    let push_fit = |row: &RegressionRow, push: &mut dyn FnMut(_, bool, Option<f64>)| {
         let Ok(f) = &row.fit else { return };
         for (name, v) in estimates(f) {
-            if let Some(v) = v.filter(|v| v.is_finite()) {
-                let key = (
-                    row.response.clone(),
-                    row.predictor.clone(),
-                    row.method,
-                    name.to_owned(),
-                );
-                push(key, name == "slope", v);
-            }
+            let key = (
+                row.response.clone(),
+                row.predictor.clone(),
+                row.method,
+                name.to_owned(),
+            );
+            push(key, name == "slope", v);
         }
     };
     for tree in trees {
@@ -157,12 +150,12 @@ pub fn across_trees(
                 push(
                     (r.quantity.clone(), String::new(), "blomberg_k", "k".into()),
                     true,
-                    k.k,
+                    Some(k.k),
                 );
                 push(
                     (r.quantity.clone(), String::new(), "blomberg_k", "p".into()),
                     false,
-                    k.p,
+                    Some(k.p),
                 );
             }
             if let Some(Ok(l)) = &r.lambda {
@@ -174,7 +167,7 @@ pub fn across_trees(
                         "lambda".into(),
                     ),
                     true,
-                    l.lambda,
+                    Some(l.lambda),
                 );
             }
         }
@@ -194,15 +187,13 @@ pub fn across_trees(
         for m in models.iter().filter(|m| m.method != "ols") {
             let Ok(f) = &m.fit else { continue };
             for (name, coefficient, v) in model_estimates(m, f) {
-                if let Some(v) = v.filter(|v| v.is_finite()) {
-                    let key = (
-                        m.formula.response.clone(),
-                        right_hand_side(&m.formula),
-                        m.method,
-                        name,
-                    );
-                    push(key, coefficient, v);
-                }
+                let key = (
+                    m.formula.response.clone(),
+                    m.formula.right_hand_side(),
+                    m.method,
+                    name,
+                );
+                push(key, coefficient, v);
             }
         }
     }
