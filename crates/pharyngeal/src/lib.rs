@@ -109,8 +109,8 @@ fn simulate_bite_with(
         &params.forces,
         first.lp_length,
         &maker.rest_geometric,
+        lm,
     );
-    summary.set_link_lengths(lm);
     if per_step {
         summary.set_reactions(step_reactions[0], step_reactions[step_reactions.len() - 1]);
     } else {
@@ -236,8 +236,8 @@ fn bite_report_with(
         &params.forces,
         rest_row.lp_length,
         &maker.rest_geometric,
+        lm,
     );
-    summary.set_link_lengths(lm);
     add_reactions(&mut summary, params, [&rest, &end])?;
     finish_report(
         &mut report,

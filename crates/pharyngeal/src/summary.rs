@@ -214,7 +214,7 @@ impl Summary {
 
 impl Summary {
     /// Sets the link lengths at rest from the resting landmarks (Table 2 numbering).
-    pub fn set_link_lengths(&mut self, lm: &crate::landmarks::Landmarks) {
+    fn set_link_lengths(&mut self, lm: &crate::landmarks::Landmarks) {
         use crate::landmarks::*;
         let d = |a, b| (lm.at(a) - lm.at(b)).norm();
         self.lp_length = d(LP_ORIGIN, LP_INSERTION);
@@ -226,7 +226,8 @@ impl Summary {
     }
 }
 
-/// The summary from the first (rest) and last step.
+/// The summary from the first (rest) and last step, with the link lengths of the resting
+/// `landmarks`.
 pub fn summarize(
     first: &StepValues,
     last: &StepValues,
@@ -234,9 +235,10 @@ pub fn summarize(
     forces: &MuscleForces,
     lp_rest: f64,
     rest_geometric: &PaperForces,
+    landmarks: &crate::landmarks::Landmarks,
 ) -> Summary {
     let (s, e) = (first, last);
-    Summary {
+    let mut summary = Summary {
         lp_contraction: e.lp_contraction,
         lp_percent: e.lp_contraction / lp_rest,
         od_contraction: e.od_contraction,
@@ -324,5 +326,7 @@ pub fn summarize(
         bite_force_lever_lp_geometric_initial: rest_geometric.lever.lp,
         bite_force_linkage_lp_geometric_initial: rest_geometric.linkage.lp,
         ..Summary::ABSENT_REACTIONS
-    }
+    };
+    summary.set_link_lengths(landmarks);
+    summary
 }
